@@ -1,0 +1,119 @@
+cmake_minimum_required(VERSION 3.25)
+project(granflow VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 reports false -Wrestrict positives inside libstdc++'s std::string concatenation at
+  # -O2/-O3 (GCC bug 105651, fixed in GCC 13); our code is not involved.
+  add_compile_options(-Wno-restrict)
+endif()
+option(GRANFLOW_NATIVE "Tune for this machine's CPU (-march=native)" OFF)
+if(GRANFLOW_NATIVE)
+  add_compile_options(-march=native)
+endif()
+option(GRANFLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(GRANFLOW_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(OpenMP REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark QUIET)
+
+# Version and git commit, baked into the binary for summary.json and --version.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE GRANFLOW_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT GRANFLOW_GIT_COMMIT)
+  set(GRANFLOW_GIT_COMMIT "unknown")
+endif()
+configure_file(src/granflow/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/granflow/core/version.hpp)
+
+# One static library per area, so that an area builds and tests on its own.
+# Dependencies point one way: core <- neighbor/geometry <- dem/sph <- cases <- run;
+# core <- config, io, analysis <- study <- run.
+function(granflow_area name)
+  cmake_parse_arguments(A "" "" "DEPS" ${ARGN})
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/granflow/${name}/*.cpp)
+  if(srcs)
+    add_library(granflow_${name} STATIC ${srcs})
+    target_link_libraries(granflow_${name} PUBLIC ${A_DEPS})
+  else()
+    add_library(granflow_${name} INTERFACE)
+    target_link_libraries(granflow_${name} INTERFACE ${A_DEPS})
+  endif()
+  if(srcs)
+    target_include_directories(granflow_${name} PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
+  else()
+    target_include_directories(granflow_${name} INTERFACE ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
+  endif()
+endfunction()
+
+granflow_area(core DEPS OpenMP::OpenMP_CXX fmt::fmt)
+granflow_area(neighbor DEPS granflow_core)
+granflow_area(geometry DEPS granflow_core)
+granflow_area(config DEPS granflow_core tomlplusplus::tomlplusplus)
+granflow_area(io DEPS granflow_core nlohmann_json::nlohmann_json)
+granflow_area(analysis DEPS granflow_core)
+granflow_area(dem DEPS granflow_neighbor granflow_geometry)
+granflow_area(sph DEPS granflow_neighbor granflow_geometry)
+granflow_area(cases DEPS granflow_dem granflow_sph granflow_config granflow_io granflow_analysis)
+granflow_area(study DEPS granflow_analysis granflow_io)
+granflow_area(run DEPS granflow_cases granflow_study)
+
+add_library(granflow INTERFACE)
+target_link_libraries(granflow INTERFACE granflow_run)
+
+add_executable(granflow_app apps/granflow.cpp)
+set_target_properties(granflow_app PROPERTIES OUTPUT_NAME granflow
+                                              RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_link_libraries(granflow_app PRIVATE granflow CLI11::CLI11)
+target_compile_definitions(granflow_app PRIVATE GRANFLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# Tests: each folder tests/<area>/ becomes one GoogleTest executable test_<area>.
+enable_testing()
+include(GoogleTest)
+file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/tests/*)
+foreach(dir ${test_dirs})
+  if(IS_DIRECTORY ${dir})
+    get_filename_component(area ${dir} NAME)
+    file(GLOB_RECURSE test_srcs CONFIGURE_DEPENDS ${dir}/*.cpp)
+    if(test_srcs)
+      add_executable(test_${area} ${test_srcs})
+      # An area's tests link that area only, so it builds while other areas are in progress;
+      # other folders (cli, regression, cases) link everything and need the executable.
+      if(TARGET granflow_${area})
+        target_link_libraries(test_${area} PRIVATE granflow_${area} GTest::gtest_main)
+      else()
+        target_link_libraries(test_${area} PRIVATE granflow GTest::gtest_main)
+        add_dependencies(test_${area} granflow_app)
+      endif()
+      target_compile_definitions(test_${area} PRIVATE
+        GRANFLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+        GRANFLOW_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data"
+        GRANFLOW_BINARY="${CMAKE_BINARY_DIR}/granflow")
+      gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    endif()
+  endif()
+endforeach()
+
+# Benchmarks: each bench/*.cpp is one executable (not tests).
+if(benchmark_FOUND)
+  file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
+  foreach(src ${bench_srcs})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE granflow benchmark::benchmark)
+  endforeach()
+endif()

@@ -1,0 +1,193 @@
+// granflow command line: run, check, sweep, calibrate, report, config-reference.
+// Exit codes: 0 success, 1 run failed (or interrupted), 2 bad input.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include "granflow/cases/case_factory.hpp"
+#include "granflow/cases/parameter_table.hpp"
+#include "granflow/core/error.hpp"
+#include "granflow/core/version.hpp"
+#include "granflow/run/calibrate.hpp"
+#include "granflow/run/case_loader.hpp"
+#include "granflow/run/run_driver.hpp"
+#include "granflow/run/sweep.hpp"
+
+namespace fs = std::filesystem;
+using namespace granflow;
+
+namespace {
+
+fs::path default_out(const std::string& case_path, const std::string& suffix = "") {
+  return fs::path("runs") / (fs::path(case_path).stem().string() + suffix);
+}
+
+int cmd_check(const std::string& case_path, const std::vector<std::string>& sets) {
+  const Config cfg = load_case(case_path, sets);
+  std::cout << fmt::format("{}: valid. case {} with {} in {}D\n", case_path,
+                           cfg.string("case.type"), cfg.string("case.method"),
+                           cfg.integer("case.dimension"));
+  const fs::path cache = fs::path("runs") / ".packing-cache";
+  auto sim = make_simulation(cfg, cache.string());
+  const double dt = sim->time_step();
+  const double end = cfg.real("case.end_time");
+  std::cout << fmt::format("  particles          {}\n", sim->particle_count());
+  std::cout << fmt::format("  time step          {:.6g} s\n", dt);
+  std::cout << fmt::format("  run length         {:.6g} s = {} steps\n", end,
+                           static_cast<long long>(std::ceil(end / dt - 1e-9)));
+  std::cout << fmt::format("  output every       {:.6g} s\n", cfg.real("output.interval"));
+  for (const auto& q : sim->derived_quantities())
+    std::cout << fmt::format("  {:<18} {:.6g} {}{}\n", q.name, q.value, q.unit,
+                             q.note.empty() ? "" : "  (" + q.note + ")");
+  return 0;
+}
+
+int cmd_run(const std::string& case_path, const std::vector<std::string>& sets,
+            const std::string& out, const std::string& restart_dir, int threads, bool quiet,
+            double stop_at) {
+  RunOptions opt;
+  opt.threads = threads;
+  opt.show_progress = !quiet;
+  opt.stop_at = stop_at;
+  Config cfg = [&] {
+    if (!restart_dir.empty()) {
+      if (!case_path.empty() || !sets.empty() || !out.empty())
+        throw InputError("--restart DIR continues the run in DIR with its own case.toml; "
+                         "give no case file, --set or --out with it");
+      opt.restart = true;
+      opt.out_dir = restart_dir;
+      const fs::path ckpt = fs::path(restart_dir) / "checkpoint.bin";
+      if (!fs::exists(ckpt))
+        throw InputError(fmt::format("--restart {}: no checkpoint.bin in that folder", restart_dir));
+      return load_case((fs::path(restart_dir) / "case.toml").string(), {});
+    }
+    if (case_path.empty()) throw InputError("run: give a case file, or --restart RUN_DIR");
+    opt.out_dir = out.empty() ? default_out(case_path) : fs::path(out);
+    return load_case(case_path, sets);
+  }();
+  const RunResult r = run_case(cfg, opt, std::cerr);
+  if (r.status == RunStatus::Interrupted) return 1;
+  std::cerr << fmt::format("granflow: done, t = {:.6g} s, {} steps; results in {}\n", r.time,
+                           r.steps, r.out_dir.string());
+  return 0;
+}
+
+/// Finds scripts/report.py next to the build or in the source tree.
+fs::path report_script() {
+  const fs::path exe = fs::canonical("/proc/self/exe");
+  for (const fs::path& p : {exe.parent_path().parent_path() / "scripts/report.py",
+                            fs::path(GRANFLOW_SOURCE_DIR) / "scripts/report.py"})
+    if (fs::exists(p)) return p;
+  throw RunError("cannot find scripts/report.py (looked beside the executable and in " +
+                 std::string(GRANFLOW_SOURCE_DIR) + ")");
+}
+
+int cmd_report(const std::string& dir, const std::string& out) {
+  if (!fs::is_directory(dir)) throw InputError(fmt::format("report: {} is not a folder", dir));
+  std::vector<std::string> args = {"/usr/bin/python3", report_script().string(), dir};
+  if (!out.empty()) {
+    args.push_back("--out");
+    args.push_back(out);
+  }
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::cout.flush();
+  execv(argv[0], argv.data());
+  throw RunError("cannot run /usr/bin/python3 (install python3-matplotlib with scripts/deps)");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"granflow: granular flows with DEM and SPH, side by side"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", fmt::format("granflow {} ({})", kVersion, kGitCommit));
+
+  std::string case_path, out, restart_dir, dir;
+  std::vector<std::string> sets, vary, fits, targets;
+  std::string target_profile;
+  int threads = 0, jobs = 0, max_evals = 12;
+  bool quiet = false;
+  double stop_at = -1.0, xtol = 0.0;
+
+  auto* run = app.add_subcommand("run", "Run a case; writes a run folder");
+  run->add_option("case", case_path, "Case file (TOML)");
+  run->add_option("--set", sets, "Override a key: --set key=value (repeatable)");
+  run->add_option("--out", out, "Run folder (default runs/<case name>)");
+  run->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("--restart", restart_dir, "Continue the run in RUN_DIR from its checkpoint");
+  run->add_option("--stop-at", stop_at, "Stop at this simulated time with a checkpoint, as if interrupted");
+  run->add_flag("--quiet", quiet, "No progress line");
+
+  auto* check = app.add_subcommand("check", "Validate a case and print its derived quantities");
+  check->add_option("case", case_path, "Case file (TOML)")->required();
+  check->add_option("--set", sets, "Override a key: --set key=value (repeatable)");
+
+  auto* sweep = app.add_subcommand("sweep", "Run a case for each value of one or two keys");
+  sweep->add_option("case", case_path, "Case file (TOML)")->required();
+  sweep->add_option("--vary", vary, "key=v1,v2,... (one or two)")->required();
+  sweep->add_option("--set", sets, "Override a key for every run");
+  sweep->add_option("--out", out, "Sweep folder (default runs/<case>-sweep)");
+  sweep->add_option("--threads", threads, "Thread budget shared by the runs (default: all cores)");
+  sweep->add_option("--jobs", jobs, "Runs at once (default: the thread budget)");
+
+  auto* calibrate = app.add_subcommand("calibrate", "Fit one key to a target with Brent's method");
+  calibrate->add_option("case", case_path, "Case file (TOML)")->required();
+  calibrate->add_option("--fit", fits, "key=lo..hi")->required()->expected(1);
+  calibrate->add_option("--target", targets, "measure=value, e.g. runout_m=0.42 (repeatable)");
+  calibrate->add_option("--target-profile", target_profile, "Reference free surface CSV (x,y): minimise the discrepancy");
+  calibrate->add_option("--set", sets, "Override a key for every run");
+  calibrate->add_option("--out", out, "Calibration folder (default runs/<case>-calibrate)");
+  calibrate->add_option("--threads", threads, "Threads per run");
+  calibrate->add_option("--max-evals", max_evals, "Most runs to make")->check(CLI::Range(3, 200));
+  calibrate->add_option("--xtol", xtol, "Tolerance on the key (default 1% of the interval)");
+
+  auto* report = app.add_subcommand("report", "Make the report (HTML + PNG) of a run, sweep or comparison folder");
+  report->add_option("dir", dir, "Run, sweep or comparison folder")->required();
+  report->add_option("--out", out, "Report folder (default DIR/report)");
+
+  auto* reference = app.add_subcommand("config-reference", "Print the case-file reference (Markdown)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    if (*run) return cmd_run(case_path, sets, out, restart_dir, threads, quiet, stop_at);
+    if (*check) return cmd_check(case_path, sets);
+    if (*sweep) {
+      SweepOptions o{case_path, sets, vary, out.empty() ? default_out(case_path, "-sweep") : fs::path(out),
+                     threads > 0 ? threads : omp_get_max_threads(), jobs};
+      return run_sweep(o, std::cerr);
+    }
+    if (*calibrate) {
+      CalibrationOptions o{case_path, sets, fits.front(), targets, target_profile,
+                           out.empty() ? default_out(case_path, "-calibrate") : fs::path(out),
+                           threads, max_evals, xtol};
+      return run_calibration(o, std::cerr);
+    }
+    if (*report) return cmd_report(dir, out);
+    if (*reference) {
+      std::cout << config_reference_markdown(all_parameters());
+      return 0;
+    }
+  } catch (const InputError& e) {
+    std::cerr << "granflow: error: " << e.what() << "\n";
+    return 2;
+  } catch (const RunError& e) {
+    std::cerr << "granflow: run failed: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "granflow: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,195 @@
+// DEM throughput: a bed of the paper's bidisperse mixture (1.6 / 3.0 mm, 3:2 by mass,
+// E = 5.84 MPa, Δt = 1.25e-5 s), N = 1e4 and 1e5 disks and spheres, 1 and 2 threads, half
+// and full lists: particle-steps per second, list rebuilds, memory per particle. Then the
+// paper's 2D column collapse (N ≈ 6000 rods, 1 s of flow) through make_dem_simulation.
+//
+//   dem_throughput            all of it
+//   dem_throughput bed        the beds only        dem_throughput collapse   the collapse only
+//   dem_throughput quick      N = 1e4 beds only (a smoke run)
+// A plain main() printing a table (no Google Benchmark fixtures: each case runs once, long).
+#include <omp.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+#include <fstream>
+#include <string>
+
+#include "granflow/cases/dem_case.hpp"
+#include "granflow/cases/parameter_table.hpp"
+#include "granflow/dem/dem_simulation.hpp"
+#include "granflow/dem/packing.hpp"
+#include "granflow/dem/restitution.hpp"
+
+using namespace granflow;
+using namespace granflow::dem;
+
+namespace {
+
+double peak_rss_mb() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return 0.0;
+}
+
+template <int D>
+DemSystem<D> bed(std::size_t n, ListMode list, int threads) {
+  const Material al{5.84e6, 0.3, 2700};
+  ContactSettings c;
+  c.friction = 0.4;
+  c.rolling_friction = 0.05;
+  c.beta = beta_from_restitution(0.12, "exact");
+  DemSettings<D> s;
+  s.time_step = 1.25e-5;
+  s.gravity = Vec<D>{};
+  s.gravity[1] = -9.81;
+  s.skin = 0.4e-3;
+  s.list = list;
+  s.threads = threads;
+  DemSystem<D> sys(s);
+  sys.add_material(al);
+  sys.set_pair_settings(0, 0, c);
+  sys.set_wall_settings(0, al, c);
+  // A box about 4× wider than the bed is high (2D), or square in x–z (3D).
+  const double dmean = 1.9e-3;
+  PackingRegion g;
+  if constexpr (D == 2) {
+    g.x_hi = std::sqrt(static_cast<double>(n) * 4.0) * dmean * 1.1;
+  } else {
+    g.x_hi = std::cbrt(static_cast<double>(n) * 4.0) * dmean * 1.2;
+    g.z_hi = g.x_hi;
+  }
+  WallSet<D> w;
+  for (int k = 0; k < D; ++k)
+    for (int side = 0; side < 2; ++side) {
+      if (k == 1 && side == 1) continue;  // no lid
+      PlaneWall<D> p;
+      p.point = Vec<D>{};
+      p.point[k] = side ? (k == 0 ? g.x_hi : g.z_hi) : 0.0;
+      p.normal = Vec<D>{};
+      p.normal[k] = side ? -1.0 : 1.0;
+      w.add_plane(p);
+    }
+  sys.set_walls(w);
+  SplitMix64 rng(42);
+  const auto radii = mixture_radii<D>({0.0016, 0.003}, {0.6, 0.4}, n, rng);
+  const auto pos = shelf_positions<D>(radii, g, rng);
+  for (std::size_t i = 0; i < n; ++i) sys.add_particle(pos[i], radii[i], 0);
+  return sys;
+}
+
+/// The settled bed, cached in /tmp so that repeated benchmark runs settle it once.
+template <int D>
+DemSystem<D> settled_bed(std::size_t n, ListMode list, int threads) {
+  auto sys = bed<D>(n, list, threads);
+  const std::string dir = "/tmp/granflow_dem_bench_cache";
+  std::filesystem::create_directories(dir);
+  const std::string file = dir + "/bed_" + std::to_string(D) + "d_" + std::to_string(n) + ".bin";
+  {
+    std::ifstream in(file, std::ios::binary);
+    if (in) {
+      BinaryReader r(in);
+      auto ok = bed<D>(n, list, threads);
+      ok.load_state(r);
+      ok.settings() = sys.settings();
+      ok.force_rebuild(true);  // the list layout (half/full) of this run
+      return ok;
+    }
+  }
+  SettleSettings st;
+  st.damping = 10.0;  // preparation only
+  st.max_time = 0.4;
+  st.rest_speed = 0.05;
+  const auto t0 = std::chrono::steady_clock::now();
+  const double t = settle(sys, st);
+  std::fprintf(stderr, "  (settled %zu particles in %.3f s simulated, %.1f s wall; cached in %s)\n",
+               n, t, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+               file.c_str());
+  std::ostringstream buf;
+  BinaryWriter w(buf);
+  sys.save_state(w);
+  std::ofstream(file, std::ios::binary) << buf.str();
+  return sys;
+}
+
+template <int D>
+void run_bed(std::size_t n, int threads, ListMode list, int steps) {
+  auto sys = settled_bed<D>(n, list, threads);
+  const auto builds0 = sys.list_builds();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < steps; ++k) sys.step();
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto stats = sys.contact_stats();
+  std::printf("%dD  %7zu  %7d  %-4s  %6d  %9.3f  %10.3e  %8lld  %8.2f  %8.0f  %8.0f\n", D, n,
+              threads, list == ListMode::Half ? "half" : "full", steps, secs,
+              static_cast<double>(n) * steps / secs,
+              static_cast<long long>(sys.list_builds() - builds0),
+              2.0 * stats.contacts / static_cast<double>(n),
+              static_cast<double>(sys.memory_bytes()) / n, peak_rss_mb() * 1048576.0 / n);
+  std::fflush(stdout);
+}
+
+void beds(bool quick) {
+  std::printf("settled bed of the bidisperse mixture (contacts/p = mean coordination)\n");
+  std::printf("dim N        threads  list  steps   wall_s     p-steps/s   rebuilds  "
+              "contacts/p  B/p(arrays)  B/p(peak RSS, cumulative)\n");
+  for (std::size_t n : {std::size_t{10000}, std::size_t{100000}}) {
+    if (quick && n > 10000) break;
+    const int steps = n > 10000 ? 200 : 1000;
+    for (int threads : {1, 2}) {
+      run_bed<2>(n, threads, ListMode::Half, steps);
+      if (threads == 2) run_bed<2>(n, threads, ListMode::Full, steps);
+    }
+    for (int threads : {1, 2}) {
+      run_bed<3>(n, threads, ListMode::Half, steps);
+      if (threads == 2) run_bed<3>(n, threads, ListMode::Full, steps);
+    }
+  }
+}
+
+void collapse(const std::string& list, int threads) {
+  omp_set_num_threads(threads);
+  const std::string text = "[case]\ntype = \"column_collapse\"\ndimension = 2\nend_time = 1.0\n"
+                           "[dem]\nneighbor_list = \"" + list + "\"\n";
+  const Config cfg = Config::load_string(text, "bench", all_parameters());
+  const auto t_pack = std::chrono::steady_clock::now();
+  auto sim = make_dem_simulation(cfg, "/tmp/granflow_dem_bench_cache");
+  const double pack_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_pack).count();
+  const auto steps = static_cast<std::int64_t>(std::llround(1.0 / sim->time_step()));
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::int64_t k = 0; k < steps; ++k) sim->step();
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double builds = 0, overlap = 0;
+  for (const auto& q : sim->diagnostics()) {
+    if (q.name == "list_builds") builds = q.value;
+    if (q.name == "max_overlap_ratio") overlap = q.value;
+  }
+  const auto health = sim->health_problem();
+  std::printf("2D collapse: N = %zu, list %s, %d threads, %lld steps of %.3g s: %.2f s wall "
+              "(%.3e particle-steps/s), %g list builds, max overlap/d %.3f, setup (pack or "
+              "cache) %.1f s%s\n",
+              sim->particle_count(), list.c_str(), threads, static_cast<long long>(steps),
+              sim->time_step(), secs, sim->particle_count() * static_cast<double>(steps) / secs,
+              builds, overlap, pack_s, health ? (", HEALTH: " + *health).c_str() : "");
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string what = argc > 1 ? argv[1] : "all";
+  std::printf("OpenMP max threads %d; the machine may be shared with other builds\n",
+              omp_get_max_threads());
+  if (what == "all" || what == "bed" || what == "quick") beds(what == "quick");
+  if (what == "all" || what == "collapse") {
+    collapse("half", 1);
+    collapse("half", 2);
+    collapse("full", 2);
+  }
+  return 0;
+}

@@ -1,0 +1,292 @@
+#include "granflow/analysis/measures.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <string>
+
+#include "granflow/analysis/drum_surface.hpp"
+#include "granflow/analysis/velocity_grid.hpp"
+#include "granflow/core/error.hpp"
+
+namespace granflow {
+
+namespace {
+
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+struct Speeds {
+  double mean = nan;
+  double max = nan;
+};
+
+/// Mean and largest in-plane particle speed, from the "velocity" field.
+Speeds speeds(const ParticleFrame& frame) {
+  const Field* v = frame.find("velocity");
+  Speeds s;
+  if (v == nullptr || v->components < 2 || frame.size() == 0) return s;
+  const auto stride = static_cast<std::size_t>(v->components);
+  const std::size_t n = std::min(frame.size(), v->values.size() / stride);
+  if (n == 0) return s;
+  double sum = 0.0, mx = 0.0;
+  for (std::size_t p = 0; p < n; ++p) {
+    const double sp = std::hypot(v->values[p * stride], v->values[p * stride + 1]);
+    sum += sp;
+    mx = std::max(mx, sp);
+  }
+  s.mean = sum / static_cast<double>(n);
+  s.max = mx;
+  return s;
+}
+
+double value_of(const std::vector<Quantity>& q, const std::string& name) {
+  for (const auto& x : q)
+    if (x.name == name) return x.value;
+  return nan;
+}
+
+// ---------------------------------------------------------------------------------------------
+class ColumnMeasures final : public CaseMeasures {
+ public:
+  explicit ColumnMeasures(const ColumnMeasureSettings& s) : s_(s) {
+    if (!(s_.x_max > s_.wall_x))
+      throw InputError(fmt::format("column floor end x = {} m must lie past the back wall x = {} m",
+                                   s_.x_max, s_.wall_x));
+    if (!(s_.threshold >= 0.0))
+      throw InputError(fmt::format("analysis.surface_threshold = {} must be >= 0 m", s_.threshold));
+  }
+
+  FrameMeasures at_frame(const ParticleFrame& frame) override {
+    if (!(bin_width_ > 0.0))
+      bin_width_ = s_.bin_width > 0.0 ? s_.bin_width : default_bin_width(frame);
+    FrameMeasures m;
+    m.surface = free_surface(frame, bin_width_, s_.wall_x, s_.x_max);
+    const Speeds sp = speeds(frame);
+    double hmax = 0.0;
+    for (double y : m.surface.y) hmax = std::max(hmax, y);
+    // PHYSICS.md §4: run-out, height at the wall (the bin next to it), area.
+    m.values = {
+        {"runout_m", runout(m.surface, s_.threshold), "m", "toe: last x with S > threshold"},
+        {"height_at_wall_m", m.surface.y.front(), "m", "S in the bin next to the back wall"},
+        {"deposit_area_m2", area(m.surface), "m^2", "∫ S dx (volume per unit depth)"},
+        {"max_height_m", hmax, "m", "max S"},
+        {"mean_speed_m_s", sp.mean, "m/s", "mean particle speed"},
+        {"max_speed_m_s", sp.max, "m/s", "largest particle speed"},
+    };
+    if (s_.reference)
+      m.values.push_back({"discrepancy_cm2", discrepancy(m.surface, *s_.reference) * 1e4, "cm^2",
+                          "∫|S_ref − S| dx (paper eq. 3.1)"});
+    times_.push_back(frame.time);
+    runouts_.push_back(m.values[0].value);
+    if (!first_) first_ = m.values;
+    last_ = m.values;
+    return m;
+  }
+
+  std::vector<Quantity> summary() const override {
+    if (!last_) return {};
+    std::vector<Quantity> out = *last_;
+    out.push_back({"deposit_area_initial_m2", value_of(*first_, "deposit_area_m2"), "m^2",
+                   "∫ S dx at the first frame"});
+    // The toe's stopping time: from then on the run-out stays within one bin of its final value.
+    double stop = times_.back();
+    for (std::size_t k = times_.size(); k-- > 0;) {
+      if (std::abs(runouts_[k] - runouts_.back()) > bin_width_) break;
+      stop = times_[k];
+    }
+    out.push_back({"toe_stop_time_s", stop, "s", "run-out within one bin of its final value"});
+    out.push_back({"bin_width_m", bin_width_, "m", "free-surface bin width"});
+    return out;
+  }
+
+ private:
+  ColumnMeasureSettings s_;
+  double bin_width_ = 0.0;
+  std::vector<double> times_, runouts_;
+  std::optional<std::vector<Quantity>> first_, last_;
+};
+
+// ---------------------------------------------------------------------------------------------
+class DrumMeasures final : public CaseMeasures {
+ public:
+  explicit DrumMeasures(const DrumMeasureSettings& s) : s_(s) {
+    if (!(s_.radius > 0.0))
+      throw InputError(fmt::format("drum.radius = {} must be > 0 m", s_.radius));
+    if (!(s_.fit_fraction > 0.0 && s_.fit_fraction <= 1.0))
+      throw InputError(fmt::format("drum fit fraction = {} must lie in (0, 1]", s_.fit_fraction));
+    const double cell = s_.velocity_cell > 0.0 ? s_.velocity_cell : 2.0 * s_.radius / 25.0;
+    grid_template_ = VelocityGrid(-s_.radius, s_.radius, -s_.radius, s_.radius, cell);
+  }
+
+  FrameMeasures at_frame(const ParticleFrame& frame) override {
+    if (!(bin_width_ > 0.0)) {
+      bin_width_ = s_.bin_width > 0.0 ? s_.bin_width : default_bin_width(frame);
+      bins_ = static_cast<std::size_t>(std::ceil(2.0 * s_.radius / bin_width_ - 1e-9));
+    }
+    FrameMeasures m;
+    m.surface = drum_surface(frame, bin_width_, s_.radius);
+    const LineFit fit = fit_surface_middle(m.surface, s_.fit_fraction);
+    const double tilt = fit.points >= 2 ? std::atan(fit.slope) * 180.0 / std::numbers::pi : nan;
+    const double angle = dynamic_angle_deg(m.surface, s_.angular_velocity, s_.fit_fraction);
+    const double a = drum_area(m.surface, s_.radius, bin_width_);
+    const Speeds sp = speeds(frame);
+    m.values = {
+        {"dynamic_angle_deg", angle, "deg", "surface slope, + rising toward the carried-up side"},
+        {"surface_tilt_deg", tilt, "deg", "atan(dS/dx) in the lab, + rising toward +x"},
+        {"area_m2", a, "m^2", "material area between the drum bottom and S"},
+        {"mean_speed_m_s", sp.mean, "m/s", "mean particle speed"},
+        {"max_speed_m_s", sp.max, "m/s", "largest particle speed"},
+    };
+    // Kept per frame for the post-equilibrium statistics (a few hundred numbers per frame).
+    Sample smp;
+    smp.time = frame.time;
+    smp.angle = angle;
+    smp.tilt = tilt;
+    smp.area = a;
+    smp.surface.assign(bins_, nan);
+    for (std::size_t i = 0; i < m.surface.x.size(); ++i) {
+      const auto b =
+          std::min(bins_ - 1, static_cast<std::size_t>((m.surface.x[i] + s_.radius) / bin_width_));
+      smp.surface[b] = m.surface.y[i];
+    }
+    smp.grid = grid_template_;
+    smp.grid.add(frame);
+    samples_.push_back(std::move(smp));
+    return m;
+  }
+
+  std::vector<Quantity> summary() const override {
+    if (samples_.empty()) return {};
+    const Stats st = stats();
+    return {
+        {"dynamic_angle_deg", st.angle, "deg", "mean after equilibrium (docs/measures.md sign)"},
+        {"dynamic_angle_std_deg", st.angle_std, "deg", "std of the angle after equilibrium"},
+        {"surface_tilt_deg", st.tilt, "deg", "mean atan(dS/dx) in the lab after equilibrium"},
+        {"surface_std_m", st.surface_std, "m",
+         "RMS over x of the std of S over the frames after equilibrium"},
+        {"area_m2", st.area, "m^2", "mean material area after equilibrium"},
+        {"equilibrium_time_s", st.equilibrium, "s",
+         st.reached ? "angle steady within tolerance from here"
+                    : "not detected: statistics over the last half of the frames"},
+        {"equilibrium_reached", st.reached ? 1.0 : 0.0, "-", "1 if dynamic equilibrium detected"},
+        {"averaged_frames", static_cast<double>(st.frames), "-", "frames after equilibrium"},
+        {"bin_width_m", bin_width_, "m", "free-surface bin width"},
+    };
+  }
+
+  std::vector<OutputFile> files() const override {
+    if (samples_.empty()) return {};
+    const Stats st = stats();
+    std::string surf = fmt::format(
+        "# drum free surface averaged over {} frames from t = {:.6g} s (drum-centred lab axes)\n"
+        "x_m,mean_y_m,std_y_m,frames\n",
+        st.frames, samples_[st.first].time);
+    for (std::size_t b = 0; b < bins_; ++b) {
+      if (st.count[b] == 0) continue;
+      surf += fmt::format("{:.6g},{:.6g},{:.6g},{}\n", -s_.radius + (b + 0.5) * bin_width_,
+                          st.mean[b], st.std[b], st.count[b]);
+    }
+    VelocityGrid g = grid_template_;
+    for (std::size_t k = st.first; k < samples_.size(); ++k) g.add(samples_[k].grid);
+    return {{"drum_surface_mean.csv", surf}, {"drum_velocity_grid.csv", velocity_grid_csv(g)}};
+  }
+
+ private:
+  struct Sample {
+    double time = 0.0, angle = nan, tilt = nan, area = nan;
+    std::vector<double> surface;  // per bin, NaN where empty
+    VelocityGrid grid;
+  };
+  struct Stats {
+    bool reached = false;
+    double equilibrium = nan, angle = nan, angle_std = nan, tilt = nan, area = nan;
+    double surface_std = nan;
+    std::size_t first = 0, frames = 0;
+    std::vector<double> mean, std;
+    std::vector<int> count;
+  };
+
+  static double mean_of(const std::vector<double>& v) {
+    double s = 0.0;
+    int n = 0;
+    for (double x : v)
+      if (std::isfinite(x)) s += x, ++n;
+    return n > 0 ? s / n : nan;
+  }
+  static double std_of(const std::vector<double>& v) {  // sample std (n − 1)
+    const double m = mean_of(v);
+    double s = 0.0;
+    int n = 0;
+    for (double x : v)
+      if (std::isfinite(x)) s += (x - m) * (x - m), ++n;
+    return n > 1 ? std::sqrt(s / (n - 1)) : nan;
+  }
+
+  Stats stats() const {
+    Stats st;
+    std::vector<double> t, ang;
+    for (const auto& s : samples_) {
+      t.push_back(s.time);
+      ang.push_back(s.angle);
+    }
+    const auto te = equilibrium_time(t, ang, s_.equilibrium_window, s_.equilibrium_tolerance);
+    st.reached = te.has_value();
+    st.first = samples_.size() / 2;
+    if (te) {
+      st.equilibrium = *te;
+      st.first = static_cast<std::size_t>(std::find(t.begin(), t.end(), *te) - t.begin());
+    }
+    st.frames = samples_.size() - st.first;
+    std::vector<double> a, tl, ar;
+    for (std::size_t k = st.first; k < samples_.size(); ++k) {
+      a.push_back(samples_[k].angle);
+      tl.push_back(samples_[k].tilt);
+      ar.push_back(samples_[k].area);
+    }
+    st.angle = mean_of(a);
+    st.angle_std = std_of(a);
+    st.tilt = mean_of(tl);
+    st.area = mean_of(ar);
+    st.mean.assign(bins_, nan);
+    st.std.assign(bins_, nan);
+    st.count.assign(bins_, 0);
+    double var_sum = 0.0;
+    int var_bins = 0;
+    for (std::size_t b = 0; b < bins_; ++b) {
+      std::vector<double> col;
+      for (std::size_t k = st.first; k < samples_.size(); ++k)
+        col.push_back(samples_[k].surface[b]);
+      for (double y : col) st.count[b] += std::isfinite(y) ? 1 : 0;
+      st.mean[b] = mean_of(col);
+      st.std[b] = std_of(col);
+      // The band is taken where the surface exists in every averaged frame.
+      if (st.count[b] == static_cast<int>(st.frames) && std::isfinite(st.std[b])) {
+        var_sum += st.std[b] * st.std[b];
+        ++var_bins;
+      }
+    }
+    st.surface_std = var_bins > 0 ? std::sqrt(var_sum / var_bins) : nan;
+    return st;
+  }
+
+  DrumMeasureSettings s_;
+  double bin_width_ = 0.0;
+  std::size_t bins_ = 0;
+  VelocityGrid grid_template_;
+  std::vector<Sample> samples_;
+};
+
+}  // namespace
+
+std::unique_ptr<CaseMeasures> make_column_measures(const ColumnMeasureSettings& s) {
+  return std::make_unique<ColumnMeasures>(s);
+}
+
+std::unique_ptr<CaseMeasures> make_drum_measures(const DrumMeasureSettings& s) {
+  return std::make_unique<DrumMeasures>(s);
+}
+
+}  // namespace granflow

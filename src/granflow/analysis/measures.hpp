@@ -1,0 +1,62 @@
+#pragma once
+// Per-case measures (PHYSICS.md §4) computed on frames during a run or on saved frames.
+// Keys, units and sign conventions: docs/measures.md.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "granflow/analysis/profile.hpp"
+#include "granflow/core/frame.hpp"
+#include "granflow/core/simulation.hpp"
+
+namespace granflow {
+
+struct FrameMeasures {
+  std::vector<Quantity> values;  // e.g. runout_m, height_at_wall_m, deposit_area_m2, ...
+  Profile surface;               // free surface S(x) at this time (drum: in the drum frame)
+};
+
+/// A file the measures want in the run folder: name relative to it, and its text.
+struct OutputFile {
+  std::string name;
+  std::string contents;
+};
+
+/// Accumulates measures over the output frames of one run.
+class CaseMeasures {
+ public:
+  virtual ~CaseMeasures() = default;
+  /// Measures at this frame (one CSV row); also accumulates what the summary needs. Every call
+  /// returns the same keys in the same order (NaN where a value cannot be computed).
+  virtual FrameMeasures at_frame(const ParticleFrame& frame) = 0;
+  /// The final measures for summary.json, under the documented stable keys.
+  virtual std::vector<Quantity> summary() const = 0;
+  /// Extra files for the run folder, computed from all frames so far (call after the last
+  /// frame; the drum's time-averaged surface and velocity grid). Default: none.
+  virtual std::vector<OutputFile> files() const { return {}; }
+};
+
+struct ColumnMeasureSettings {
+  double bin_width = 0.0;            // > 0; 0: the first frame's smallest particle diameter
+  double threshold = 0.002;          // run-out threshold height
+  double wall_x = 0.0;               // back wall position
+  double x_max = 0.6;                // floor end
+  std::optional<Profile> reference;  // for discrepancy_cm2
+};
+
+struct DrumMeasureSettings {
+  double bin_width = 0.0;  // 0: the first frame's smallest particle diameter
+  double radius = 0.125;
+  double angular_velocity = 0.0;  // rad/s, counter-clockwise positive
+  double fill_fraction = 0.2;
+  double fit_fraction = 0.5;           // middle part of the surface's x extent fitted for the angle
+  double equilibrium_window = 0.5;     // s: the angle must stay within the tolerance this long
+  double equilibrium_tolerance = 2.0;  // deg
+  double velocity_cell = 0.0;          // velocity grid cell (m); 0: drum diameter / 25
+};
+
+std::unique_ptr<CaseMeasures> make_column_measures(const ColumnMeasureSettings& s);
+std::unique_ptr<CaseMeasures> make_drum_measures(const DrumMeasureSettings& s);
+
+}  // namespace granflow

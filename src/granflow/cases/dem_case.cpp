@@ -1,0 +1,457 @@
+// The DEM side of the paper's two cases (PHYSICS.md §3): keys, validation, walls, packing
+// (cached), the time-step guard, and the DemSimulation handed to the run driver.
+#include "granflow/cases/dem_case.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numeric>
+#include <set>
+#include <sstream>
+
+#include "granflow/core/binary_io.hpp"
+#include "granflow/core/error.hpp"
+#include "granflow/dem/dem_simulation.hpp"
+#include "granflow/dem/packing.hpp"
+#include "granflow/dem/restitution.hpp"
+#include "granflow/io/atomic_file.hpp"
+
+namespace granflow {
+
+ParameterTable dem_parameters() {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  return {
+      list_param("dem.diameters", "[0.0016, 0.003]", "m", 0, inf,
+                 "Particle diameters of the mixture (before dem.diameter_scale)", true),
+      list_param("dem.mass_fractions", "[0.6, 0.4]", "-", 0, 1,
+                 "Mass fraction of each diameter (same length as dem.diameters, sum 1)", true),
+      real_param("dem.diameter_scale", 1.0, "-", 0, 100,
+                 "Resolution: multiplies every diameter (e.g. 3 for a coarse test)", true),
+      real_param("dem.rod_length", 0.05, "m", 0, inf, "2D: disks are rods of this length", true),
+      real_param("dem.time_step", 1.25e-5, "s", 0, 1, "Time step Δt", true),
+      bool_param("dem.accept_time_step", false,
+                 "Run even if Δt exceeds the safe fraction of the Rayleigh / contact time"),
+      real_param("dem.friction", 0.4, "-", 0, inf, "Sliding friction μ_s between particles"),
+      real_param("dem.rolling_friction", 0.05, "-", 0, inf, "EPSD rolling friction μ_r"),
+      real_param("dem.rolling_damping", 0.3, "-", 0, inf, "EPSD rolling damping ratio η_r"),
+      real_param("dem.restitution", 0.12, "-", 0, 1, "Normal restitution coefficient e", true),
+      string_param("dem.normal_model", "hertz", {"hertz", "linear"},
+                   "Normal law: Hertz (default) or linear spring–dashpot"),
+      string_param("dem.damping_mapping", "exact", {"exact", "liggghts"},
+                   "e → damping: exact for clamped Hertz, or LIGGGHTS' formula (docs/dem.md)"),
+      bool_param("dem.clamp_normal_force", true,
+                 "Clamp the normal force at zero (no attraction); false = LIGGGHTS' default"),
+      real_param("dem.linear_stiffness", 0.0, "N/m", 0, inf,
+                 "Linear law k_n (0: same contact time as Hertz at the representative speed)"),
+      real_param("dem.wall_friction", -1.0, "-", -1, inf,
+                 "μ_s with walls (negative: same as dem.friction)"),
+      real_param("dem.wall_rolling_friction", -1.0, "-", -1, inf,
+                 "μ_r with walls (negative: same as dem.rolling_friction)"),
+      real_param("dem.wall_youngs_modulus", 0.0, "Pa", 0, inf,
+                 "Walls' Young's modulus (0: same as material.youngs_modulus)"),
+      real_param("dem.wall_poisson_ratio", -1.0, "-", -1, 0.5,
+                 "Walls' Poisson ratio (negative: same as material.poisson_ratio)", false, true),
+      real_param("dem.skin", 0.0, "m", 0, inf,
+                 "Verlet-list skin (0: 0.25 × the smallest scaled diameter)"),
+      string_param("dem.neighbor_list", "half", {"half", "full"},
+                   "half: each pair once; full: both rows (bit-identical across thread counts)"),
+      int_param("dem.reorder_interval", 10, 0, 1000000,
+                "Reorder particles by cell every this many list rebuilds (0: never)"),
+      real_param("dem.slab_thickness", 0.0, "m", 0, inf,
+                 "3D: thickness of the walled slab in z (0: 5 × the largest scaled diameter)"),
+      real_param("dem.max_overlap", 0.25, "-", 0, 1,
+                 "Health: overlap / smaller diameter beyond which the run has failed", true),
+      real_param("dem.packing.settle_gravity", 9.81, "m/s^2", 0, inf,
+                 "Gravity while settling the packing (the paper: 0.1)", true),
+      real_param("dem.packing.settle_damping", 5.0, "1/s", 0, inf,
+                 "Global drag while settling (a preparation aid, off during the run)"),
+      real_param("dem.packing.settle_time", 1.0, "s", 0, inf,
+                 "Longest settling time before trimming", true),
+      real_param("dem.packing.rest_speed", 0.02, "m/s", 0, inf,
+                 "Settled when the fastest particle is slower than this", true),
+      real_param("dem.packing.relax_time", 0.1, "s", 0, inf,
+                 "Relaxation under full gravity after trimming (the paper: 0.1 s)"),
+      real_param("dem.packing.overfill", 1.3, "-", 1, 10,
+                 "Particles inserted / estimated particles needed (the excess is trimmed)"),
+      real_param("dem.packing.friction", 0.4, "-", 0, inf,
+                 "μ_s while packing (fixed, so a study sweeping dem.friction packs once)"),
+      real_param("dem.packing.rolling_friction", 0.05, "-", 0, inf, "μ_r while packing"),
+      real_param("dem.packing.restitution", 0.12, "-", 0, 1, "e while packing", true),
+  };
+}
+
+namespace {
+
+using dem::ContactSettings;
+using dem::DemSettings;
+using dem::DemSystem;
+using dem::Material;
+
+/// Everything read from the Config, validated.
+struct DemInputs {
+  bool drum = false;
+  std::vector<double> diameters, fractions;
+  double d_min = 0, d_max = 0;
+  double thickness = 0.0;  // 3D slab
+  Material material, wall_material;
+  ContactSettings run_pp, run_wall, pack_pp, pack_wall;
+  double impact_speed = 0;
+  double rayleigh_time = 0, contact_time = 0;
+};
+
+double rayleigh_time(double r, const Material& m) {
+  // PHYSICS.md §1 Time step: T_R = πR√(ρ/G)/(0.1631ν + 0.8766).
+  const double g = m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio));
+  return M_PI * r * std::sqrt(m.density / g) / (0.1631 * m.poisson_ratio + 0.8766);
+}
+
+DemInputs read_inputs(const Config& cfg, int dim) {
+  DemInputs in;
+  in.drum = cfg.string("case.type") == "drum";
+  const double scale = cfg.real("dem.diameter_scale");
+  in.diameters = cfg.reals("dem.diameters");
+  in.fractions = cfg.reals("dem.mass_fractions");
+  if (in.diameters.empty()) cfg.fail("dem.diameters", "needs at least one diameter");
+  if (in.fractions.size() != in.diameters.size())
+    cfg.fail("dem.mass_fractions",
+             fmt::format("has {} entries but dem.diameters has {}; give one fraction per diameter",
+                         in.fractions.size(), in.diameters.size()));
+  const double sum = std::accumulate(in.fractions.begin(), in.fractions.end(), 0.0);
+  if (std::abs(sum - 1.0) > 1e-6)
+    cfg.fail("dem.mass_fractions", fmt::format("sums to {:.8g}; the fractions must sum to 1", sum));
+  for (double& d : in.diameters) d *= scale;
+  in.d_min = *std::min_element(in.diameters.begin(), in.diameters.end());
+  in.d_max = *std::max_element(in.diameters.begin(), in.diameters.end());
+  if (in.diameters.size() > 250) cfg.fail("dem.diameters", "at most 250 diameters");
+
+  if (in.drum) {
+    const double r = cfg.real("drum.radius");
+    if (in.d_max >= 0.5 * r)
+      cfg.fail("dem.diameter_scale",
+               fmt::format("the largest particle ({:.4g} m) is too large for drum.radius = {:.4g} m",
+                           in.d_max, r));
+    // Fill level must hold at least two rows of the largest particle.
+    const double f = cfg.real("drum.fill_fraction");
+    const double seg_h = 2.0 * in.d_max;
+    const double h = -r + seg_h;
+    const double seg_area = r * r * std::acos(-h / r) + h * std::sqrt(r * r - h * h);
+    if (f * M_PI * r * r < seg_area)
+      cfg.fail("drum.fill_fraction",
+               fmt::format("fills less than two rows of the largest particle ({:.4g} m)", in.d_max));
+  } else {
+    const double w = cfg.real("column.width"), h = cfg.real("column.height");
+    if (in.d_max * 3.0 > std::min(w, h))
+      cfg.fail("dem.diameter_scale",
+               fmt::format("the largest particle ({:.4g} m) needs a column at least 3 diameters "
+                           "wide and high (column.width = {:.4g}, column.height = {:.4g})",
+                           in.d_max, w, h));
+    if (cfg.real("column.floor_length") <= w)
+      cfg.fail("column.floor_length", "must be longer than column.width");
+  }
+  if (dim == 3) {
+    in.thickness = cfg.real("dem.slab_thickness");
+    if (in.thickness == 0.0) in.thickness = 5.0 * in.d_max;
+    if (in.thickness < 1.2 * in.d_max)
+      cfg.fail("dem.slab_thickness",
+               fmt::format("is thinner than 1.2 × the largest particle ({:.4g} m)", in.d_max));
+  }
+
+  in.material = {cfg.real("material.youngs_modulus"), cfg.real("material.poisson_ratio"),
+                 cfg.real("material.solid_density")};
+  in.wall_material = in.material;
+  if (cfg.real("dem.wall_youngs_modulus") > 0.0)
+    in.wall_material.youngs_modulus = cfg.real("dem.wall_youngs_modulus");
+  if (cfg.real("dem.wall_poisson_ratio") >= 0.0)
+    in.wall_material.poisson_ratio = cfg.real("dem.wall_poisson_ratio");
+
+  const std::string& mapping = cfg.string("dem.damping_mapping");
+  const bool linear = cfg.string("dem.normal_model") == "linear";
+  // Linear law: the linear-spring relation is exact for it (without the clamp).
+  auto beta = [&](double e) {
+    return linear ? dem::beta_liggghts(e) : dem::beta_from_restitution(e, mapping);
+  };
+  const double g = 9.81;
+  const double height = in.drum ? 2.0 * cfg.real("drum.radius") : cfg.real("column.height");
+  in.impact_speed = std::sqrt(2.0 * g * height);
+  // Representative contact: two of the smallest particles (shortest contact time).
+  double m, inertia;
+  if (dim == 2)
+    dem::mass_and_inertia<2>(0.5 * in.d_min, in.material.density, cfg.real("dem.rod_length"), m,
+                             inertia);
+  else
+    dem::mass_and_inertia<3>(0.5 * in.d_min, in.material.density, 0.0, m, inertia);
+  const double m_eff = 0.5 * m, r_eff = 0.25 * in.d_min;
+  const double e_star = in.material.youngs_modulus /
+                        (2.0 * (1.0 - in.material.poisson_ratio * in.material.poisson_ratio));
+  // Hertz contact time (elastic): t_c = 2.87 (m*² / (R* E*² v))^{1/5}.
+  const double tc_hertz =
+      2.87 * std::pow(m_eff * m_eff / (r_eff * e_star * e_star * in.impact_speed), 0.2);
+  double kn_linear = cfg.real("dem.linear_stiffness");
+  if (linear && kn_linear == 0.0) kn_linear = m_eff * (M_PI / tc_hertz) * (M_PI / tc_hertz);
+  in.contact_time = linear ? M_PI * std::sqrt(m_eff / kn_linear) : tc_hertz;
+  in.rayleigh_time = rayleigh_time(0.5 * in.d_min, in.material);
+
+  const double mu = cfg.real("dem.friction"), mur = cfg.real("dem.rolling_friction");
+  const double eta = cfg.real("dem.rolling_damping");
+  const double e = cfg.real("dem.restitution");
+  in.run_pp = {mu, mur, eta, beta(e), kn_linear};
+  in.run_wall = in.run_pp;  // (clamp set below for both)
+  if (cfg.real("dem.wall_friction") >= 0.0) in.run_wall.friction = cfg.real("dem.wall_friction");
+  if (cfg.real("dem.wall_rolling_friction") >= 0.0)
+    in.run_wall.rolling_friction = cfg.real("dem.wall_rolling_friction");
+  in.pack_pp = {cfg.real("dem.packing.friction"), cfg.real("dem.packing.rolling_friction"), eta,
+                beta(cfg.real("dem.packing.restitution")), kn_linear};
+  in.run_pp.clamp_normal_force = in.run_wall.clamp_normal_force =
+      cfg.boolean("dem.clamp_normal_force");
+  in.pack_pp.clamp_normal_force = in.run_pp.clamp_normal_force;
+  in.pack_wall = in.pack_pp;
+  return in;
+}
+
+template <int D>
+PlaneWall<D> plane(std::string name, Vec<D> point, Vec<D> normal, std::vector<Vec<D>> outline,
+                   double removal = std::numeric_limits<double>::infinity()) {
+  PlaneWall<D> p;
+  p.name = std::move(name);
+  p.point = point;
+  p.normal = normal;
+  p.outline = std::move(outline);
+  p.removal_time = removal;
+  return p;
+}
+
+template <int D>
+Vec<D> vec(double x, double y, double z = 0.0) {
+  Vec<D> v{};
+  v[0] = x;
+  v[1] = y;
+  if constexpr (D == 3) v[2] = z;
+  return v;
+}
+
+/// A wall outline: the segment a–b in 2D, the quad a–b extruded over z ∈ [0, T] in 3D.
+template <int D>
+std::vector<Vec<D>> outline(double ax, double ay, double bx, double by, double t) {
+  if constexpr (D == 2)
+    return {vec<D>(ax, ay), vec<D>(bx, by)};
+  else
+    return {vec<D>(ax, ay, 0), vec<D>(bx, by, 0), vec<D>(bx, by, t), vec<D>(ax, ay, t)};
+}
+
+template <int D>
+WallSet<D> make_walls(const Config& cfg, const DemInputs& in) {
+  WallSet<D> w;
+  const double t = in.thickness;
+  double x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // extent of the side walls' outline
+  if (in.drum) {
+    DrumWall d;
+    d.present = true;
+    d.radius = cfg.real("drum.radius");
+    d.omega = cfg.real("drum.angular_velocity");
+    d.spin_up = cfg.real("drum.spin_up_time");
+    d.z_min = 0.0;
+    d.z_max = t;
+    w.set_drum(d);
+    x0 = y0 = -d.radius;
+    x1 = y1 = d.radius;
+  } else {
+    const double wd = cfg.real("column.width"), h = cfg.real("column.height");
+    const double l = cfg.real("column.floor_length");
+    const double top = 2.0 * h;
+    w.add_plane(plane<D>("floor", vec<D>(0, 0), vec<D>(0, 1), outline<D>(0, 0, l, 0, t)));
+    w.add_plane(plane<D>("back_wall", vec<D>(0, 0), vec<D>(1, 0), outline<D>(0, 0, 0, top, t)));
+    w.add_plane(plane<D>("end_wall", vec<D>(l, 0), vec<D>(-1, 0), outline<D>(l, 0, l, top, t)));
+    w.add_plane(plane<D>("gate", vec<D>(wd, 0), vec<D>(-1, 0), outline<D>(wd, 0, wd, top, t),
+                         cfg.real("column.gate_removal_time")));
+    x1 = l;
+    y1 = top;
+  }
+  if constexpr (D == 3) {
+    auto quad = [&](double z) {
+      return std::vector<Vec<D>>{vec<D>(x0, y0, z), vec<D>(x1, y0, z), vec<D>(x1, y1, z),
+                                 vec<D>(x0, y1, z)};
+    };
+    w.add_plane(plane<D>("side_front", vec<D>(0, 0, 0), vec<D>(0, 0, 1), quad(0.0)));
+    w.add_plane(plane<D>("side_back", vec<D>(0, 0, t), vec<D>(0, 0, -1), quad(t)));
+  }
+  return w;
+}
+
+template <int D>
+DemSystem<D> make_system(const Config& cfg, const DemInputs& in, bool packing) {
+  DemSettings<D> s;
+  s.time_step = cfg.real("dem.time_step");
+  s.gravity = vec<D>(0.0, -9.81);
+  s.skin = cfg.real("dem.skin") > 0.0 ? cfg.real("dem.skin") : 0.25 * in.d_min;
+  s.normal =
+      cfg.string("dem.normal_model") == "linear" ? dem::NormalModel::Linear : dem::NormalModel::Hertz;
+  s.list = cfg.string("dem.neighbor_list") == "full" ? dem::ListMode::Full : dem::ListMode::Half;
+  s.reorder_interval = static_cast<int>(cfg.integer("dem.reorder_interval"));
+  s.rod_length = cfg.real("dem.rod_length");
+  DemSystem<D> sys(s);
+  const int mat = sys.add_material(in.material);
+  sys.set_pair_settings(mat, mat, packing ? in.pack_pp : in.run_pp);
+  sys.set_wall_settings(mat, in.wall_material, packing ? in.pack_wall : in.run_wall);
+  sys.set_walls(make_walls<D>(cfg, in));
+  return sys;
+}
+
+/// Packs the case (docs/dem.md "Packing").
+template <int D>
+void pack(const Config& cfg, const DemInputs& in, DemSystem<D>& sys) {
+  dem::PackingRequest req;
+  req.drum = in.drum;
+  if (in.drum) {
+    req.radius = cfg.real("drum.radius");
+    req.fill_fraction = cfg.real("drum.fill_fraction");
+  } else {
+    req.width = cfg.real("column.width");
+    req.height = cfg.real("column.height");
+  }
+  req.thickness = in.thickness;
+  req.diameters = in.diameters;
+  req.mass_fractions = in.fractions;
+  req.seed = static_cast<std::uint64_t>(cfg.integer("case.seed"));
+  req.settle.gravity = cfg.real("dem.packing.settle_gravity");
+  req.settle.damping = cfg.real("dem.packing.settle_damping");
+  req.settle.max_time = cfg.real("dem.packing.settle_time");
+  req.settle.rest_speed = cfg.real("dem.packing.rest_speed");
+  req.relax_time = cfg.real("dem.packing.relax_time");
+  req.overfill = cfg.real("dem.packing.overfill");
+  try {
+    dem::pack<D>(sys, req);
+  } catch (const std::runtime_error& e) {
+    throw RunError(std::string("DEM packing: ") + e.what());
+  }
+}
+
+std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+/// Every key that changes the packed state, as text (the run's own contact parameters and
+/// guards do not: packing uses dem.packing.*).
+std::string packing_key(const Config& cfg) {
+  static const std::set<std::string> run_only = {
+      "dem.friction",          "dem.rolling_friction", "dem.restitution",
+      "dem.wall_friction",     "dem.wall_rolling_friction", "dem.accept_time_step",
+      "dem.max_overlap"};
+  std::string key = "granflow-dem-packing-v1\n";
+  for (const char* k : {"case.type", "case.dimension", "case.seed", "column.width", "column.height",
+                        "column.floor_length", "drum.radius", "drum.fill_fraction",
+                        "material.solid_density", "material.youngs_modulus",
+                        "material.poisson_ratio"})
+    key += std::string(k) + "=" + cfg.text(k) + "\n";
+  for (const auto& p : cfg.table())
+    if (p.key.rfind("dem.", 0) == 0 && !run_only.count(p.key))
+      key += p.key + "=" + cfg.text(p.key) + "\n";
+  return key;
+}
+
+template <int D>
+std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_dir) {
+  const DemInputs in = read_inputs(cfg, D);
+  const double dt = cfg.real("dem.time_step");
+  // Time-step guard (docs/dem.md): Δt <= 0.2 T_R and <= t_c / 20.
+  const double limit = std::min(0.2 * in.rayleigh_time, in.contact_time / 20.0);
+  if (dt > limit && !cfg.boolean("dem.accept_time_step"))
+    cfg.fail("dem.time_step",
+             fmt::format("exceeds the safe limit {:.4g} s = min(0.2 × Rayleigh time {:.4g} s, "
+                         "contact time {:.4g} s / 20) of the smallest particles; use a smaller "
+                         "time step or set dem.accept_time_step = true",
+                         limit, in.rayleigh_time, in.contact_time));
+
+  DemSystem<D> run = make_system<D>(cfg, in, false);
+  const std::string key = packing_key(cfg);
+  const std::uint64_t hash = fnv1a(key);
+  std::filesystem::path file;
+  bool loaded = false;
+  if (!cache_dir.empty()) {
+    file = std::filesystem::path(cache_dir) / fmt::format("dem_packing_{:016x}.bin", hash);
+    std::ifstream f(file, std::ios::binary);
+    if (f) {
+      try {
+        BinaryReader r(f);
+        std::string stored;
+        r.get(stored);
+        if (stored == key) {
+          run.load_state(r);
+          loaded = true;
+        }
+      } catch (const RunError&) {
+        loaded = false;  // damaged cache: pack again
+      }
+    }
+  }
+  if (!loaded) {
+    DemSystem<D> packing = make_system<D>(cfg, in, true);
+    pack<D>(cfg, in, packing);
+    std::ostringstream buf;
+    BinaryWriter w(buf);
+    w.put(key);
+    packing.save_state(w);
+    const std::string bytes = buf.str();
+    std::istringstream back(bytes);
+    BinaryReader r(back);
+    std::string stored;
+    r.get(stored);
+    run.load_state(r);  // the run's own contact parameters, the packed state
+    if (!file.empty()) {
+      std::filesystem::create_directories(file.parent_path());
+      write_file_atomic(file, bytes);
+    }
+  }
+
+  dem::HealthLimits<D> lim;
+  lim.max_overlap_ratio = cfg.real("dem.max_overlap");
+  const double pad = 2.0 * in.d_max;
+  if (in.drum) {
+    const double r = cfg.real("drum.radius") + pad;
+    lim.domain_lo = vec<D>(-r, -r, -pad);
+    lim.domain_hi = vec<D>(r, r, in.thickness + pad);
+  } else {
+    lim.domain_lo = vec<D>(-pad, -pad, -pad);
+    lim.domain_hi = vec<D>(cfg.real("column.floor_length") + pad, 50.0 * cfg.real("column.height"),
+                           in.thickness + pad);
+  }
+
+  const auto& p = run.particles();
+  double mass = 0.0;
+  for (double m : p.m) mass += m;
+  std::vector<Quantity> q = {
+      {"particles", static_cast<double>(p.size()), "-", loaded ? "packing read from the cache" : "packed now"},
+      {"total_mass", mass, "kg", D == 2 ? "rods of length dem.rod_length" : ""},
+      {"smallest_diameter", in.d_min, "m", "after dem.diameter_scale"},
+      {"largest_diameter", in.d_max, "m", "after dem.diameter_scale"},
+      {"impact_speed", in.impact_speed, "m/s", "representative: sqrt(2 g H)"},
+      {"contact_time", in.contact_time, "s",
+       fmt::format("{} contact of two smallest particles; dt / t_c = {:.3g}",
+                   cfg.string("dem.normal_model"), dt / in.contact_time)},
+      {"rayleigh_time", in.rayleigh_time, "s", fmt::format("smallest particle; dt / T_R = {:.3g}", dt / in.rayleigh_time)},
+      {"time_step", dt, "s", fmt::format("limit {:.4g} s = min(0.2 T_R, t_c/20); dt / limit = {:.3g}", limit, dt / limit)},
+      {"damping_beta", in.run_pp.beta, "-",
+       fmt::format("from e = {} with the {} mapping", cfg.real("dem.restitution"),
+                   cfg.string("dem.normal_model") == "linear" ? "linear" : cfg.string("dem.damping_mapping"))},
+  };
+  if (D == 3) q.push_back({"slab_thickness", in.thickness, "m", "walled in z"});
+  return std::make_unique<dem::DemSimulation<D>>(std::move(run), lim, std::move(q));
+}
+
+}  // namespace
+
+std::unique_ptr<Simulation> make_dem_simulation(const Config& cfg,
+                                                const std::string& packing_cache_dir) {
+  if (cfg.integer("case.dimension") == 3) return build<3>(cfg, packing_cache_dir);
+  return build<2>(cfg, packing_cache_dir);
+}
+
+}  // namespace granflow

@@ -1,0 +1,20 @@
+#pragma once
+// Builds a DEM simulation of one of the paper's cases from a validated Config.
+#include <memory>
+#include <string>
+
+#include "granflow/config/config.hpp"
+#include "granflow/core/simulation.hpp"
+
+namespace granflow {
+
+/// The [dem] keys.
+ParameterTable dem_parameters();
+
+/// Builds the DEM scene (walls, packed particles) for cfg's case. The packed state is cached in
+/// `packing_cache_dir` (keyed by everything that affects packing) so a study packs only once.
+/// Throws InputError for inconsistent settings (e.g. particles larger than the container).
+std::unique_ptr<Simulation> make_dem_simulation(const Config& cfg,
+                                                const std::string& packing_cache_dir);
+
+}  // namespace granflow

@@ -1,0 +1,52 @@
+#pragma once
+// The interface between the run driver and a method (DEM or SPH). Virtual at this level only:
+// one call per step, never inside a particle loop.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "granflow/core/binary_io.hpp"
+#include "granflow/core/frame.hpp"
+
+namespace granflow {
+
+/// A named number for logs, `granflow check` and summary.json.
+struct Quantity {
+  std::string name;
+  double value;
+  std::string unit;
+  std::string note;  // e.g. "Δt / Hertz contact time = 0.02"
+};
+
+class Simulation {
+ public:
+  virtual ~Simulation() = default;
+
+  virtual std::string method() const = 0;  // "dem" or "sph"
+  virtual int dimension() const = 0;
+  virtual std::size_t particle_count() const = 0;
+  virtual double time() const = 0;
+  virtual std::int64_t step_index() const = 0;
+  virtual double time_step() const = 0;
+
+  /// Advances one time step.
+  virtual void step() = 0;
+
+  virtual ParticleFrame particles() const = 0;
+  virtual WallFrame walls() const = 0;
+
+  /// Derived quantities for `granflow check` (masses, time step vs stability limits, ...).
+  virtual std::vector<Quantity> derived_quantities() const = 0;
+  /// Run diagnostics for the log (energies, contact count, maximum overlap, ...).
+  virtual std::vector<Quantity> diagnostics() const = 0;
+  /// A description of the first non-finite or absurd value (blow-up), or nothing if healthy.
+  virtual std::optional<std::string> health_problem() const = 0;
+
+  /// Every piece of state needed to continue the run bit for bit.
+  virtual void save_state(BinaryWriter& out) const = 0;
+  virtual void load_state(BinaryReader& in) = 0;
+};
+
+}  // namespace granflow

@@ -1,0 +1,75 @@
+#include "granflow/dem/dem_simulation.hpp"
+
+#include <fmt/format.h>
+
+namespace granflow::dem {
+
+template <int D>
+ParticleFrame DemSimulation<D>::particles() const {
+  const auto& p = sys_.particles();
+  const std::size_t n = p.size();
+  ParticleFrame f;
+  f.dimension = D;
+  f.time = sys_.time();
+  f.positions.resize(n);
+  f.extents.assign(p.r.begin(), p.r.end());
+  Field vel{"velocity", 3, std::vector<double>(3 * n)};
+  Field ang{"angular_velocity", 3, std::vector<double>(3 * n)};
+  Field rad{"radius", 1, std::vector<double>(p.r.begin(), p.r.end())};
+  Field id{"id", 1, std::vector<double>(n)};
+  for (std::size_t i = 0; i < n; ++i) {
+    f.positions[i] = to3(p.x[i]);
+    const auto v = to3(p.v[i]);
+    const Vec3 w = rot_to3(p.w[i]);
+    for (int k = 0; k < 3; ++k) {
+      vel.values[3 * i + k] = v[k];
+      ang.values[3 * i + k] = w[k];
+    }
+    id.values[i] = p.id[i];
+  }
+  f.fields = {std::move(vel), std::move(ang), std::move(rad), std::move(id)};
+  return f;
+}
+
+template <int D>
+std::vector<Quantity> DemSimulation<D>::diagnostics() const {
+  const ContactStats c = sys_.contact_stats();
+  return {
+      {"kinetic_energy", sys_.kinetic_energy(), "J", D == 2 ? "translational, rods of length L" : ""},
+      {"rotational_energy", sys_.rotational_energy(), "J", ""},
+      {"max_overlap_ratio", c.max_overlap_ratio, "-", "max overlap / smaller diameter"},
+      {"contacts", static_cast<double>(c.contacts), "-", "particle-particle + particle-wall"},
+      {"list_builds", static_cast<double>(sys_.list_builds()), "-", "Verlet list rebuilds"},
+  };
+}
+
+template <int D>
+std::optional<std::string> DemSimulation<D>::health_problem() const {
+  const auto& p = sys_.particles();
+  const auto where = [&](std::size_t i, const std::string& what) {
+    return fmt::format("DEM step {} (t = {:.6g} s): particle id {}: {}", sys_.step_index(),
+                       sys_.time(), p.id[i], what);
+  };
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (int k = 0; k < D; ++k) {
+      if (!std::isfinite(p.x[i][k])) return where(i, "position is not finite");
+      if (!std::isfinite(p.v[i][k])) return where(i, "velocity is not finite");
+      if (p.x[i][k] < limits_.domain_lo[k] || p.x[i][k] > limits_.domain_hi[k])
+        return where(i, fmt::format("left the domain: x[{}] = {:.6g} m outside [{:.6g}, {:.6g}]",
+                                    k, p.x[i][k], limits_.domain_lo[k], limits_.domain_hi[k]));
+    }
+    if (!std::isfinite(rot_norm(p.w[i]))) return where(i, "angular velocity is not finite");
+  }
+  const ContactStats c = sys_.contact_stats();
+  if (c.max_overlap_ratio > limits_.max_overlap_ratio)
+    return fmt::format(
+        "DEM step {} (t = {:.6g} s): maximum overlap / diameter = {:.3g} exceeds {:.3g} "
+        "(time step too large or particles too soft)",
+        sys_.step_index(), sys_.time(), c.max_overlap_ratio, limits_.max_overlap_ratio);
+  return std::nullopt;
+}
+
+template class DemSimulation<2>;
+template class DemSimulation<3>;
+
+}  // namespace granflow::dem

@@ -1,0 +1,524 @@
+#include "granflow/dem/dem_system.hpp"
+
+#include <numeric>
+
+namespace granflow::dem {
+
+PairParams make_pair_params(const Material& a, const Material& b, const ContactSettings& s) {
+  // PHYSICS.md §1 Effective properties (an infinite modulus contributes nothing).
+  auto inv_e = [](const Material& m) {
+    return std::isinf(m.youngs_modulus)
+               ? 0.0
+               : (1.0 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus;
+  };
+  auto inv_g = [](const Material& m) {
+    return std::isinf(m.youngs_modulus)
+               ? 0.0
+               : 2.0 * (2.0 - m.poisson_ratio) * (1.0 + m.poisson_ratio) / m.youngs_modulus;
+  };
+  PairParams p;
+  p.hertz.e_star = 1.0 / (inv_e(a) + inv_e(b));
+  p.hertz.g_star = 1.0 / (inv_g(a) + inv_g(b));
+  p.hertz.damping = -2.0 * std::sqrt(5.0 / 6.0) * s.beta;
+  p.hertz.clamp = p.linear.clamp = s.clamp_normal_force;
+  p.linear.kn = s.linear_stiffness;
+  // Linear law: k_t/k_n = 4G*/E*, the Hertz–Mindlin ratio k_t/S_n at equal overlap.
+  p.linear.kt_ratio = 4.0 * p.hertz.g_star / p.hertz.e_star;
+  p.linear.damping = -2.0 * s.beta;
+  p.tangential.mu = s.friction;
+  p.rolling.mu_r = s.rolling_friction;
+  p.rolling.eta_r = s.rolling_damping;
+  return p;
+}
+
+template <int D>
+void DemSystem<D>::remove_if_not(const std::vector<bool>& keep) {
+  const int nw = walls_.count();
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    if (!keep[i]) continue;
+    p_.x[k] = p_.x[i];
+    p_.v[k] = p_.v[i];
+    p_.f[k] = p_.f[i];
+    p_.w[k] = p_.w[i];
+    p_.t[k] = p_.t[i];
+    p_.r[k] = p_.r[i];
+    p_.m[k] = p_.m[i];
+    p_.inv_m[k] = p_.inv_m[i];
+    p_.inv_i[k] = p_.inv_i[i];
+    p_.inv_roll[k] = p_.inv_roll[i];
+    p_.id[k] = p_.id[i];
+    p_.mat[k] = p_.mat[i];
+    for (int w = 0; w < nw; ++w) wall_hist_[k * nw + w] = wall_hist_[i * nw + w];
+    ++k;
+  }
+  for (auto* a : {&p_.x, &p_.v, &p_.f}) a->resize(k);
+  for (auto* a : {&p_.w, &p_.t}) a->resize(k);
+  for (auto* a : {&p_.r, &p_.m, &p_.inv_m, &p_.inv_i, &p_.inv_roll}) a->resize(k);
+  p_.id.resize(k);
+  p_.mat.resize(k);
+  wall_hist_.resize(k * nw);
+  offsets_.clear();
+  old_offsets_.clear();
+  invalidate();
+}
+
+template <int D>
+void DemSystem<D>::step() {
+  if (!forces_valid_) {
+    rebuild();
+    compute_forces();
+  }
+  const double dt = s_.time_step, h = 0.5 * dt;
+  const double drag = s_.viscous_damping;
+  const Vec<D> g = s_.gravity;
+  const auto n = static_cast<std::int64_t>(p_.size());
+  const double half_skin2 = 0.25 * s_.skin * s_.skin;
+  int moved = 0;
+  // Half kick and drift (velocity Verlet, PHYSICS.md §1), and the displacement check.
+#pragma omp parallel for num_threads(threads()) reduction(| : moved) schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    p_.v[i] += (p_.f[i] * p_.inv_m[i] + g - drag * p_.v[i]) * h;
+    p_.w[i] += p_.t[i] * (p_.inv_i[i] * h);
+    p_.x[i] += p_.v[i] * dt;
+    if (list_valid_ && norm2(p_.x[i] - x_build_[i]) > half_skin2) moved = 1;
+  }
+  time_ += dt;
+  if (moved || !list_valid_) rebuild();
+  compute_forces();
+#pragma omp parallel for num_threads(threads()) schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    p_.v[i] += (p_.f[i] * p_.inv_m[i] + g - drag * p_.v[i]) * h;
+    p_.w[i] += p_.t[i] * (p_.inv_i[i] * h);
+  }
+  ++step_;
+}
+
+template <class T>
+static void permute(std::vector<T>& a, const std::vector<std::uint32_t>& perm,
+                    std::vector<T>& scratch) {
+  scratch.resize(a.size());
+  for (std::size_t k = 0; k < perm.size(); ++k) scratch[k] = a[perm[k]];
+  a.swap(scratch);
+}
+
+template <int D>
+void DemSystem<D>::reorder() {
+  // Locality: particles sorted by cell (PHYSICS-independent; ids stay stable).
+  double rmax = 0.0;
+  for (double r : p_.r) rmax = std::max(rmax, r);
+  grid_.build(p_.x, 2.0 * rmax + s_.skin);
+  const auto& order = grid_.points_in_cell_order();
+  perm_.assign(order.begin(), order.end());
+  permute(p_.x, perm_, scratch_v_);
+  permute(p_.v, perm_, scratch_v_);
+  permute(p_.f, perm_, scratch_v_);
+  permute(p_.w, perm_, scratch_r_);
+  permute(p_.t, perm_, scratch_r_);
+  permute(p_.r, perm_, scratch_d_);
+  permute(p_.m, perm_, scratch_d_);
+  permute(p_.inv_m, perm_, scratch_d_);
+  permute(p_.inv_i, perm_, scratch_d_);
+  permute(p_.inv_roll, perm_, scratch_d_);
+  permute(p_.id, perm_, scratch_u_);
+  permute(p_.mat, perm_, scratch_m_);
+  const int nw = walls_.count();
+  scratch_h_.resize(wall_hist_.size());
+  for (std::size_t k = 0; k < perm_.size(); ++k)
+    for (int w = 0; w < nw; ++w) scratch_h_[k * nw + w] = wall_hist_[perm_[k] * nw + w];
+  wall_hist_.swap(scratch_h_);
+  prev_index_.assign(perm_.begin(), perm_.end());
+}
+
+template <int D>
+void DemSystem<D>::rebuild() {
+  const std::size_t n = p_.size();
+  const bool have_old = offsets_.size() == n + 1;
+  std::swap(offsets_, old_offsets_);
+  std::swap(nbr_id_, old_nbr_id_);
+  std::swap(hist_, old_hist_);
+  if (!have_old) old_offsets_.clear();
+  const bool do_reorder =
+      force_reorder_ || (s_.reorder_interval > 0 && builds_ % s_.reorder_interval == 0);
+  force_reorder_ = false;
+  if (do_reorder) {
+    reorder();
+  } else {
+    prev_index_.resize(n);
+    std::iota(prev_index_.begin(), prev_index_.end(), 0u);
+  }
+  double rmax = 0.0;
+  for (double r : p_.r) rmax = std::max(rmax, r);
+  grid_.build(p_.x, 2.0 * rmax + s_.skin);
+  const bool half = s_.list == ListMode::Half;
+  const double skin = s_.skin;
+  const auto ni = static_cast<std::int64_t>(n);
+  count_.resize(n + 1);
+  // Pass 1: count neighbours within R_i + R_j + skin.
+#pragma omp parallel for num_threads(threads()) schedule(static)
+  for (std::int64_t i = 0; i < ni; ++i) {
+    std::uint32_t c = 0;
+    const Vec<D> xi = p_.x[i];
+    const double ri = p_.r[i];
+    grid_.for_each_near(xi, [&](std::uint32_t j) {
+      if (half ? j <= i : j == i) return;
+      const double cut = ri + p_.r[j] + skin;
+      if (norm2(xi - p_.x[j]) < cut * cut) ++c;
+    });
+    count_[i] = c;
+  }
+  offsets_.resize(n + 1);
+  offsets_[0] = 0;
+  for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] = offsets_[i] + count_[i];
+  const std::size_t total = offsets_[n];
+  nbr_.resize(total);
+  nbr_id_.resize(total);
+  hist_.resize(total);
+  const bool carry = !old_offsets_.empty();
+  // Pass 2: fill, carrying each contact's history over by partner id.
+#pragma omp parallel for num_threads(threads()) schedule(static)
+  for (std::int64_t i = 0; i < ni; ++i) {
+    std::uint32_t k = offsets_[i];
+    const Vec<D> xi = p_.x[i];
+    const double ri = p_.r[i];
+    grid_.for_each_near(xi, [&](std::uint32_t j) {
+      if (half ? j <= i : j == i) return;
+      const double cut = ri + p_.r[j] + skin;
+      if (norm2(xi - p_.x[j]) >= cut * cut) return;
+      nbr_[k] = j;
+      nbr_id_[k] = p_.id[j];
+      ContactHistory<D> h{};
+      if (carry) {
+        bool found = false;
+        const std::uint32_t oi = prev_index_[i];
+        for (std::uint32_t q = old_offsets_[oi]; q < old_offsets_[oi + 1]; ++q)
+          if (old_nbr_id_[q] == p_.id[j]) {
+            h = old_hist_[q];
+            found = true;
+            break;
+          }
+        if (!found && half) {
+          // In a half list the pair may have been stored in j's row, seen from j: negate.
+          const std::uint32_t oj = prev_index_[j];
+          for (std::uint32_t q = old_offsets_[oj]; q < old_offsets_[oj + 1]; ++q)
+            if (old_nbr_id_[q] == p_.id[i]) {
+              h.xi = -old_hist_[q].xi;
+              h.mk = -old_hist_[q].mk;
+              break;
+            }
+        }
+      }
+      hist_[k] = h;
+      ++k;
+    });
+  }
+  x_build_.assign(p_.x.begin(), p_.x.end());
+  list_valid_ = true;
+  ++builds_;
+}
+
+template <int D>
+template <class Law>
+bool DemSystem<D>::pair_force(std::size_t i, std::size_t j, ContactHistory<D>& h, Vec<D>& f,
+                              Rot<D>& ti, Rot<D>& tj) const {
+  // PHYSICS.md §1 Contact geometry: n from j to i, overlap δ = R_i + R_j − |x_i − x_j|.
+  const Vec<D> d = p_.x[i] - p_.x[j];
+  const double r2 = norm2(d);
+  const double rs = p_.r[i] + p_.r[j];
+  if (r2 >= rs * rs) {
+    h = ContactHistory<D>{};  // contact open: history zeroed
+    return false;
+  }
+  const double dist = std::sqrt(r2);
+  const Vec<D> n = d * (1.0 / dist);
+  const double ri = p_.r[i], rj = p_.r[j];
+  const Vec<D> vrel = p_.v[i] - p_.v[j] - cross(ri * p_.w[i] + rj * p_.w[j], n);
+  const Rot<D> wrel = p_.w[i] - p_.w[j];
+  const double r_eff = ri * rj / rs;
+  const double m_eff = p_.m[i] * p_.m[j] / (p_.m[i] + p_.m[j]);
+  const double i_r = 1.0 / (p_.inv_roll[i] + p_.inv_roll[j]);
+  const PairParams& pp = pair_[p_.mat[i] * materials_.size() + p_.mat[j]];
+  const ContactForce<D> c = resolve_contact<Law, D>(pp, n, rs - dist, vrel, wrel, r_eff, m_eff,
+                                                    i_r, s_.time_step, h);
+  f = c.force;
+  // Each particle's own lever arm (PHYSICS.md §1 erratum): −R_i n on i, +R_j n on j.
+  const Rot<D> nxft = cross(n, c.ft);
+  ti = -ri * nxft + c.roll;
+  tj = -rj * nxft - c.roll;
+  return true;
+}
+
+template <int D>
+template <class Law>
+void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t) {
+  const int nw = walls_.count();
+  for (int w = 0; w < nw; ++w) {
+    ContactHistory<D>& h = wall_hist_[i * nw + w];
+    WallContact<D> c;
+    if (!walls_.query(w, p_.x[i], p_.r[i], time_, c)) {
+      h = ContactHistory<D>{};
+      continue;
+    }
+    const double ri = p_.r[i];
+    // The wall's velocity at the contact point enters v_rel (R_j ω_j of a particle).
+    const Vec<D> vrel = p_.v[i] - c.velocity - cross(ri * p_.w[i], c.normal);
+    const Rot<D> wrel = p_.w[i] - c.omega;
+    const ContactForce<D> cf =
+        resolve_contact<Law, D>(wall_[p_.mat[i]], c.normal, ri - c.distance, vrel, wrel, ri,
+                                p_.m[i], 1.0 / p_.inv_roll[i], s_.time_step, h);
+    f += cf.force;
+    t += -ri * cross(c.normal, cf.ft) + cf.roll;
+  }
+}
+
+template <int D>
+void DemSystem<D>::compute_forces() {
+  if (s_.normal == NormalModel::Hertz)
+    compute_forces_with<HertzNormal>();
+  else
+    compute_forces_with<LinearNormal>();
+  forces_valid_ = true;
+}
+
+template <int D>
+template <class Law>
+void DemSystem<D>::compute_forces_with() {
+  const std::size_t n = p_.size();
+  const auto ni = static_cast<std::int64_t>(n);
+  const int nt = threads();
+  if (s_.list == ListMode::Full) {
+#pragma omp parallel for num_threads(nt) schedule(static)
+    for (std::int64_t i = 0; i < ni; ++i) {
+      Vec<D> fi{};
+      Rot<D> ti{};
+      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+        Vec<D> f;
+        Rot<D> a, b;
+        if (pair_force<Law>(i, nbr_[k], hist_[k], f, a, b)) {
+          fi += f;
+          ti += a;
+        }
+      }
+      wall_forces<Law>(i, fi, ti);
+      p_.f[i] = fi;
+      p_.t[i] = ti;
+    }
+    return;
+  }
+  if (nt == 1) {
+    std::fill(p_.f.begin(), p_.f.end(), Vec<D>{});
+    std::fill(p_.t.begin(), p_.t.end(), Rot<D>{});
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec<D> fi{};
+      Rot<D> ti{};
+      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+        const std::uint32_t j = nbr_[k];
+        Vec<D> f;
+        Rot<D> a, b;
+        if (pair_force<Law>(i, j, hist_[k], f, a, b)) {
+          fi += f;
+          ti += a;
+          p_.f[j] -= f;
+          p_.t[j] += b;
+        }
+      }
+      wall_forces<Law>(i, fi, ti);
+      p_.f[i] += fi;
+      p_.t[i] += ti;
+    }
+    return;
+  }
+  // Half list on several threads: each thread accumulates into its own buffer.
+  f_tl_.resize(n * nt);
+  t_tl_.resize(n * nt);
+#pragma omp parallel num_threads(nt)
+  {
+    const int tid = omp_get_thread_num();
+    Vec<D>* fb = f_tl_.data() + n * tid;
+    Rot<D>* tb = t_tl_.data() + n * tid;
+    std::fill(fb, fb + n, Vec<D>{});
+    std::fill(tb, tb + n, Rot<D>{});
+#pragma omp for schedule(static)
+    for (std::int64_t i = 0; i < ni; ++i) {
+      Vec<D> fi{};
+      Rot<D> ti{};
+      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+        const std::uint32_t j = nbr_[k];
+        Vec<D> f;
+        Rot<D> a, b;
+        if (pair_force<Law>(i, j, hist_[k], f, a, b)) {
+          fi += f;
+          ti += a;
+          fb[j] -= f;
+          tb[j] += b;
+        }
+      }
+      wall_forces<Law>(i, fi, ti);
+      fb[i] += fi;
+      tb[i] += ti;
+    }
+#pragma omp for schedule(static)
+    for (std::int64_t i = 0; i < ni; ++i) {
+      Vec<D> fs{};
+      Rot<D> ts{};
+      for (int t = 0; t < nt; ++t) {
+        fs += f_tl_[n * t + i];
+        ts += t_tl_[n * t + i];
+      }
+      p_.f[i] = fs;
+      p_.t[i] = ts;
+    }
+  }
+}
+
+template <int D>
+ContactHistory<D> DemSystem<D>::pair_history(std::uint32_t a, std::uint32_t b) const {
+  if (offsets_.size() != p_.size() + 1) return {};
+  const std::size_t ia = index_of(a), ib = index_of(b);
+  for (std::uint32_t k = offsets_[ia]; k < offsets_[ia + 1]; ++k)
+    if (nbr_id_[k] == b) return hist_[k];
+  for (std::uint32_t k = offsets_[ib]; k < offsets_[ib + 1]; ++k)
+    if (nbr_id_[k] == a) {
+      ContactHistory<D> h = hist_[k];
+      h.xi = -h.xi;
+      h.mk = -h.mk;
+      return h;
+    }
+  return {};
+}
+
+template <int D>
+ContactStats DemSystem<D>::contact_stats() const {
+  ContactStats s;
+  if (offsets_.size() != p_.size() + 1) return s;
+  std::size_t pairs = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+      const std::uint32_t j = nbr_[k];
+      const double delta = p_.r[i] + p_.r[j] - norm(p_.x[i] - p_.x[j]);
+      if (delta > 0.0) {
+        ++pairs;
+        s.max_overlap_ratio =
+            std::max(s.max_overlap_ratio, delta / (2.0 * std::min(p_.r[i], p_.r[j])));
+      }
+    }
+    for (int w = 0; w < walls_.count(); ++w) {
+      WallContact<D> c;
+      if (walls_.query(w, p_.x[i], p_.r[i], time_, c)) {
+        ++s.contacts;
+        s.max_overlap_ratio = std::max(s.max_overlap_ratio, (p_.r[i] - c.distance) / (2 * p_.r[i]));
+      }
+    }
+  }
+  s.contacts += s_.list == ListMode::Full ? pairs / 2 : pairs;
+  return s;
+}
+
+template <int D>
+double DemSystem<D>::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p_.size(); ++i) e += 0.5 * p_.m[i] * norm2(p_.v[i]);
+  return e;
+}
+
+template <int D>
+double DemSystem<D>::rotational_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    if constexpr (D == 2)
+      e += 0.5 * p_.w[i] * p_.w[i] / p_.inv_i[i];
+    else
+      e += 0.5 * norm2(p_.w[i]) / p_.inv_i[i];
+  }
+  return e;
+}
+
+template <int D>
+double DemSystem<D>::potential_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p_.size(); ++i) e -= p_.m[i] * dot(s_.gravity, p_.x[i]);
+  return e;
+}
+
+template <int D>
+std::size_t DemSystem<D>::memory_bytes() const {
+  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  std::size_t s = b(p_.x) + b(p_.v) + b(p_.f) + b(p_.w) + b(p_.t) + b(p_.r) + b(p_.m) +
+                  b(p_.inv_m) + b(p_.inv_i) + b(p_.inv_roll) + b(p_.id) + b(p_.mat);
+  s += b(offsets_) + b(nbr_) + b(nbr_id_) + b(old_offsets_) + b(old_nbr_id_) + b(hist_) +
+       b(old_hist_) + b(prev_index_) + b(perm_) + b(count_) + b(x_build_) + b(wall_hist_) +
+       b(f_tl_) + b(t_tl_) + b(scratch_v_) + b(scratch_r_) + b(scratch_d_) + b(scratch_u_) +
+       b(scratch_m_) + b(scratch_h_);
+  return s;
+}
+
+template <int D>
+void DemSystem<D>::save_state(BinaryWriter& out) const {
+  out.tag("dem_system");
+  out.put<std::int32_t>(D);
+  out.put(time_);
+  out.put(step_);
+  out.put(builds_);
+  out.put(next_id_);
+  out.put<std::uint8_t>(list_valid_);
+  out.put<std::uint8_t>(forces_valid_);
+  out.put(p_.x);
+  out.put(p_.v);
+  out.put(p_.f);
+  out.put(p_.w);
+  out.put(p_.t);
+  out.put(p_.r);
+  out.put(p_.m);
+  out.put(p_.inv_m);
+  out.put(p_.inv_i);
+  out.put(p_.inv_roll);
+  out.put(p_.id);
+  out.put(p_.mat);
+  out.tag("dem_lists");
+  out.put(offsets_);
+  out.put(nbr_);
+  out.put(nbr_id_);
+  out.put(hist_);
+  out.put(x_build_);
+  out.put(wall_hist_);
+}
+
+template <int D>
+void DemSystem<D>::load_state(BinaryReader& in) {
+  in.expect_tag("dem_system");
+  if (in.get<std::int32_t>() != D) throw RunError("checkpoint has another dimension");
+  in.get(time_);
+  in.get(step_);
+  in.get(builds_);
+  in.get(next_id_);
+  list_valid_ = in.get<std::uint8_t>() != 0;
+  forces_valid_ = in.get<std::uint8_t>() != 0;
+  in.get(p_.x);
+  in.get(p_.v);
+  in.get(p_.f);
+  in.get(p_.w);
+  in.get(p_.t);
+  in.get(p_.r);
+  in.get(p_.m);
+  in.get(p_.inv_m);
+  in.get(p_.inv_i);
+  in.get(p_.inv_roll);
+  in.get(p_.id);
+  in.get(p_.mat);
+  in.expect_tag("dem_lists");
+  in.get(offsets_);
+  in.get(nbr_);
+  in.get(nbr_id_);
+  in.get(hist_);
+  in.get(x_build_);
+  in.get(wall_hist_);
+  for (auto m : p_.mat)
+    if (m >= materials_.size()) throw RunError("checkpoint names an unknown DEM material");
+  if (wall_hist_.size() != p_.size() * walls_.count())
+    throw RunError("checkpoint does not match the case's walls");
+}
+
+template class DemSystem<2>;
+template class DemSystem<3>;
+
+}  // namespace granflow::dem

@@ -1,0 +1,217 @@
+#pragma once
+// The DEM engine for D = 2 (disks/rods) and 3 (spheres): velocity Verlet (PHYSICS.md §1),
+// a cell grid + Verlet list with a skin in CSR layout, contact history carried across list
+// rebuilds and particle reordering by partner id, walls, OpenMP over particles.
+//
+// Lists: `Half` stores each pair once (row of the lower index) and writes both particles'
+// forces (serial, or per-thread force buffers summed afterwards); `Full` stores each pair in
+// both rows and each particle sums its own row only. The contact kernel is exactly
+// antisymmetric in (i, j), so the two copies of a contact's history stay exact opposites and
+// a Full-list run is bit-identical for any thread count.
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "granflow/core/binary_io.hpp"
+#include "granflow/core/vec.hpp"
+#include "granflow/dem/contact/contact.hpp"
+#include "granflow/dem/particles.hpp"
+#include "granflow/geometry/walls.hpp"
+#include "granflow/neighbor/cell_grid.hpp"
+
+namespace granflow::dem {
+
+enum class NormalModel { Hertz, Linear };
+enum class ListMode { Half, Full };
+
+struct Material {
+  double youngs_modulus = 0.0;  // Pa (infinity: rigid, e.g. a rigid wall)
+  double poisson_ratio = 0.0;
+  double density = 0.0;  // kg/m^3
+};
+
+/// The contact settings of a pair of materials (or material and walls).
+struct ContactSettings {
+  double friction = 0.0;         // μ_s
+  double rolling_friction = 0.0;  // μ_r
+  double rolling_damping = 0.3;   // η_r
+  double beta = 0.0;              // damping parameter from e (restitution.hpp), <= 0
+  double linear_stiffness = 0.0;  // k_n for the linear law, N/m
+  bool clamp_normal_force = true;  // F_n >= 0 (PHYSICS.md §1); false: attraction allowed
+};
+
+/// PHYSICS.md §1 Effective properties: E*, G* from both materials (an infinite E drops out).
+PairParams make_pair_params(const Material& a, const Material& b, const ContactSettings& s);
+
+template <int D>
+struct DemSettings {
+  double time_step = 1e-5;
+  Vec<D> gravity{};
+  double skin = 1e-4;  // Verlet skin, m
+  NormalModel normal = NormalModel::Hertz;
+  ListMode list = ListMode::Half;
+  int threads = 0;               // 0: OpenMP default
+  int reorder_interval = 10;     // reorder particles by cell every this many list rebuilds
+  double rod_length = 0.05;      // 2D only: disk = rod of this length
+  double viscous_damping = 0.0;  // 1/s; a global drag −c v, used only while packing
+};
+
+struct ContactStats {
+  std::size_t contacts = 0;       // particle–particle + particle–wall
+  double max_overlap_ratio = 0.0;  // max δ / (2 min(R_i, R_j))
+};
+
+template <int D>
+class DemSystem {
+ public:
+  explicit DemSystem(const DemSettings<D>& s = {}) : s_(s) {}
+
+  // --- set-up -------------------------------------------------------------------------------
+  int add_material(const Material& m) {
+    materials_.push_back(m);
+    pair_.resize(materials_.size() * materials_.size());
+    wall_.resize(materials_.size());
+    return static_cast<int>(materials_.size()) - 1;
+  }
+  void set_pair_settings(int a, int b, const ContactSettings& c) {
+    const auto n = materials_.size();
+    pair_[a * n + b] = pair_[b * n + a] = make_pair_params(materials_[a], materials_[b], c);
+  }
+  void set_wall_settings(int a, const Material& wall, const ContactSettings& c) {
+    wall_[a] = make_pair_params(materials_[a], wall, c);
+  }
+  void set_walls(const WallSet<D>& w) {
+    walls_ = w;
+    wall_hist_.assign(p_.size() * walls_.count(), {});
+  }
+  /// Adds a particle; returns its stable id.
+  std::uint32_t add_particle(const Vec<D>& x, double radius, int material, const Vec<D>& v = {},
+                             const Rot<D>& w = {}) {
+    double m, inertia;
+    mass_and_inertia<D>(radius, materials_.at(material).density, s_.rod_length, m, inertia);
+    p_.x.push_back(x);
+    p_.v.push_back(v);
+    p_.f.push_back({});
+    p_.w.push_back(w);
+    p_.t.push_back({});
+    p_.r.push_back(radius);
+    p_.m.push_back(m);
+    p_.inv_m.push_back(1.0 / m);
+    p_.inv_i.push_back(1.0 / inertia);
+    p_.inv_roll.push_back(1.0 / (inertia + m * radius * radius));
+    p_.id.push_back(next_id_);
+    p_.mat.push_back(static_cast<std::uint8_t>(material));
+    for (int k = 0; k < walls_.count(); ++k) wall_hist_.push_back({});
+    invalidate();
+    return next_id_++;
+  }
+  /// Removes the particles with keep[i] == false (trimming a packing). Particle–particle
+  /// history is dropped (the list is rebuilt); wall history is kept.
+  void remove_if_not(const std::vector<bool>& keep);
+  /// Zeroes all velocities and angular velocities.
+  void stop_motion() {
+    std::fill(p_.v.begin(), p_.v.end(), Vec<D>{});
+    std::fill(p_.w.begin(), p_.w.end(), Rot<D>{});
+  }
+  DemSettings<D>& settings() { return s_; }
+  const DemSettings<D>& settings() const { return s_; }
+  void set_time(double t) { time_ = t; }
+  /// Time and step index back to zero (after packing, the run starts at t = 0).
+  void reset_clock() {
+    time_ = 0.0;
+    step_ = 0;
+  }
+
+  // --- running ------------------------------------------------------------------------------
+  void step();
+
+  // --- state --------------------------------------------------------------------------------
+  const Particles<D>& particles() const { return p_; }
+  Particles<D>& particles_mutable() { return p_; }
+  const WallSet<D>& walls() const { return walls_; }
+  double time() const { return time_; }
+  std::int64_t step_index() const { return step_; }
+  std::size_t size() const { return p_.size(); }
+  std::int64_t list_builds() const { return builds_; }
+  /// Index of the particle with stable id `id` (linear search; tests and set-up only).
+  std::size_t index_of(std::uint32_t id) const {
+    return static_cast<std::size_t>(std::find(p_.id.begin(), p_.id.end(), id) - p_.id.begin());
+  }
+  /// History of the contact between the particles with ids a and b, as seen from a
+  /// (zero if none). For tests.
+  ContactHistory<D> pair_history(std::uint32_t a, std::uint32_t b) const;
+  const ContactHistory<D>& wall_history(std::size_t i, int w) const {
+    return wall_hist_[i * walls_.count() + w];
+  }
+  ContactStats contact_stats() const;
+  double kinetic_energy() const;
+  double rotational_energy() const;
+  double potential_energy() const;  // −Σ m g·x
+  /// Bytes held by the particle and list arrays (capacity).
+  std::size_t memory_bytes() const;
+  void save_state(BinaryWriter& out) const;
+  void load_state(BinaryReader& in);
+
+  /// Forces a list rebuild at the next step (and a reorder if `reorder`).
+  void force_rebuild(bool reorder) {
+    list_valid_ = false;
+    force_reorder_ = reorder;
+  }
+
+ private:
+  void invalidate() {
+    list_valid_ = false;
+    forces_valid_ = false;
+  }
+  void rebuild();
+  void reorder();
+  void compute_forces();
+  template <class Law>
+  void compute_forces_with();
+  template <class Law>
+  bool pair_force(std::size_t i, std::size_t j, ContactHistory<D>& h, Vec<D>& f, Rot<D>& ti,
+                  Rot<D>& tj) const;
+  template <class Law>
+  void wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t);
+  int threads() const { return s_.threads > 0 ? s_.threads : omp_get_max_threads(); }
+
+  DemSettings<D> s_;
+  std::vector<Material> materials_;
+  std::vector<PairParams> pair_;  // materials × materials
+  std::vector<PairParams> wall_;  // per particle material
+  Particles<D> p_;
+  WallSet<D> walls_;
+  std::uint32_t next_id_ = 0;
+  double time_ = 0.0;
+  std::int64_t step_ = 0;
+  std::int64_t builds_ = 0;
+  bool list_valid_ = false, forces_valid_ = false, force_reorder_ = false;
+
+  // Verlet list (CSR) and its history, plus the previous list for carrying history over.
+  CellGrid<D> grid_;
+  std::vector<std::uint32_t> offsets_, nbr_, nbr_id_, old_offsets_, old_nbr_id_;
+  std::vector<ContactHistory<D>> hist_, old_hist_;
+  std::vector<std::uint32_t> prev_index_, perm_, count_;
+  std::vector<Vec<D>> x_build_;
+  std::vector<ContactHistory<D>> wall_hist_;  // particle-major, walls_.count() per particle
+
+  // Per-thread force buffers (Half list, several threads) and permutation scratch.
+  std::vector<Vec<D>> f_tl_;
+  std::vector<Rot<D>> t_tl_;
+  std::vector<Vec<D>> scratch_v_;
+  std::vector<Rot<D>> scratch_r_;
+  std::vector<double> scratch_d_;
+  std::vector<std::uint32_t> scratch_u_;
+  std::vector<std::uint8_t> scratch_m_;
+  std::vector<ContactHistory<D>> scratch_h_;
+};
+
+extern template class DemSystem<2>;
+extern template class DemSystem<3>;
+
+}  // namespace granflow::dem

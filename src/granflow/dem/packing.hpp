@@ -1,0 +1,91 @@
+#pragma once
+// Packing preparation (docs/dem.md "Packing"): a deterministic mixture is inserted without
+// overlap above the container's floor (shelf rows), settled under gravity until it is at rest,
+// trimmed to the target level, and relaxed. Container-agnostic: the caller gives the box or the
+// circle to fill and the level to trim at.
+#include <cstdint>
+#include <vector>
+
+#include "granflow/dem/dem_system.hpp"
+
+namespace granflow::dem {
+
+/// splitmix64: a portable generator so that a packing is the same on every platform.
+class SplitMix64 {
+ public:
+  explicit SplitMix64(std::uint64_t seed) : s_(seed) {}
+  std::uint64_t next() {
+    std::uint64_t z = (s_ += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+
+ private:
+  std::uint64_t s_;
+};
+
+/// The radii of `count` particles with the given diameters and mass fractions: exact counts
+/// (number fraction ∝ w_k / d_k^D), shuffled with `rng`.
+template <int D>
+std::vector<double> mixture_radii(const std::vector<double>& diameters,
+                                  const std::vector<double>& mass_fractions, std::size_t count,
+                                  SplitMix64& rng);
+
+/// Mean particle volume (2D: area) of the mixture.
+template <int D>
+double mixture_mean_volume(const std::vector<double>& diameters,
+                           const std::vector<double>& mass_fractions);
+
+struct PackingRegion {
+  bool circle = false;       // false: box [x_lo, x_hi] (× [z_lo, z_hi] in 3D); true: circle
+  double x_lo = 0.0, x_hi = 0.0;
+  double z_lo = 0.0, z_hi = 0.0;
+  double radius = 0.0;       // circle about the origin
+  double y_floor = 0.0;      // first row base (box: the floor; circle: −radius)
+};
+
+/// Shelf insertion: rows of touching-free particles from the floor up, gap ~5 % of the
+/// smallest diameter plus a random jitter. Returns the centres (same order as `radii`).
+template <int D>
+std::vector<Vec<D>> shelf_positions(const std::vector<double>& radii, const PackingRegion& region,
+                                    SplitMix64& rng);
+
+struct SettleSettings {
+  double gravity = 9.81;      // m/s², along −y
+  double damping = 0.0;       // 1/s global drag while settling
+  double max_time = 1.0;      // s
+  double min_time = 0.05;     // s
+  double rest_speed = 0.02;   // m/s: settled when the fastest particle is slower
+};
+
+/// Runs `sys` until at rest (or max_time). Returns the simulated time.
+template <int D>
+double settle(DemSystem<D>& sys, const SettleSettings& s);
+
+/// A whole packing of one of the paper's containers.
+struct PackingRequest {
+  bool drum = false;
+  double width = 0.0, height = 0.0;          // column: fill [0, width] up to height
+  double radius = 0.0, fill_fraction = 0.0;  // drum about the origin
+  double thickness = 0.0;                    // 3D slab in z
+  std::vector<double> diameters, mass_fractions;  // scaled diameters
+  std::uint64_t seed = 1;
+  SettleSettings settle;
+  double relax_time = 0.1;  // s under the system's own gravity after trimming
+  double overfill = 1.3;    // inserted / estimated needed
+  int material = 0;
+};
+
+/// Inserts, settles, trims (centres above the column height / the drum's fill level go) and
+/// relaxes, at negative times (the gate stands, the drum is still); returns with the clock at
+/// zero. `sys` holds the walls and materials and no particles. Throws std::runtime_error if
+/// the container cannot be filled.
+template <int D>
+void pack(DemSystem<D>& sys, const PackingRequest& req);
+
+/// Level y below which the circle of radius r about the origin has area `area`.
+double circle_fill_level(double r, double area);
+
+}  // namespace granflow::dem

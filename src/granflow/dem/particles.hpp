@@ -1,0 +1,37 @@
+#pragma once
+// The DEM particle store: structure of arrays, stable ids, reorderable indices.
+#include <cstdint>
+#include <vector>
+
+#include "granflow/core/vec.hpp"
+
+namespace granflow::dem {
+
+template <int D>
+struct Particles {
+  std::vector<Vec<D>> x, v, f;  // position, velocity, force (contacts only; gravity separate)
+  std::vector<Rot<D>> w, t;     // angular velocity, torque
+  std::vector<double> r, m, inv_m, inv_i;
+  std::vector<double> inv_roll;  // 1 / (I + m R²), for the EPSD rolling inertia I_r
+  std::vector<std::uint32_t> id;
+  std::vector<std::uint8_t> mat;
+
+  std::size_t size() const { return x.size(); }
+};
+
+/// Mass and moment of inertia (PHYSICS.md §1): 2D disks are rods of length L, m = ρπR²L,
+/// I = mR²/2; 3D spheres m = 4/3 ρπR³, I = 2/5 mR².
+template <int D>
+inline void mass_and_inertia(double radius, double density, double rod_length, double& m,
+                             double& inertia) {
+  if constexpr (D == 2) {
+    m = density * M_PI * radius * radius * rod_length;
+    inertia = 0.5 * m * radius * radius;
+  } else {
+    (void)rod_length;
+    m = density * 4.0 / 3.0 * M_PI * radius * radius * radius;
+    inertia = 0.4 * m * radius * radius;
+  }
+}
+
+}  // namespace granflow::dem

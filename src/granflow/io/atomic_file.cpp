@@ -1,0 +1,118 @@
+#include "granflow/io/atomic_file.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <string>
+
+#include "granflow/core/error.hpp"
+
+namespace granflow {
+namespace {
+
+std::string errno_text(int err) {
+  return std::strerror(err);
+}
+
+// Unique within the process (counter) and across processes (pid): two writers of the same file
+// never share a temporary.
+std::filesystem::path temporary_beside(const std::filesystem::path& path) {
+  static std::atomic<unsigned long> counter{0};
+  const auto n = counter.fetch_add(1);
+  std::string name(".");
+  name += path.filename().string();
+  name += ".tmp-";
+  name += std::to_string(::getpid());
+  name += '-';
+  name += std::to_string(n);
+  return path.parent_path() / name;
+}
+
+// Removes the temporary unless released: no partial file survives a failure.
+class TemporaryFile {
+ public:
+  explicit TemporaryFile(std::filesystem::path p) : path_(std::move(p)) {}
+  TemporaryFile(const TemporaryFile&) = delete;
+  TemporaryFile& operator=(const TemporaryFile&) = delete;
+  ~TemporaryFile() {
+    if (fd_ >= 0) ::close(fd_);
+    if (!released_) ::unlink(path_.c_str());
+  }
+  int& fd() { return fd_; }
+  void release() { released_ = true; }
+
+ private:
+  std::filesystem::path path_;
+  int fd_ = -1;
+  bool released_ = false;
+};
+
+}  // namespace
+
+void write_file_atomic(const std::filesystem::path& path, std::string_view contents) {
+  const auto fail = [&](const std::string& what, int err) {
+    throw RunError("cannot write " + path.string() + ": " + what + ": " + errno_text(err));
+  };
+  if (path.filename().empty()) throw RunError("cannot write '" + path.string() + "': no file name");
+
+  const auto tmp_path = temporary_beside(path);
+  int fd = ::open(tmp_path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) fail("cannot create temporary " + tmp_path.string(), errno);
+  TemporaryFile tmp(tmp_path);
+  tmp.fd() = fd;
+
+  const char* data = contents.data();
+  std::size_t left = contents.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, data, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail("write failed", errno);
+    }
+    data += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  // The data must be on disk before the rename makes it visible under the final name.
+  if (::fsync(fd) != 0) fail("fsync failed", errno);
+  const int fd_to_close = fd;
+  tmp.fd() = -1;
+  if (::close(fd_to_close) != 0) fail("close failed", errno);
+  if (::rename(tmp_path.c_str(), path.c_str()) != 0) fail("rename failed", errno);
+  tmp.release();
+
+  // Make the rename itself durable; failure here is not an error of the contents.
+  const auto dir = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+std::size_t remove_stale_temporaries(const std::filesystem::path& dir) {
+  std::size_t removed = 0;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const auto mark = name.rfind(".tmp-");
+    if (name.empty() || name[0] != '.' || mark == std::string::npos) continue;
+    // ".NAME.tmp-PID-N": the writer's process id sits between the mark and the last dash.
+    const auto dash = name.find('-', mark + 5);
+    if (dash == std::string::npos) continue;
+    const std::string pid_text = name.substr(mark + 5, dash - mark - 5);
+    if (pid_text.empty() || pid_text.find_first_not_of("0123456789") != std::string::npos ||
+        pid_text.size() > 9)
+      continue;
+    const auto pid = static_cast<pid_t>(std::stol(pid_text));
+    const bool alive = ::kill(pid, 0) == 0 || errno == EPERM;
+    if (alive) continue;
+    if (std::filesystem::remove(entry.path(), ec)) ++removed;
+  }
+  return removed;
+}
+
+}  // namespace granflow

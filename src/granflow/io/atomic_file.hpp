@@ -1,0 +1,17 @@
+#pragma once
+// Writes a file so that a crash never leaves it half-written: temporary file + rename.
+#include <cstddef>
+#include <filesystem>
+#include <string_view>
+
+namespace granflow {
+
+/// Writes `contents` to `path` atomically (same-directory temporary, flush, rename).
+/// Throws RunError naming the path on failure.
+void write_file_atomic(const std::filesystem::path& path, std::string_view contents);
+
+/// Removes the temporaries that a killed writer left in `dir` (".NAME.tmp-PID-N" whose process
+/// no longer exists); a restart calls it on the run folder. Returns how many were removed.
+std::size_t remove_stale_temporaries(const std::filesystem::path& dir);
+
+}  // namespace granflow

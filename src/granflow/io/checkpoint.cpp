@@ -1,0 +1,193 @@
+#include "granflow/io/checkpoint.hpp"
+
+#include <fmt/format.h>
+
+#include <bit>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "granflow/core/error.hpp"
+#include "granflow/core/version.hpp"
+#include "granflow/io/atomic_file.hpp"
+#include "granflow/io/digest.hpp"
+
+// File layout (all little-endian):
+//   "GRANFLOWCKPT"                12 bytes
+//   format version                uint32           } this prefix never changes, so any
+//   granflow version              uint64 n + bytes } future format can name its writer
+//   tag "info", method, case_digest (strings), time (double), step (int64)
+//   tag "state", state byte count (uint64), the Simulation's save_state bytes
+//   tag "end"
+//   FNV-1a 64 of every byte before it (uint64)
+namespace granflow {
+namespace {
+
+static_assert(std::endian::native == std::endian::little,
+              "checkpoints are written as little-endian memory images");
+
+constexpr char kMagic[] = "GRANFLOWCKPT";
+constexpr std::size_t kMagicSize = sizeof(kMagic) - 1;
+constexpr std::uint32_t kFormat = kCheckpointFormat;
+
+std::string read_whole_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RunError("cannot open checkpoint " + path.string());
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  if (in.bad()) throw RunError("cannot read checkpoint " + path.string());
+  return std::move(buf).str();
+}
+
+template <class T>
+bool peek(const std::string& bytes, std::size_t offset, T& v) {
+  if (bytes.size() < offset + sizeof(T)) return false;
+  std::memcpy(&v, bytes.data() + offset, sizeof(T));
+  return true;
+}
+
+// The never-changing prefix: format version and the writer's granflow version, if readable.
+struct Prefix {
+  std::uint32_t format = 0;
+  std::string version = "?";
+};
+
+Prefix read_prefix(const std::string& bytes) {
+  Prefix p;
+  peek(bytes, kMagicSize, p.format);
+  std::uint64_t n = 0;
+  const std::size_t at = kMagicSize + sizeof(std::uint32_t);
+  if (peek(bytes, at, n) && n < 256 && bytes.size() >= at + sizeof n + n)
+    p.version = bytes.substr(at + sizeof n, n);
+  return p;
+}
+
+}  // namespace
+
+void write_checkpoint(const std::filesystem::path& path, const Simulation& sim,
+                      const CheckpointInfo& info) {
+  std::ostringstream state_buf(std::ios::binary);
+  {
+    BinaryWriter state(state_buf);
+    sim.save_state(state);
+  }
+  if (!state_buf) throw RunError("cannot serialise the state for checkpoint " + path.string());
+  const std::string state = std::move(state_buf).str();
+
+  std::ostringstream buf(std::ios::binary);
+  buf.write(kMagic, kMagicSize);
+  BinaryWriter w(buf);
+  w.put(kFormat);
+  w.put(std::string(kVersion));
+  w.tag("info");
+  w.put(info.method);
+  w.put(info.case_digest);
+  w.put(info.time);
+  w.put(info.step);
+  w.tag("state");
+  w.put<std::uint64_t>(state.size());
+  buf.write(state.data(), static_cast<std::streamsize>(state.size()));
+  w.tag("end");
+  std::string bytes = std::move(buf).str();
+  const std::uint64_t sum = fnv1a64(bytes);
+  bytes.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+  write_file_atomic(path, bytes);
+}
+
+namespace {
+
+// The file's bytes without the checksum, refused unless magic, format and checksum are right.
+std::string verified_bytes(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  std::string bytes = read_whole_file(path);
+
+  if (bytes.size() < kMagicSize || bytes.compare(0, kMagicSize, kMagic) != 0)
+    throw RunError("checkpoint " + name + " is not a granflow checkpoint (no GRANFLOWCKPT magic)");
+
+  // A different format is named as such even if its checksum differs from ours: later formats
+  // may check differently. Within our format a bad checksum means damage or truncation.
+  const Prefix prefix = read_prefix(bytes);
+  if (prefix.format != kFormat)
+    throw RunError(fmt::format(
+        "checkpoint {} was written by granflow {} with format {}; this is granflow {} with "
+        "format {} and cannot read it: rerun from the start with this version",
+        name, prefix.version, prefix.format, kVersion, kFormat));
+
+  std::uint64_t stored_sum = 0;
+  if (bytes.size() < kMagicSize + sizeof(std::uint32_t) + sizeof stored_sum ||
+      !peek(bytes, bytes.size() - sizeof stored_sum, stored_sum) ||
+      stored_sum != fnv1a64(std::string_view(bytes).substr(0, bytes.size() - sizeof stored_sum)))
+    throw RunError(fmt::format(
+        "checkpoint {} is damaged or truncated ({} bytes, checksum mismatch): it was not loaded",
+        name, bytes.size()));
+  bytes.resize(bytes.size() - sizeof stored_sum);
+  return bytes;
+}
+
+// Reads the header after the magic: format, writer version and the info section.
+CheckpointHeader read_header(BinaryReader& r, const std::string& name) {
+  CheckpointHeader header;
+  CheckpointInfo& info = header.info;
+  try {
+    r.get<std::uint32_t>();
+    r.get(header.granflow_version);
+    r.expect_tag("info");
+    r.get(info.method);
+    r.get(info.case_digest);
+    r.get(info.time);
+    r.get(info.step);
+  } catch (const RunError& e) {
+    throw RunError("checkpoint " + name + ": " + e.what());
+  }
+  return header;
+}
+
+}  // namespace
+
+CheckpointHeader read_checkpoint_header(const std::filesystem::path& path) {
+  std::istringstream in(verified_bytes(path), std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(kMagicSize));
+  BinaryReader r(in);
+  return read_header(r, path.string());
+}
+
+CheckpointInfo read_checkpoint(const std::filesystem::path& path, Simulation& sim,
+                               const CheckpointInfo& expected) {
+  const std::string name = path.string();
+  std::istringstream in(verified_bytes(path), std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(kMagicSize));
+  BinaryReader r(in);
+  const CheckpointInfo info = read_header(r, name).info;
+
+  if (info.method != expected.method)
+    throw RunError(fmt::format("checkpoint {} holds a '{}' run; this run uses method '{}'", name,
+                               info.method, expected.method));
+  if (info.case_digest != expected.case_digest)
+    throw RunError(fmt::format(
+        "checkpoint {} was written for a different case (case digest {}; this case has {}): "
+        "restart with the run folder's own case.toml and no changed settings",
+        name, info.case_digest, expected.case_digest));
+
+  try {
+    r.expect_tag("state");
+    const auto state_size = r.get<std::uint64_t>();
+    const auto state_begin = static_cast<std::uint64_t>(in.tellg());
+    sim.load_state(r);
+    const auto consumed = static_cast<std::uint64_t>(in.tellg()) - state_begin;
+    if (!in || consumed != state_size)
+      throw RunError(fmt::format(
+          "the {} state holds {} bytes but {} were read: the method's state layout differs "
+          "from the one that wrote it",
+          info.method, state_size, consumed));
+    r.expect_tag("end");
+  } catch (const RunError& e) {
+    throw RunError("checkpoint " + name + ": " + e.what());
+  }
+  if (sim.step_index() != info.step)
+    throw RunError(
+        fmt::format("checkpoint {}: header says step {} but the loaded state is at step {}", name,
+                    info.step, sim.step_index()));
+  return info;
+}
+
+}  // namespace granflow

@@ -1,0 +1,327 @@
+#include "granflow/io/vtk.hpp"
+
+#include <fmt/format.h>
+
+#include <bit>
+#include <cctype>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <optional>
+#include <sstream>
+
+#include "granflow/core/error.hpp"
+#include "granflow/io/atomic_file.hpp"
+#include "granflow/io/base64.hpp"
+
+namespace granflow {
+namespace {
+
+static_assert(std::endian::native == std::endian::little,
+              "VTK output declares byte_order=LittleEndian and writes memory as is");
+
+std::string xml_escape(std::string_view s) {
+  std::string out;
+  out.reserve(s.size());
+  for (const char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+// VTK "binary" inline data (header_type UInt64, uncompressed): base64 of the byte count as a
+// little-endian UInt64 followed by the raw bytes, encoded as one block.
+void append_block(std::string& out, const void* data, std::size_t bytes) {
+  std::string raw(sizeof(std::uint64_t) + bytes, '\0');
+  const std::uint64_t count = bytes;
+  std::memcpy(raw.data(), &count, sizeof count);
+  if (bytes > 0) std::memcpy(raw.data() + sizeof count, data, bytes);
+  append_base64(out, raw);
+}
+
+struct ArrayHeader {
+  const char* type;  // "Float64", "Int64"
+  std::string name;
+  int components = 0;  // 0: attribute omitted (connectivity, offsets)
+  std::string extra;   // further attributes, e.g. ComponentName0="xx"
+};
+
+void append_array(std::string& out, const std::string& indent, const ArrayHeader& h,
+                  const void* data, std::size_t bytes) {
+  out += fmt::format("{}<DataArray type=\"{}\" Name=\"{}\"", indent, h.type, xml_escape(h.name));
+  if (h.components > 0) out += fmt::format(" NumberOfComponents=\"{}\"", h.components);
+  out += h.extra;
+  out += " format=\"binary\">\n";
+  out += indent;
+  out += "  ";
+  append_block(out, data, bytes);
+  out += '\n';
+  out += indent;
+  out += "</DataArray>\n";
+}
+
+void append_doubles(std::string& out, const std::string& indent, const std::string& name,
+                    int components, const double* v, std::size_t count, std::string extra = {}) {
+  append_array(out, indent, {"Float64", name, components, std::move(extra)}, v,
+               count * sizeof(double));
+}
+
+void append_int64s(std::string& out, const std::string& indent, const std::string& name,
+                   const std::vector<std::int64_t>& v) {
+  append_array(out, indent, {"Int64", name, 0, {}}, v.data(), v.size() * sizeof(std::int64_t));
+}
+
+void append_points(std::string& out, const std::vector<std::array<double, 3>>& points) {
+  static_assert(sizeof(std::array<double, 3>) == 3 * sizeof(double));
+  out += "      <Points>\n";
+  append_doubles(out, "        ", "Points", 3, points.empty() ? nullptr : points.front().data(),
+                 3 * points.size());
+  out += "      </Points>\n";
+}
+
+void append_file_start(std::string& out) {
+  out +=
+      "<?xml version=\"1.0\"?>\n"
+      "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt64\">\n"
+      "  <PolyData>\n";
+}
+
+void append_file_end(std::string& out) {
+  out +=
+      "    </Piece>\n"
+      "  </PolyData>\n"
+      "</VTKFile>\n";
+}
+
+// Component names ParaView shows for a symmetric tensor in frame.hpp's order.
+std::string tensor_component_names() {
+  static constexpr const char* kNames[6] = {"XX", "YY", "ZZ", "XY", "YZ", "XZ"};
+  std::string s;
+  for (int c = 0; c < 6; ++c) s += fmt::format(" ComponentName{}=\"{}\"", c, kNames[c]);
+  return s;
+}
+
+void check_particle_frame(const ParticleFrame& frame) {
+  const std::size_t n = frame.size();
+  if (!frame.extents.empty() && frame.extents.size() != n)
+    throw RunError(
+        fmt::format("particle frame has {} extents for {} particles", frame.extents.size(), n));
+  for (const auto& f : frame.fields) {
+    if (f.components < 1)
+      throw RunError(fmt::format("particle field '{}' has {} components (at least 1 allowed)",
+                                 f.name, f.components));
+    if (f.values.size() != n * static_cast<std::size_t>(f.components))
+      throw RunError(fmt::format(
+          "particle field '{}' has {} values; {} particles × {} components need {}", f.name,
+          f.values.size(), n, f.components, n * static_cast<std::size_t>(f.components)));
+  }
+}
+
+}  // namespace
+
+std::string vtp_particles(const ParticleFrame& frame) {
+  check_particle_frame(frame);
+  const std::size_t n = frame.size();
+  std::string out;
+  append_file_start(out);
+
+  // The simulated time travels with the file, so a lone .vtp still says when it was taken.
+  out += "    <FieldData>\n";
+  append_array(out, "      ", {"Float64", "TimeValue", 0, " NumberOfTuples=\"1\""}, &frame.time,
+               sizeof(double));
+  out += "    </FieldData>\n";
+
+  out += fmt::format(
+      "    <Piece NumberOfPoints=\"{0}\" NumberOfVerts=\"{0}\" NumberOfLines=\"0\" "
+      "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n",
+      n);
+
+  const Field* velocity = frame.find("velocity");
+  const Field* stress = frame.find("stress");
+  out += "      <PointData";
+  if (velocity != nullptr && velocity->components == 3) out += " Vectors=\"velocity\"";
+  if (stress != nullptr && stress->components == 6) out += " Tensors=\"stress\"";
+  out += ">\n";
+  for (const auto& f : frame.fields) {
+    const bool tensor = f.components == 6;
+    append_doubles(out, "        ", f.name, f.components, f.values.data(), f.values.size(),
+                   tensor ? tensor_component_names() : std::string{});
+  }
+  // The half-extent under one name for both methods: ParaView's Glyph filter scales by it.
+  if (!frame.extents.empty() && frame.find("extent") == nullptr)
+    append_doubles(out, "        ", "extent", 1, frame.extents.data(), frame.extents.size());
+  out += "      </PointData>\n";
+
+  append_points(out, frame.positions);
+
+  std::vector<std::int64_t> connectivity(n), offsets(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    connectivity[i] = static_cast<std::int64_t>(i);
+    offsets[i] = static_cast<std::int64_t>(i + 1);
+  }
+  out += "      <Verts>\n";
+  append_int64s(out, "        ", "connectivity", connectivity);
+  append_int64s(out, "        ", "offsets", offsets);
+  out += "      </Verts>\n";
+
+  append_file_end(out);
+  return out;
+}
+
+std::string vtp_walls(const WallFrame& walls) {
+  const std::size_t np = walls.points.size();
+  std::vector<std::int64_t> connectivity, offsets;
+  offsets.reserve(walls.cells.size());
+  for (std::size_t c = 0; c < walls.cells.size(); ++c) {
+    const auto& cell = walls.cells[c];
+    const std::size_t minimum = walls.polygons ? 3 : 2;
+    if (cell.size() < minimum)
+      throw RunError(fmt::format("wall cell {} has {} points; a {} needs at least {}", c,
+                                 cell.size(), walls.polygons ? "polygon" : "polyline", minimum));
+    for (const int i : cell) {
+      if (i < 0 || static_cast<std::size_t>(i) >= np)
+        throw RunError(
+            fmt::format("wall cell {} refers to point {}; there are {} points", c, i, np));
+      connectivity.push_back(i);
+    }
+    offsets.push_back(static_cast<std::int64_t>(connectivity.size()));
+  }
+  const std::size_t nc = walls.cells.size();
+
+  std::string out;
+  append_file_start(out);
+  out += fmt::format(
+      "    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"{}\" "
+      "NumberOfStrips=\"0\" NumberOfPolys=\"{}\">\n",
+      np, walls.polygons ? 0 : nc, walls.polygons ? nc : 0);
+
+  // Each wall cell's index, so walls can be coloured or extracted one by one.
+  std::vector<double> index(nc);
+  for (std::size_t c = 0; c < nc; ++c) index[c] = static_cast<double>(c);
+  out += "      <CellData>\n";
+  append_doubles(out, "        ", "wall", 1, index.data(), index.size());
+  out += "      </CellData>\n";
+
+  append_points(out, walls.points);
+  const char* section = walls.polygons ? "Polys" : "Lines";
+  out += fmt::format("      <{}>\n", section);
+  append_int64s(out, "        ", "connectivity", connectivity);
+  append_int64s(out, "        ", "offsets", offsets);
+  out += fmt::format("      </{}>\n", section);
+
+  append_file_end(out);
+  return out;
+}
+
+namespace {
+
+std::string xml_unescape(std::string_view s) {
+  static constexpr std::pair<std::string_view, char> kEntities[] = {
+      {"&amp;", '&'}, {"&lt;", '<'}, {"&gt;", '>'}, {"&quot;", '"'}, {"&apos;", '\''}};
+  std::string out;
+  for (std::size_t i = 0; i < s.size();) {
+    bool replaced = false;
+    if (s[i] == '&') {
+      for (const auto& [entity, c] : kEntities) {
+        if (s.substr(i, entity.size()) == entity) {
+          out += c;
+          i += entity.size();
+          replaced = true;
+          break;
+        }
+      }
+    }
+    if (!replaced) out += s[i++];
+  }
+  return out;
+}
+
+// The value of attribute `key` in the text of one element's start tag.
+std::optional<std::string> attribute(std::string_view tag, std::string_view key) {
+  for (std::size_t at = tag.find(key); at != std::string_view::npos; at = tag.find(key, at + 1)) {
+    const bool starts = at > 0 && std::isspace(static_cast<unsigned char>(tag[at - 1]));
+    const std::size_t eq = at + key.size();
+    if (!starts || eq + 1 >= tag.size() || tag[eq] != '=' || tag[eq + 1] != '"') continue;
+    const std::size_t end = tag.find('"', eq + 2);
+    if (end == std::string_view::npos) return std::nullopt;
+    return xml_unescape(tag.substr(eq + 2, end - eq - 2));
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+PvdSeries PvdSeries::load(const std::filesystem::path& path) {
+  PvdSeries series(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return series;
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  const std::string text = std::move(buf).str();
+  if (text.find("type=\"Collection\"") == std::string::npos)
+    throw RunError("cannot continue " + path.string() + ": it is not a ParaView collection");
+  for (std::size_t at = text.find("<DataSet"); at != std::string::npos;
+       at = text.find("<DataSet", at + 1)) {
+    const std::size_t end = text.find('>', at);
+    if (end == std::string::npos) break;
+    const std::string_view tag = std::string_view(text).substr(at, end - at);
+    const auto time = attribute(tag, "timestep");
+    const auto file = attribute(tag, "file");
+    const auto part = attribute(tag, "part");
+    if (!time || !file)
+      throw RunError("cannot continue " + path.string() + ": a DataSet lacks timestep or file");
+    try {
+      series.add(std::stod(*time), *file, part ? std::stoi(*part) : 0);
+    } catch (const std::logic_error&) {
+      throw RunError("cannot continue " + path.string() + ": bad DataSet timestep '" + *time +
+                     "' or part");
+    }
+  }
+  return series;
+}
+
+void PvdSeries::drop_after(double time) {
+  std::erase_if(entries_, [time](const Entry& e) { return e.time > time; });
+}
+
+void PvdSeries::add(double time, const std::string& file, int part) {
+  entries_.push_back({time, file, part});
+}
+
+void PvdSeries::write() const {
+  std::string out =
+      "<?xml version=\"1.0\"?>\n"
+      "<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt64\">\n"
+      "  <Collection>\n";
+  for (const auto& e : entries_) {
+    // Shortest text that reads back to the same double: ParaView sorts and matches on it.
+    out += fmt::format("    <DataSet timestep=\"{}\" group=\"\" part=\"{}\" file=\"{}\"/>\n",
+                       e.time, e.part, xml_escape(e.file));
+  }
+  out +=
+      "  </Collection>\n"
+      "</VTKFile>\n";
+  write_file_atomic(path_, out);
+}
+
+}  // namespace granflow

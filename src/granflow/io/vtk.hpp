@@ -1,0 +1,48 @@
+#pragma once
+// VTK XML output that ParaView opens: particles and walls as .vtp, a .pvd time series.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "granflow/core/frame.hpp"
+
+namespace granflow {
+
+/// A VTK XML PolyData document of the particles: points, one vertex cell each, every field.
+std::string vtp_particles(const ParticleFrame& frame);
+/// A VTK XML PolyData document of the walls (lines in 2D, polygons in 3D).
+std::string vtp_walls(const WallFrame& walls);
+
+/// A ParaView collection (.pvd) of time steps; write() rewrites it atomically, so call it after
+/// each addition and a crash leaves the series as it was at the last frame.
+/// Parts: datasets of one time step with different part numbers are shown together (ParaView
+/// makes them blocks of one multiblock dataset), e.g. particles as part 0 and walls as part 1.
+class PvdSeries {
+ public:
+  struct Entry {
+    double time;
+    std::string file;
+    int part;
+  };
+
+  explicit PvdSeries(std::filesystem::path path) : path_(std::move(path)) {}
+  /// The series in an existing .pvd written by write() (empty if the file does not exist),
+  /// so that a restarted run continues it. Throws RunError if the file is not a collection.
+  static PvdSeries load(const std::filesystem::path& path);
+
+  /// Adds a dataset (path relative to the .pvd's folder) at `time`; part numbers group files.
+  void add(double time, const std::string& file, int part = 0);
+  /// Forgets the entries later than `time` (frames a restart from a checkpoint at `time` will
+  /// write again).
+  void drop_after(double time);
+  void write() const;
+
+  const std::filesystem::path& path() const { return path_; }
+  const std::vector<Entry>& entries() const { return entries_; }
+
+ private:
+  std::filesystem::path path_;
+  std::vector<Entry> entries_;
+};
+
+}  // namespace granflow

@@ -1,0 +1,119 @@
+#pragma once
+// A uniform cell grid over the bounding box of a point set, built by counting sort into CSR
+// layout (cell_start_, items_). Queries visit the 3^D cells around a position. Shared by DEM
+// (to build Verlet lists) and SPH (to build the per-step neighbour list).
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "granflow/core/vec.hpp"
+
+namespace granflow {
+
+template <int D>
+class CellGrid {
+ public:
+  /// Bins `x` into cells of edge >= `cell_size`. The cell edge grows if the box would need
+  /// more than ~4 cells per point (scattered particles must not exhaust memory).
+  void build(const std::vector<Vec<D>>& x, double cell_size) {
+    const std::size_t n = x.size();
+    Vec<D> lo, hi;
+    for (int k = 0; k < D; ++k) {
+      lo[k] = std::numeric_limits<double>::max();
+      hi[k] = std::numeric_limits<double>::lowest();
+    }
+    for (const auto& p : x)
+      for (int k = 0; k < D; ++k) {
+        lo[k] = std::min(lo[k], p[k]);
+        hi[k] = std::max(hi[k], p[k]);
+      }
+    if (n == 0) lo = hi = Vec<D>{};
+    double edge = cell_size;
+    const double max_cells = 4.0 * static_cast<double>(std::max<std::size_t>(n, 1)) + 64.0;
+    for (;;) {
+      double cells = 1.0;
+      for (int k = 0; k < D; ++k) cells *= std::floor((hi[k] - lo[k]) / edge) + 1.0;
+      if (cells <= max_cells) break;
+      edge *= 1.5;
+    }
+    lo_ = lo;
+    edge_ = edge;
+    inv_edge_ = 1.0 / edge;
+    std::size_t total = 1;
+    for (int k = 0; k < D; ++k) {
+      dims_[k] = static_cast<int>(std::floor((hi[k] - lo[k]) * inv_edge_)) + 1;
+      total *= static_cast<std::size_t>(dims_[k]);
+    }
+    cell_of_.resize(n);
+    cell_start_.assign(total + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      cell_of_[i] = linear(coords(x[i]));
+      ++cell_start_[cell_of_[i] + 1];
+    }
+    for (std::size_t c = 0; c < total; ++c) cell_start_[c + 1] += cell_start_[c];
+    items_.resize(n);
+    fill_.assign(cell_start_.begin(), cell_start_.end() - 1);  // member: no allocation per build
+    for (std::size_t i = 0; i < n; ++i) items_[fill_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+  }
+
+  /// Calls f(j) for every point j in the cells around `p` (a superset of those within the
+  /// cell edge of p, in cell order).
+  template <class F>
+  void for_each_near(const Vec<D>& p, F&& f) const {
+    const auto c = coords(p);
+    std::array<int, D> from, to;
+    for (int k = 0; k < D; ++k) {
+      from[k] = std::max(c[k] - 1, 0);
+      to[k] = std::min(c[k] + 1, dims_[k] - 1);
+    }
+    if constexpr (D == 2) {
+      for (int cy = from[1]; cy <= to[1]; ++cy) {
+        const std::size_t row = static_cast<std::size_t>(cy) * dims_[0];
+        visit_range(row + from[0], row + to[0], f);
+      }
+    } else {
+      for (int cz = from[2]; cz <= to[2]; ++cz)
+        for (int cy = from[1]; cy <= to[1]; ++cy) {
+          const std::size_t row = (static_cast<std::size_t>(cz) * dims_[1] + cy) * dims_[0];
+          visit_range(row + from[0], row + to[0], f);
+        }
+    }
+  }
+
+  /// Point indices in cell order: a locality-preserving permutation for reordering.
+  const std::vector<std::uint32_t>& points_in_cell_order() const { return items_; }
+  double cell_edge() const { return edge_; }
+  std::size_t cell_count() const { return cell_start_.empty() ? 0 : cell_start_.size() - 1; }
+
+ private:
+  std::array<int, D> coords(const Vec<D>& p) const {
+    std::array<int, D> c;
+    for (int k = 0; k < D; ++k) {
+      const int v = static_cast<int>(std::floor((p[k] - lo_[k]) * inv_edge_));
+      c[k] = std::clamp(v, 0, dims_[k] - 1);
+    }
+    return c;
+  }
+  std::size_t linear(const std::array<int, D>& c) const {
+    std::size_t idx = static_cast<std::size_t>(c[D - 1]);
+    for (int k = D - 2; k >= 0; --k) idx = idx * dims_[k] + c[k];
+    return idx;
+  }
+  template <class F>
+  void visit_range(std::size_t c0, std::size_t c1, F& f) const {
+    for (std::uint32_t a = cell_start_[c0]; a < cell_start_[c1 + 1]; ++a) f(items_[a]);
+  }
+
+  Vec<D> lo_{};
+  double edge_ = 1.0, inv_edge_ = 1.0;
+  std::array<int, D> dims_{};
+  std::vector<std::uint32_t> cell_start_;  // CSR offsets, size cells + 1
+  std::vector<std::uint32_t> items_;       // point indices grouped by cell
+  std::vector<std::size_t> cell_of_;
+  std::vector<std::uint32_t> fill_;  // counting-sort cursors, reused between builds
+};
+
+}  // namespace granflow

@@ -1,0 +1,661 @@
+#include "granflow/sph/sph_solver.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "granflow/core/error.hpp"
+#include "granflow/sph/artificial_stress.hpp"
+
+namespace granflow::sph {
+
+namespace {
+constexpr double kMinDet = 0.2;  // below: no renormalisation of the velocity gradient
+constexpr int kFields = 9;  // kinematic pass: drho, Lxx, Lxy, Lyx, Lyy, Bxx, Bxy, Byx, Byy
+}
+
+void SphState::resize(std::size_t n) {
+  for (auto* v : {&x, &y, &vx, &vy, &rho, &sxx, &syy, &szz, &sxy}) v->assign(n, 0.0);
+}
+
+SphSolver::SphSolver(SphScene scene, const SphParams& params)
+    : scene_(std::move(scene)), params_(params) {
+  n_ = scene_.position.size();
+  nb_ = scene_.boundary_position.size();
+  nt_ = n_ + nb_;
+  if (scene_.spacing_x <= 0.0 || scene_.spacing_y <= 0.0)
+    throw InputError("SPH scene: the particle spacing must be positive");
+  if (scene_.velocity.size() != n_ || scene_.stress.size() != n_)
+    throw InputError("SPH scene: velocity and stress must have one entry per particle");
+  if (scene_.clamped.empty()) scene_.clamped.assign(n_, 0);
+  if (scene_.boundary_normal.size() != nb_ || scene_.boundary_motion.size() != nb_)
+    throw InputError("SPH scene: boundary normals and motions must have one entry per particle");
+
+  kernel_ = WendlandC2<2>(params_.smoothing_ratio * scene_.spacing_x);
+  mass_ = params_.density * scene_.spacing_x * scene_.spacing_y;
+  sound_speed_ = std::sqrt(params_.youngs_modulus / params_.density);  // c = √(E/ρ0)
+  w_dp_ = kernel_.value(std::sqrt(scene_.spacing_x * scene_.spacing_y));
+  skin_ = params_.skin_ratio * kernel_.h;
+  cutoff_ = kernel_.support + skin_;
+  threads_ = params_.threads > 0 ? params_.threads : omp_get_max_threads();
+
+  u_.resize(n_);
+  for (std::size_t i = 0; i < n_; ++i) {
+    u_.x[i] = scene_.position[i][0];
+    u_.y[i] = scene_.position[i][1];
+    u_.vx[i] = scene_.clamped[i] ? 0.0 : scene_.velocity[i][0];
+    u_.vy[i] = scene_.clamped[i] ? 0.0 : scene_.velocity[i][1];
+    u_.rho[i] = params_.density;
+    u_.sxx[i] = scene_.stress[i].xx;
+    u_.syy[i] = scene_.stress[i].yy;
+    u_.szz[i] = scene_.stress[i].zz;
+    u_.sxy[i] = scene_.stress[i].xy;
+  }
+  mid_.resize(n_);
+  eps_p_.assign(n_, 0.0);
+  yielding_.assign(n_, 0);
+  const bool has_gate = std::any_of(scene_.boundary_motion.begin(), scene_.boundary_motion.end(),
+                                    [](BoundaryMotion m) { return m == BoundaryMotion::gate; });
+  gate_present_ = has_gate && params_.gate_removal_time > 0.0;
+
+  for (auto* v : {&px_, &py_, &pvx_, &pvy_, &prho_, &pvol_, &mxx_, &mxy_, &myx_, &myy_, &rxx_,
+                  &ryy_, &rxy_})
+    v->assign(nt_, 0.0);
+  has_r_.assign(nt_, 0);
+  bnx_.assign(nb_, 0.0);
+  bny_.assign(nb_, 0.0);
+  acc_.assign(static_cast<std::size_t>(threads_) * kFields * nt_, 0.0);
+  rate_rho_.assign(n_, 0.0);
+  ax_.assign(n_, 0.0);
+  ay_.assign(n_, 0.0);
+  vel_grad_.assign(n_, VelocityGradient{});
+  binv_.assign(n_, VelocityGradient{1.0, 0.0, 0.0, 1.0});
+  x_build_.assign(nt_, 0.0);
+  y_build_.assign(nt_, 0.0);
+  bstart_.assign(nb_ + 1, 0);
+
+  update_boundary_positions(time_);
+  rebuild_pairs();
+  // The first kick needs a⁰, with the renormalisation B⁻¹ of the initial positions.
+  kinematics(u_, time_);
+  accelerations(u_, time_);
+}
+
+double SphSolver::drum_angle(double t) const {
+  const double w = params_.angular_velocity, ts = params_.spin_up_time;
+  if (ts <= 0.0) return w * t;
+  if (t < ts) return 0.5 * w * t * t / ts;
+  return w * (t - 0.5 * ts);
+}
+
+double SphSolver::drum_rate(double t) const {
+  const double ts = params_.spin_up_time;
+  if (ts <= 0.0 || t >= ts) return params_.angular_velocity;
+  return params_.angular_velocity * t / ts;
+}
+
+Vec2 SphSolver::boundary_position(std::size_t b) const { return {{px_[n_ + b], py_[n_ + b]}}; }
+
+bool SphSolver::boundary_active(std::size_t b) const {
+  return gate_present_ || scene_.boundary_motion[b] != BoundaryMotion::gate;
+}
+
+void SphSolver::update_boundary_positions(double t) {
+  const double th = drum_angle(t);
+  const double c = std::cos(th), s = std::sin(th);
+  for (std::size_t b = 0; b < nb_; ++b) {
+    const Vec2& p = scene_.boundary_position[b];
+    const Vec2& nrm = scene_.boundary_normal[b];
+    if (scene_.boundary_motion[b] == BoundaryMotion::rotating) {
+      px_[n_ + b] = c * p[0] - s * p[1];
+      py_[n_ + b] = s * p[0] + c * p[1];
+      bnx_[b] = c * nrm[0] - s * nrm[1];
+      bny_[b] = s * nrm[0] + c * nrm[1];
+    } else {
+      px_[n_ + b] = p[0];
+      py_[n_ + b] = p[1];
+      bnx_[b] = nrm[0];
+      bny_[b] = nrm[1];
+    }
+  }
+}
+
+void SphSolver::rebuild_pairs() {
+  for (std::size_t i = 0; i < n_; ++i) {
+    x_build_[i] = u_.x[i];
+    y_build_[i] = u_.y[i];
+  }
+  for (std::size_t k = n_; k < nt_; ++k) {
+    x_build_[k] = px_[k];
+    y_build_[k] = py_[k];
+  }
+  build_from_reference();
+}
+
+void SphSolver::build_from_reference() {
+  // The list is a function of the reference positions only, so a restart rebuilds it exactly.
+  grid_points_.clear();
+  grid_index_.clear();
+  for (std::size_t k = 0; k < nt_; ++k) {
+    if (k >= n_ && !boundary_active(k - n_)) continue;
+    grid_points_.push_back({{x_build_[k], y_build_[k]}});
+    grid_index_.push_back(static_cast<std::uint32_t>(k));
+  }
+  grid_.build(grid_points_, cutoff_);
+  pair_i_.clear();
+  pair_j_.clear();
+  const double cut2 = cutoff_ * cutoff_;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const Vec2 p{{x_build_[i], y_build_[i]}};
+    grid_.for_each_near(p, [&](std::uint32_t g) {
+      const std::uint32_t j = grid_index_[g];
+      if (j < n_ && j <= i) return;
+      const double dx = p[0] - x_build_[j], dy = p[1] - y_build_[j];
+      if (dx * dx + dy * dy >= cut2) return;
+      pair_i_.push_back(static_cast<std::uint32_t>(i));
+      pair_j_.push_back(j);
+    });
+  }
+  // Boundary -> material neighbours (transposed), for the ghost values.
+  std::fill(bstart_.begin(), bstart_.end(), 0u);
+  for (std::size_t p = 0; p < pair_j_.size(); ++p)
+    if (pair_j_[p] >= n_) ++bstart_[pair_j_[p] - n_ + 1];
+  for (std::size_t b = 0; b < nb_; ++b) bstart_[b + 1] += bstart_[b];
+  bitems_.resize(bstart_[nb_]);
+  cursor_.assign(bstart_.begin(), bstart_.end() - 1);
+  for (std::size_t p = 0; p < pair_j_.size(); ++p)
+    if (pair_j_[p] >= n_) bitems_[cursor_[pair_j_[p] - n_]++] = pair_i_[p];
+  ++rebuilds_;
+}
+
+void SphSolver::maybe_rebuild(double dt) {
+  double d2 = 0.0, v2 = 0.0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const double dx = u_.x[i] - x_build_[i], dy = u_.y[i] - y_build_[i];
+    d2 = std::max(d2, dx * dx + dy * dy);
+    v2 = std::max(v2, u_.vx[i] * u_.vx[i] + u_.vy[i] * u_.vy[i]);
+  }
+  if (params_.angular_velocity != 0.0) {
+    const double w = std::max(std::abs(drum_rate(time_)), std::abs(drum_rate(time_ + dt)));
+    for (std::size_t b = 0; b < nb_; ++b) {
+      if (scene_.boundary_motion[b] != BoundaryMotion::rotating) continue;
+      const double dx = px_[n_ + b] - x_build_[n_ + b], dy = py_[n_ + b] - y_build_[n_ + b];
+      d2 = std::max(d2, dx * dx + dy * dy);
+      v2 = std::max(v2, w * w * (px_[n_ + b] * px_[n_ + b] + py_[n_ + b] * py_[n_ + b]));
+    }
+  }
+  // Each side may move its displacement plus this step's travel (with margin): half the skin.
+  if (std::sqrt(d2) + 2.0 * dt * std::sqrt(v2) > 0.5 * skin_) rebuild_pairs();
+}
+
+double SphSolver::next_time_step() const {
+  if (params_.fixed_time_step > 0.0) return params_.fixed_time_step;
+  // PHYSICS.md §2 Time integration: Δt = C_CFL h / (c + |v|max).
+  return params_.cfl * kernel_.h / (sound_speed_ + max_speed());
+}
+
+void SphSolver::boundary_ghosts(const SphState& u, double t) {
+  const double w = drum_rate(t);
+  const double wdot =
+      (params_.spin_up_time > 0.0 && t < params_.spin_up_time)
+          ? params_.angular_velocity / params_.spin_up_time
+          : 0.0;
+  const double gx = params_.gravity[0], gy = params_.gravity[1];
+  const double eps = params_.artificial_stress;
+#pragma omp for schedule(static)
+  for (std::size_t b = 0; b < nb_; ++b) {
+    const std::size_t k = n_ + b;
+    const double xb = px_[k], yb = py_[k];
+    double vwx = 0.0, vwy = 0.0, awx = 0.0, awy = 0.0;
+    if (scene_.boundary_motion[b] == BoundaryMotion::rotating) {
+      vwx = -w * yb;  // Ω ẑ × r
+      vwy = w * xb;
+      awx = -w * w * xb - wdot * yb;  // centripetal + tangential acceleration
+      awy = -w * w * yb + wdot * xb;
+    }
+    double sw = 0.0, sxx = 0.0, syy = 0.0, sxy = 0.0, srho = 0.0, svx = 0.0, svy = 0.0,
+           srx = 0.0, sry = 0.0;
+    for (std::uint32_t a = bstart_[b]; a < bstart_[b + 1]; ++a) {
+      const std::uint32_t i = bitems_[a];
+      const double dx = xb - px_[i], dy = yb - py_[i];
+      const double wk = kernel_.value(std::sqrt(dx * dx + dy * dy));
+      if (wk == 0.0) continue;
+      sw += wk;
+      const double rw = prho_[i] * wk;
+      sxx += wk * u.sxx[i];
+      syy += wk * u.syy[i];
+      sxy += wk * u.sxy[i];
+      srho += rw;
+      svx += wk * pvx_[i];
+      svy += wk * pvy_[i];
+      srx += rw * dx;
+      sry += rw * dy;
+    }
+    double rho = params_.density, bxx = 0.0, byy = 0.0, bxy = 0.0;
+    double vx = vwx, vy = vwy;
+    if (sw > 0.0) {
+      const double inv = 1.0 / sw;
+      rho = srho * inv;
+      // Stress extrapolated from the material with the body force (g − a_w), so that the
+      // wall carries the weight above it (PHYSICS.md §2 Boundaries; docs/sph.md).
+      const double corr = ((gx - awx) * srx + (gy - awy) * sry) * inv;
+      bxx = sxx * inv - corr;
+      byy = syy * inv - corr;
+      bxy = sxy * inv;
+      const double nx = bnx_[b], ny = bny_[b];
+      const double ux = svx * inv - vwx, uy = svy * inv - vwy;  // material velocity rel. wall
+      if (params_.free_slip) {
+        // Mirror the shear traction (σ_nt → −σ_nt) and the normal velocity only.
+        const double tx = -ny, ty = nx;
+        const double snt = nx * tx * bxx + (nx * ty + ny * tx) * bxy + ny * ty * byy;
+        bxx -= 2.0 * snt * (2.0 * nx * tx);
+        byy -= 2.0 * snt * (2.0 * ny * ty);
+        bxy -= 2.0 * snt * (nx * ty + ny * tx);
+        const double un = ux * nx + uy * ny;
+        vx = vwx + ux - 2.0 * un * nx;
+        vy = vwy + uy - 2.0 * un * ny;
+      } else {
+        vx = vwx - ux;  // 2 v_w − ṽ: zero velocity on the wall line
+        vy = vwy - uy;
+      }
+    }
+    pvx_[k] = vx;
+    pvy_[k] = vy;
+    prho_[k] = rho;
+    pvol_[k] = mass_ / rho;
+    const double ir2 = 1.0 / (rho * rho);
+    mxx_[k] = bxx * ir2;
+    myy_[k] = byy * ir2;
+    mxy_[k] = myx_[k] = bxy * ir2;
+    const ArtificialStress r = artificial_stress(bxx, byy, bxy, rho, eps);
+    rxx_[k] = r.xx;
+    ryy_[k] = r.yy;
+    rxy_[k] = r.xy;
+    has_r_[k] = r.active();
+  }
+}
+
+void SphSolver::prepare_material(const SphState& u, bool with_stress) {
+  const double m = mass_, eps = params_.artificial_stress;
+#pragma omp for schedule(static)
+  for (std::size_t i = 0; i < n_; ++i) {
+    px_[i] = u.x[i];
+    py_[i] = u.y[i];
+    pvx_[i] = u.vx[i];
+    pvy_[i] = u.vy[i];
+    const double rho = u.rho[i];
+    prho_[i] = rho;
+    pvol_[i] = m / rho;
+    if (!with_stress) continue;
+    const double ir2 = 1.0 / (rho * rho);
+    const double a_xx = u.sxx[i] * ir2, a_yy = u.syy[i] * ir2, a_xy = u.sxy[i] * ir2;
+    // M = (σ/ρ²) B⁻ᵀ with the renormalisation of the last kinematic pass (identity if off).
+    const VelocityGradient& c = binv_[i];
+    mxx_[i] = a_xx * c.xx + a_xy * c.xy;
+    mxy_[i] = a_xx * c.yx + a_xy * c.yy;
+    myx_[i] = a_xy * c.xx + a_yy * c.xy;
+    myy_[i] = a_xy * c.yx + a_yy * c.yy;
+    const ArtificialStress r = artificial_stress(u.sxx[i], u.syy[i], u.sxy[i], rho, eps);
+    rxx_[i] = r.xx;
+    ryy_[i] = r.yy;
+    rxy_[i] = r.xy;
+    has_r_[i] = r.active();
+  }
+}
+
+void SphSolver::kinematic_pairs(int thread, int threads) {
+  double* acc = acc_.data() + static_cast<std::size_t>(thread) * kFields * nt_;
+  double* drho = acc;
+  double* lxx = acc + nt_;
+  double* lxy = acc + 2 * nt_;
+  double* lyx = acc + 3 * nt_;
+  double* lyy = acc + 4 * nt_;
+  double* bxx = acc + 5 * nt_;
+  double* bxy = acc + 6 * nt_;
+  double* byx = acc + 7 * nt_;
+  double* byy = acc + 8 * nt_;
+  std::fill(acc, acc + kFields * nt_, 0.0);
+  const std::size_t np = pair_i_.size();
+  const std::size_t p0 = np * static_cast<std::size_t>(thread) / threads;
+  const std::size_t p1 = np * static_cast<std::size_t>(thread + 1) / threads;
+  const double inv_h = kernel_.inv_h, sup2 = kernel_.support * kernel_.support;
+  const double fcoef = -5.0 * kernel_.alpha * inv_h * inv_h;  // (∂W/∂r)/r = fcoef (1 − q/2)³
+  const double m = mass_;
+  const std::uint32_t* pi = pair_i_.data();
+  const std::uint32_t* pj = pair_j_.data();
+  const double *x = px_.data(), *y = py_.data(), *vx = pvx_.data(), *vy = pvy_.data();
+  const double* vol = pvol_.data();
+  for (std::size_t p = p0; p < p1; ++p) {
+    const std::uint32_t i = pi[p], j = pj[p];
+    const double dx = x[i] - x[j], dy = y[i] - y[j];
+    const double r2 = dx * dx + dy * dy;
+    if (r2 >= sup2) continue;
+    const double a = 1.0 - 0.5 * std::sqrt(r2) * inv_h;
+    const double f = fcoef * a * a * a;
+    const double gx = dx * f, gy = dy * f;  // ∇_i W_ij (PHYSICS.md §2 Kernel)
+    const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j];
+    // Continuity (PHYSICS.md §2): dρ_i/dt = Σ m_j v_ij·∇_i W_ij, same sign for j.
+    const double vg = dvx * gx + dvy * gy;
+    drho[i] += m * vg;
+    drho[j] += m * vg;
+    // Velocity gradient (PHYSICS.md §2): L_i += (m_j/ρ_j)(v_j − v_i) ⊗ ∇_i W_ij, and the
+    // renormalisation B_i += (m_j/ρ_j)(x_j − x_i) ⊗ ∇_i W_ij (same form with x for v).
+    const double vi = vol[i], vj = vol[j];
+    const double wx = vj * gx, wy = vj * gy, ux = vi * gx, uy = vi * gy;
+    lxx[i] -= dvx * wx;
+    lxy[i] -= dvx * wy;
+    lyx[i] -= dvy * wx;
+    lyy[i] -= dvy * wy;
+    lxx[j] -= dvx * ux;
+    lxy[j] -= dvx * uy;
+    lyx[j] -= dvy * ux;
+    lyy[j] -= dvy * uy;
+    bxx[i] -= dx * wx;
+    bxy[i] -= dx * wy;
+    byx[i] -= dy * wx;
+    byy[i] -= dy * wy;
+    bxx[j] -= dx * ux;
+    bxy[j] -= dx * uy;
+    byx[j] -= dy * ux;
+    byy[j] -= dy * uy;
+  }
+}
+
+void SphSolver::momentum_pairs(int thread, int threads) {
+  double* acc = acc_.data() + static_cast<std::size_t>(thread) * kFields * nt_;
+  double* ax = acc;
+  double* ay = acc + nt_;
+  std::fill(acc, acc + 2 * nt_, 0.0);
+  const std::size_t np = pair_i_.size();
+  const std::size_t p0 = np * static_cast<std::size_t>(thread) / threads;
+  const std::size_t p1 = np * static_cast<std::size_t>(thread + 1) / threads;
+  const double h = kernel_.h, inv_h = kernel_.inv_h;
+  const double sup2 = kernel_.support * kernel_.support;
+  const double fcoef = -5.0 * kernel_.alpha * inv_h * inv_h;
+  const double eta2 = 0.01 * h * h;
+  const double ac = params_.viscosity_alpha * sound_speed_, beta = params_.viscosity_beta;
+  const double nexp = params_.artificial_stress_exponent, inv_wdp = 1.0 / w_dp_;
+  const double m = mass_;
+  const std::uint32_t* pi = pair_i_.data();
+  const std::uint32_t* pj = pair_j_.data();
+  const double *x = px_.data(), *y = py_.data(), *vx = pvx_.data(), *vy = pvy_.data();
+  const double* rho = prho_.data();
+  const double *mxx = mxx_.data(), *mxy = mxy_.data(), *myx = myx_.data(), *myy = myy_.data();
+  const std::uint8_t* hr = has_r_.data();
+  for (std::size_t p = p0; p < p1; ++p) {
+    const std::uint32_t i = pi[p], j = pj[p];
+    const double dx = x[i] - x[j], dy = y[i] - y[j];
+    const double r2 = dx * dx + dy * dy;
+    if (r2 >= sup2) continue;
+    const double q = std::sqrt(r2) * inv_h;
+    const double a = 1.0 - 0.5 * q;
+    const double f = fcoef * a * a * a;
+    const double gx = dx * f, gy = dy * f;
+    // Monaghan artificial viscosity (PHYSICS.md §2).
+    double visc = 0.0;
+    const double vr = (vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy;
+    if (vr < 0.0) {
+      const double phi = h * vr / (r2 + eta2);
+      visc = (-ac * phi + beta * phi * phi) / (0.5 * (rho[i] + rho[j]));
+    }
+    // Momentum (PHYSICS.md §2, erratum σ_j/ρ_j²): (σ_i/ρ_i² + σ_j/ρ_j² − Π I + f^n (R_i + R_j))
+    // · ∇_i W_ij, the stress terms with each particle's renormalised gradient B⁻ᵀ ∇W (still
+    // antisymmetric in i, j: momentum is conserved exactly).
+    double fx = (mxx[i] + mxx[j] - visc) * gx + (mxy[i] + mxy[j]) * gy;
+    double fy = (myx[i] + myx[j]) * gx + (myy[i] + myy[j] - visc) * gy;
+    if (hr[i] | hr[j]) {
+      const double wk = kernel_.alpha * a * a * a * a * (2.0 * q + 1.0);
+      const double fn = std::pow(wk * inv_wdp, nexp);
+      const double txx = fn * (rxx_[i] + rxx_[j]), tyy = fn * (ryy_[i] + ryy_[j]);
+      const double txy = fn * (rxy_[i] + rxy_[j]);
+      fx += txx * gx + txy * gy;
+      fy += txy * gx + tyy * gy;
+    }
+    ax[i] += m * fx;
+    ay[i] += m * fy;
+    ax[j] -= m * fx;
+    ay[j] -= m * fy;
+  }
+}
+
+void SphSolver::kinematics(const SphState& u, double t) {
+  update_boundary_positions(t);
+  const bool correct = params_.gradient_correction;
+#pragma omp parallel num_threads(threads_) if (threads_ > 1)
+  {
+    const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
+    prepare_material(u, false);
+    boundary_ghosts(u, t);
+    kinematic_pairs(tid, nth);
+#pragma omp barrier
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n_; ++i) {
+      double s[kFields] = {};
+      for (int th = 0; th < nth; ++th) {
+        const double* acc = acc_.data() + static_cast<std::size_t>(th) * kFields * nt_;
+        for (int f = 0; f < kFields; ++f) s[f] += acc[f * nt_ + i];
+      }
+      rate_rho_[i] = s[0];
+      VelocityGradient l{s[1], s[2], s[3], s[4]};
+      VelocityGradient c{1.0, 0.0, 0.0, 1.0};
+      if (correct) {
+        // L = L̃ B⁻¹ where B is well conditioned (det B ≈ 1 inside, ≈ 0.5 at a free
+        // surface); the raw L̃ (B⁻¹ = I) elsewhere (isolated particles). B⁻¹ is kept for the
+        // momentum equation.
+        const double det = s[5] * s[8] - s[6] * s[7];
+        if (det > kMinDet) {
+          const double id = 1.0 / det;
+          c = {s[8] * id, -s[6] * id, -s[7] * id, s[5] * id};
+        }
+        l = {s[1] * c.xx + s[2] * c.yx, s[1] * c.xy + s[2] * c.yy, s[3] * c.xx + s[4] * c.yx,
+             s[3] * c.xy + s[4] * c.yy};
+      }
+      binv_[i] = c;
+      vel_grad_[i] = l;
+    }
+  }
+}
+
+void SphSolver::accelerations(const SphState& u, double t) {
+  update_boundary_positions(t);
+  const double gx = params_.gravity[0], gy = params_.gravity[1];
+#pragma omp parallel num_threads(threads_) if (threads_ > 1)
+  {
+    const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
+    prepare_material(u, true);
+    boundary_ghosts(u, t);
+    momentum_pairs(tid, nth);
+#pragma omp barrier
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n_; ++i) {
+      double sx = gx, sy = gy;
+      for (int th = 0; th < nth; ++th) {
+        const double* acc = acc_.data() + static_cast<std::size_t>(th) * kFields * nt_;
+        sx += acc[i];
+        sy += acc[nt_ + i];
+      }
+      ax_[i] = sx;
+      ay_[i] = sy;
+    }
+  }
+}
+
+void SphSolver::step() {
+  const double dt = next_time_step(), half = 0.5 * dt;
+  update_boundary_positions(time_);
+  maybe_rebuild(dt);
+  const std::uint8_t* clamped = scene_.clamped.data();
+  // Kick–drift–kick leapfrog (PHYSICS.md §2 Time integration; docs/sph.md): predictor
+  // v^{n+½} = vⁿ + Δt/2 aⁿ, x^{n+½} = xⁿ + Δt/2 v^{n+½}; ρ and σ advanced over Δt with the
+  // velocity gradient of (x^{n+½}, v^{n+½}); corrector v^{n+1} = v^{n+½} + Δt/2 a^{n+1}.
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (clamped[i]) {
+      mid_.vx[i] = mid_.vy[i] = 0.0;
+    } else {
+      mid_.vx[i] = u_.vx[i] + half * ax_[i];
+      mid_.vy[i] = u_.vy[i] + half * ay_[i];
+    }
+    mid_.x[i] = u_.x[i] + half * mid_.vx[i];
+    mid_.y[i] = u_.y[i] + half * mid_.vy[i];
+    mid_.rho[i] = u_.rho[i];
+  }
+  kinematics(mid_, time_ + half);
+  const DruckerPrager& mat = params_.material;
+#pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1)
+  for (std::size_t i = 0; i < n_; ++i) {
+    u_.x[i] += dt * mid_.vx[i];
+    u_.y[i] += dt * mid_.vy[i];
+    u_.vx[i] = mid_.vx[i];
+    u_.vy[i] = mid_.vy[i];
+    u_.rho[i] += dt * rate_rho_[i];
+    // Stress over Δt at the fixed velocity gradient, midpoint in σ (Jaumann and plastic terms
+    // depend on σ), with the return after each stage (PHYSICS.md §2 Stress return).
+    const VelocityGradient& l = vel_grad_[i];
+    const PlaneStress s0{u_.sxx[i], u_.syy[i], u_.szz[i], u_.sxy[i]};
+    const StressRateResult r0 = stress_rate(mat, s0, l);
+    PlaneStress sh{s0.xx + half * r0.rate.xx, s0.yy + half * r0.rate.yy,
+                   s0.zz + half * r0.rate.zz, s0.xy + half * r0.rate.xy};
+    return_to_yield(mat, sh);
+    const StressRateResult r1 = stress_rate(mat, sh, l);
+    PlaneStress s1{s0.xx + dt * r1.rate.xx, s0.yy + dt * r1.rate.yy, s0.zz + dt * r1.rate.zz,
+                   s0.xy + dt * r1.rate.xy};
+    const ReturnResult ret = return_to_yield(mat, s1);
+    u_.sxx[i] = s1.xx;
+    u_.syy[i] = s1.yy;
+    u_.szz[i] = s1.zz;
+    u_.sxy[i] = s1.xy;
+    eps_p_[i] += dt * r1.plastic_strain_rate + ret.plastic_strain;
+    yielding_[i] = r1.lambda_dot > 0.0 || ret.scaled || ret.cracked;
+  }
+  time_ += dt;
+  ++step_;
+  last_dt_ = dt;
+  if (gate_present_ && time_ >= params_.gate_removal_time) {
+    gate_present_ = false;
+    update_boundary_positions(time_);
+    rebuild_pairs();
+  }
+  accelerations(u_, time_);
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (clamped[i]) continue;
+    u_.vx[i] += half * ax_[i];
+    u_.vy[i] += half * ay_[i];
+  }
+}
+
+double SphSolver::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < n_; ++i) e += u_.vx[i] * u_.vx[i] + u_.vy[i] * u_.vy[i];
+  return 0.5 * mass_ * e;
+}
+
+double SphSolver::max_speed() const {
+  double v2 = 0.0;
+  for (std::size_t i = 0; i < n_; ++i)
+    v2 = std::max(v2, u_.vx[i] * u_.vx[i] + u_.vy[i] * u_.vy[i]);
+  return std::sqrt(v2);
+}
+
+double SphSolver::max_density_deviation() const {
+  double d = 0.0;
+  for (std::size_t i = 0; i < n_; ++i)
+    d = std::max(d, std::abs(u_.rho[i] / params_.density - 1.0));
+  return d;
+}
+
+double SphSolver::yielding_fraction() const {
+  if (n_ == 0) return 0.0;
+  std::size_t c = 0;
+  for (auto y : yielding_) c += y;
+  return static_cast<double>(c) / static_cast<double>(n_);
+}
+
+Vec2 SphSolver::total_momentum() const {
+  Vec2 p{};
+  for (std::size_t i = 0; i < n_; ++i) {
+    p[0] += mass_ * u_.vx[i];
+    p[1] += mass_ * u_.vy[i];
+  }
+  return p;
+}
+
+std::optional<std::string> SphSolver::health_problem() const {
+  const auto where = [&](std::size_t i) {
+    return fmt::format("step {}, t = {:.6g} s, particle {} at ({:.6g}, {:.6g})", step_, time_, i,
+                       u_.x[i], u_.y[i]);
+  };
+  for (std::size_t i = 0; i < n_; ++i) {
+    const double vals[] = {u_.x[i],   u_.y[i],   u_.vx[i],  u_.vy[i], u_.rho[i],
+                           u_.sxx[i], u_.syy[i], u_.szz[i], u_.sxy[i]};
+    const char* names[] = {"x", "y", "vx", "vy", "density", "sxx", "syy", "szz", "sxy"};
+    for (int k = 0; k < 9; ++k)
+      if (!std::isfinite(vals[k]))
+        return fmt::format("SPH: non-finite {} = {} at {}", names[k], vals[k], where(i));
+    const double dev = u_.rho[i] / params_.density - 1.0;
+    if (std::abs(dev) > params_.max_density_deviation)
+      return fmt::format("SPH: density {:.6g} kg/m^3 deviates {:.1f} % from the reference {:.6g} "
+                         "(limit {:.0f} %) at {}",
+                         u_.rho[i], 100.0 * dev, params_.density,
+                         100.0 * params_.max_density_deviation, where(i));
+    if (u_.x[i] < scene_.domain_lo[0] || u_.y[i] < scene_.domain_lo[1] ||
+        u_.x[i] > scene_.domain_hi[0] || u_.y[i] > scene_.domain_hi[1])
+      return fmt::format("SPH: particle left the domain [{:.4g}, {:.4g}] x [{:.4g}, {:.4g}] at {}",
+                         scene_.domain_lo[0], scene_.domain_hi[0], scene_.domain_lo[1],
+                         scene_.domain_hi[1], where(i));
+  }
+  return std::nullopt;
+}
+
+void SphSolver::save_state(BinaryWriter& out) const {
+  out.tag("sph-solver-v1");
+  out.put<std::uint64_t>(n_);
+  out.put<std::uint64_t>(nb_);
+  out.put(time_);
+  out.put(step_);
+  out.put(last_dt_);
+  out.put<std::uint8_t>(gate_present_);
+  for (const auto* v : {&u_.x, &u_.y, &u_.vx, &u_.vy, &u_.rho, &u_.sxx, &u_.syy, &u_.szz,
+                        &u_.sxy, &eps_p_, &x_build_, &y_build_})
+    out.put(*v);
+  out.put(yielding_);
+  out.put(binv_);
+  out.put(ax_);
+  out.put(ay_);
+  out.put(rebuilds_);
+}
+
+void SphSolver::load_state(BinaryReader& in) {
+  in.expect_tag("sph-solver-v1");
+  const auto n = in.get<std::uint64_t>(), nb = in.get<std::uint64_t>();
+  if (n != n_ || nb != nb_)
+    throw RunError(fmt::format("SPH checkpoint has {} particles and {} boundary particles; this "
+                               "case has {} and {}",
+                               n, nb, n_, nb_));
+  in.get(time_);
+  in.get(step_);
+  in.get(last_dt_);
+  gate_present_ = in.get<std::uint8_t>() != 0;
+  for (auto* v : {&u_.x, &u_.y, &u_.vx, &u_.vy, &u_.rho, &u_.sxx, &u_.syy, &u_.szz, &u_.sxy,
+                  &eps_p_, &x_build_, &y_build_}) {
+    in.get(*v);
+    if (v->size() != (v == &x_build_ || v == &y_build_ ? nt_ : n_))
+      throw RunError("SPH checkpoint is damaged: an array has the wrong length");
+  }
+  in.get(yielding_);
+  if (yielding_.size() != n_) throw RunError("SPH checkpoint is damaged: yielding flags");
+  in.get(binv_);
+  if (binv_.size() != n_) throw RunError("SPH checkpoint is damaged: renormalisation");
+  in.get(ax_);
+  in.get(ay_);
+  if (ax_.size() != n_ || ay_.size() != n_) throw RunError("SPH checkpoint is damaged: a");
+  in.get(rebuilds_);
+  // Rebuild the pair list from the saved reference positions: identical list, identical sums.
+  update_boundary_positions(time_);
+  const std::int64_t rebuilds = rebuilds_;
+  build_from_reference();
+  rebuilds_ = rebuilds;
+}
+
+}  // namespace granflow::sph

@@ -1,0 +1,133 @@
+#pragma once
+// The 2D plane-strain elasto-plastic SPH solver (Bui et al. 2008; PHYSICS.md §2): structure of
+// arrays, a half pair list with a skin rebuilt from a CellGrid, and kick–drift–kick leapfrog
+// (predictor–corrector) time stepping on x, v, ρ, σ.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "granflow/core/binary_io.hpp"
+#include "granflow/core/vec.hpp"
+#include "granflow/neighbor/cell_grid.hpp"
+#include "granflow/sph/drucker_prager.hpp"
+#include "granflow/sph/sph_params.hpp"
+#include "granflow/sph/sph_scene.hpp"
+#include "granflow/sph/wendland_kernel.hpp"
+
+namespace granflow::sph {
+
+/// Material state in structure-of-arrays layout.
+struct SphState {
+  std::vector<double> x, y, vx, vy, rho, sxx, syy, szz, sxy;
+  void resize(std::size_t n);
+  std::size_t size() const { return x.size(); }
+};
+
+class SphSolver {
+ public:
+  SphSolver(SphScene scene, const SphParams& params);
+
+  /// Advances one time step Δt = cfl h/(c + |v|max) (PHYSICS.md §2 Time integration).
+  void step();
+
+  std::size_t size() const { return n_; }
+  std::size_t boundary_count() const { return nb_; }
+  double time() const { return time_; }
+  std::int64_t step_index() const { return step_; }
+  /// The Δt the next step will use.
+  double next_time_step() const;
+  /// The Δt of the last step taken (the next one before the first step).
+  double last_time_step() const { return last_dt_ > 0.0 ? last_dt_ : next_time_step(); }
+
+  double smoothing_length() const { return kernel_.h; }
+  double sound_speed() const { return sound_speed_; }
+  double particle_mass() const { return mass_; }
+  const SphParams& params() const { return params_; }
+  const SphScene& scene() const { return scene_; }
+  const WendlandC2<2>& kernel() const { return kernel_; }
+  bool gate_present() const { return gate_present_; }
+  /// Drum rotation angle θ(t) and rate Ω(t) (linear spin-up over spin_up_time).
+  double drum_angle(double t) const;
+  double drum_rate(double t) const;
+
+  const SphState& state() const { return u_; }
+  const std::vector<double>& plastic_strain() const { return eps_p_; }
+  const std::vector<std::uint8_t>& yielding() const { return yielding_; }
+  /// The velocity gradient of the last step (at x^{n+½}, v^{n+½}).
+  const std::vector<VelocityGradient>& velocity_gradient() const { return vel_grad_; }
+  /// Current boundary particle positions (rotated for the drum) and whether each is active.
+  Vec2 boundary_position(std::size_t b) const;
+  bool boundary_active(std::size_t b) const;
+
+  double kinetic_energy() const;  // per unit depth [J/m]
+  double max_speed() const;
+  double max_density_deviation() const;  // max |ρ/ρ0 − 1|
+  double yielding_fraction() const;
+  Vec2 total_momentum() const;
+  std::size_t pair_count() const { return pair_i_.size(); }
+  std::int64_t rebuild_count() const { return rebuilds_; }
+
+  std::optional<std::string> health_problem() const;
+
+  void save_state(BinaryWriter& out) const;
+  void load_state(BinaryReader& in);
+
+ private:
+  void rebuild_pairs();         // takes the current positions as the reference, then builds
+  void build_from_reference();  // builds the pair list from x_build_, y_build_
+  void maybe_rebuild(double dt);
+  void prepare_material(const SphState& u, bool with_stress);  // inside a parallel region
+  void boundary_ghosts(const SphState& u, double t);            // inside a parallel region
+  void kinematic_pairs(int thread, int threads);
+  void momentum_pairs(int thread, int threads);
+  /// Continuity rate, velocity gradient and B⁻¹ at state u (positions, velocities).
+  void kinematics(const SphState& u, double t);
+  /// Accelerations a = momentum equation + g at state u (positions, velocities, ρ, σ).
+  void accelerations(const SphState& u, double t);
+  void update_boundary_positions(double t);
+
+  SphScene scene_;
+  SphParams params_;
+  WendlandC2<2> kernel_;
+  std::size_t n_ = 0, nb_ = 0, nt_ = 0;
+  double mass_ = 0.0, sound_speed_ = 0.0, w_dp_ = 1.0, skin_ = 0.0, cutoff_ = 0.0;
+  int threads_ = 1;
+
+  // State.
+  double time_ = 0.0;
+  std::int64_t step_ = 0;
+  double last_dt_ = 0.0;
+  bool gate_present_ = true;
+  SphState u_, mid_;
+  std::vector<double> eps_p_;
+  std::vector<std::uint8_t> yielding_;
+  std::vector<double> x_build_, y_build_;    // positions at the last pair-list build (material
+                                             // then boundary)
+  std::int64_t rebuilds_ = 0;
+
+  // Pair list (half list: material–material with i < j, and material–boundary).
+  CellGrid<2> grid_;
+  std::vector<Vec2> grid_points_;
+  std::vector<std::uint32_t> grid_index_;  // grid point -> combined index
+  std::vector<std::uint32_t> pair_i_, pair_j_;
+  std::vector<std::size_t> chunk_;          // pair ranges per thread
+  std::vector<std::uint32_t> bstart_, bitems_;  // boundary -> material neighbours (CSR)
+  std::vector<std::uint32_t> cursor_;
+
+  // Combined per-particle inputs of the pair loop (material 0..n−1, boundary n..nt−1).
+  // m = (σ/ρ²) B⁻ᵀ (4 components), r = artificial stress.
+  std::vector<double> px_, py_, pvx_, pvy_, prho_, pvol_, mxx_, mxy_, myx_, myy_, rxx_, ryy_,
+      rxy_;
+  std::vector<std::uint8_t> has_r_;
+  std::vector<double> bnx_, bny_;  // current boundary normals
+  // Accumulators per thread: 9 fields × nt (kinematic pass: drho, L, B; momentum: ax, ay).
+  std::vector<double> acc_;
+  // Rates of the material.
+  std::vector<double> rate_rho_;
+  std::vector<double> ax_, ay_;  // aⁿ for the first kick (part of the state)
+  std::vector<VelocityGradient> vel_grad_;
+  std::vector<VelocityGradient> binv_;  // B⁻¹ of the last evaluation (part of the state)
+};
+
+}  // namespace granflow::sph

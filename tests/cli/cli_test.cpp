@@ -1,0 +1,137 @@
+// The command line as a user meets it: exit codes and messages for bad input, --version,
+// and the generated config reference kept in step with docs/config.md.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code;
+  std::string output;  // stdout and stderr together
+};
+
+Result granflow(const std::string& args) {
+  const std::string cmd = std::string(GRANFLOW_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (std::size_t n = fread(buf.data(), 1, buf.size(), pipe)) out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+fs::path write_case(const std::string& name, const std::string& text) {
+  const fs::path dir = fs::temp_directory_path() / "granflow_cli_test";
+  fs::create_directories(dir);
+  const fs::path p = dir / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+void expect_contains(const std::string& haystack, const std::string& needle) {
+  EXPECT_NE(haystack.find(needle), std::string::npos) << "missing '" << needle << "' in:\n"
+                                                      << haystack;
+}
+
+TEST(Cli, VersionAndHelp) {
+  const Result v = granflow("--version");
+  EXPECT_EQ(v.code, 0);
+  expect_contains(v.output, "granflow ");
+  for (const char* sub : {"run", "check", "sweep", "calibrate", "report", "config-reference"}) {
+    const Result h = granflow(std::string(sub) + " --help");
+    EXPECT_EQ(h.code, 0) << sub;
+    expect_contains(h.output, "Usage");
+  }
+}
+
+TEST(Cli, UnknownSubcommandOrOptionIsBadInput) {
+  EXPECT_EQ(granflow("frobnicate").code, 2);
+  EXPECT_EQ(granflow("run --no-such-option").code, 2);
+}
+
+TEST(Cli, CheckRejectsAnUnknownKey) {
+  const fs::path p = write_case("unknown.toml", "[case]\nmethod = \"dem\"\n[dem]\nfrictoin = 0.4\n");
+  const Result r = granflow("check " + p.string());
+  EXPECT_EQ(r.code, 2);
+  expect_contains(r.output, p.string() + ":4");
+  expect_contains(r.output, "dem.frictoin");
+  expect_contains(r.output, "unknown key");
+}
+
+TEST(Cli, CheckRejectsAStringWhereANumberBelongs) {
+  const fs::path p = write_case("string.toml", "[column]\nwidth = \"wide\"\n");
+  const Result r = granflow("check " + p.string());
+  EXPECT_EQ(r.code, 2);
+  expect_contains(r.output, p.string() + ":2");
+  expect_contains(r.output, "column.width");
+  expect_contains(r.output, "expected a number");
+  expect_contains(r.output, "allowed: a number > 0");
+}
+
+TEST(Cli, CheckRejectsANegativeYoungsModulus) {
+  const fs::path p = write_case("negative_e.toml", "[material]\nyoungs_modulus = -1e6\n");
+  const Result r = granflow("check " + p.string());
+  EXPECT_EQ(r.code, 2);
+  expect_contains(r.output, p.string() + ":2");
+  expect_contains(r.output, "material.youngs_modulus = -1000000");
+  expect_contains(r.output, "allowed: a number > 0");
+}
+
+TEST(Cli, CheckRejectsAPoissonRatioOfOneHalf) {
+  const fs::path p = write_case("nu.toml", "[material]\n# incompressible\npoisson_ratio = 0.5\n");
+  const Result r = granflow("check " + p.string());
+  EXPECT_EQ(r.code, 2);
+  expect_contains(r.output, p.string() + ":3");
+  expect_contains(r.output, "material.poisson_ratio = 0.5");
+  expect_contains(r.output, "allowed: a number in (-1, 0.5)");
+}
+
+TEST(Cli, BadOverrideIsBadInput) {
+  const Result r = granflow("check " + std::string(GRANFLOW_SOURCE_DIR) +
+                            "/cases/column_collapse_sph.toml --set material.friction_angle=95");
+  EXPECT_EQ(r.code, 2);
+  expect_contains(r.output, "--set");
+  expect_contains(r.output, "material.friction_angle = 95");
+  expect_contains(r.output, "[0, 90)");
+}
+
+TEST(Cli, MissingCaseFileIsBadInput) {
+  const Result r = granflow("check /no/such/case.toml");
+  EXPECT_EQ(r.code, 2);
+  expect_contains(r.output, "/no/such/case.toml");
+}
+
+TEST(Cli, ConfigReferenceMatchesDocs) {
+  const Result r = granflow("config-reference");
+  ASSERT_EQ(r.code, 0);
+  std::ifstream in(std::string(GRANFLOW_SOURCE_DIR) + "/docs/config.md");
+  std::stringstream docs;
+  docs << in.rdbuf();
+  EXPECT_EQ(r.output, docs.str())
+      << "docs/config.md is out of date: run build/granflow config-reference > docs/config.md";
+}
+
+TEST(Cli, ShippedCasesAreValid) {
+  for (const char* c : {"column_collapse_dem", "column_collapse_sph", "drum_dem", "drum_sph"}) {
+    // check builds the scene, so use a coarse resolution to keep the test fast.
+    const std::string coarse = std::string(c).find("dem") != std::string::npos
+                                   ? " --set dem.diameter_scale=3"
+                                   : " --set sph.particles_across_width=20";
+    const Result r = granflow("check " + std::string(GRANFLOW_SOURCE_DIR) + "/cases/" + c +
+                              ".toml" + coarse);
+    EXPECT_EQ(r.code, 0) << c << ":\n" << r.output;
+    expect_contains(r.output, "particles");
+    expect_contains(r.output, "time step");
+  }
+}
+
+}  // namespace

@@ -1,0 +1,84 @@
+#pragma once
+// Helpers for the DEM verification tests: small systems built directly on DemSystem.
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "granflow/dem/dem_system.hpp"
+#include "granflow/dem/restitution.hpp"
+
+namespace granflow::dem::test {
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+template <int D>
+inline Vec<D> v(double x, double y, double z = 0.0) {
+  Vec<D> r{};
+  r[0] = x;
+  r[1] = y;
+  if constexpr (D == 3) r[2] = z;
+  return r;
+}
+
+/// A system with one material, the given contact settings for pairs and walls.
+template <int D>
+inline DemSystem<D> make_system(const Material& m, const ContactSettings& c, double dt,
+                                const Material& wall = {kInf, 0.0, 0.0},
+                                NormalModel law = NormalModel::Hertz,
+                                ListMode list = ListMode::Half, int threads = 1) {
+  DemSettings<D> s;
+  s.time_step = dt;
+  s.normal = law;
+  s.list = list;
+  s.threads = threads;
+  s.skin = 1e-4;
+  DemSystem<D> sys(s);
+  sys.add_material(m);
+  sys.set_pair_settings(0, 0, c);
+  sys.set_wall_settings(0, wall, c);
+  return sys;
+}
+
+/// A floor plane y = 0 (normal +y), plus optional planes.
+template <int D>
+inline WallSet<D> floor_walls() {
+  WallSet<D> w;
+  PlaneWall<D> f;
+  f.name = "floor";
+  f.point = Vec<D>{};
+  f.normal = v<D>(0, 1);
+  w.add_plane(f);
+  return w;
+}
+
+/// Reads the numeric rows of a reference CSV (lines starting with '#' and the header skipped).
+inline std::vector<std::vector<double>> read_csv(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (header) {
+      header = false;
+      continue;
+    }
+    std::vector<double> row;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) {
+      try {
+        row.push_back(std::stod(cell));
+      } catch (...) {
+        row.push_back(std::nan(""));
+      }
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace granflow::dem::test

@@ -1,0 +1,140 @@
+// Packing (docs/dem.md "Packing"): a coarse 2D column and a drum fill, deterministic per seed.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <numeric>
+
+#include "dem_test_util.hpp"
+#include "granflow/dem/packing.hpp"
+
+using namespace granflow;
+using namespace granflow::dem;
+using namespace granflow::dem::test;
+
+namespace {
+
+const Material kAl{5.84e6, 0.3, 2700};
+
+template <int D>
+DemSystem<D> column_system(const PackingRequest& req, double dt) {
+  ContactSettings c;
+  c.friction = 0.4;
+  c.rolling_friction = 0.05;
+  c.beta = beta_from_restitution(0.12, "exact");
+  DemSettings<D> s;
+  s.time_step = dt;
+  s.gravity = v<D>(0, -9.81);
+  s.skin = 0.25 * req.diameters[0];
+  s.threads = 1;
+  DemSystem<D> sys(s);
+  sys.add_material(kAl);
+  sys.set_pair_settings(0, 0, c);
+  sys.set_wall_settings(0, kAl, c);
+  WallSet<D> w;
+  auto add = [&](Vec<D> p, Vec<D> n) {
+    PlaneWall<D> pl;
+    pl.point = p;
+    pl.normal = n;
+    pl.removal_time = 0.0;  // a gate: stands during packing (t < 0)
+    w.add_plane(pl);
+  };
+  if (req.drum) {
+    DrumWall d;
+    d.present = true;
+    d.radius = req.radius;
+    d.omega = 6.28;
+    w.set_drum(d);
+  } else {
+    add(v<D>(0, 0), v<D>(0, 1));
+    add(v<D>(0, 0), v<D>(1, 0));
+    add(v<D>(req.width, 0), v<D>(-1, 0));
+  }
+  sys.set_walls(w);
+  return sys;
+}
+
+PackingRequest coarse_column() {
+  PackingRequest req;
+  req.width = 0.2;
+  req.height = 0.1;
+  req.diameters = {0.0048, 0.009};  // the paper's mixture at dem.diameter_scale = 3
+  req.mass_fractions = {0.6, 0.4};
+  req.seed = 1;
+  return req;
+}
+
+}  // namespace
+
+// The mixture has the exact composition: number fractions ∝ w_k / d_k² (2D), counts rounded.
+TEST(Packing, MixtureComposition) {
+  SplitMix64 rng(3);
+  const auto r = mixture_radii<2>({0.0016, 0.003}, {0.6, 0.4}, 1000, rng);
+  const double n_small = 0.6 / (0.0016 * 0.0016), n_big = 0.4 / (0.003 * 0.003);
+  const auto small = std::count(r.begin(), r.end(), 0.0008);
+  EXPECT_NEAR(small, 1000 * n_small / (n_small + n_big), 0.5);
+}
+
+// A coarse column (≈ 600 disks) packs in a few seconds: inside the box, top surface within one
+// large diameter of the target height, at rest (fastest particle < 0.05 m/s), overlaps < 15 %
+// of the diameter (E = 5.84 MPa with the Hertz sphere law: the static overlap under the
+// column's weight is ≈ 5 % at the base, 11 % measured at the worst contact), mass fractions within 0.05 of the target after trimming, and identical
+// when repeated with the same seed (different with another).
+TEST(Packing, CoarseColumnIsDeterministicAndAtHeight) {
+  const auto req = coarse_column();
+  const auto t0 = std::chrono::steady_clock::now();
+  auto sys = column_system<2>(req, 3.75e-5);
+  pack<2>(sys, req);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("coarse column: %zu disks packed in %.2f s wall\n", sys.size(), secs);
+  const auto& p = sys.particles();
+  EXPECT_GT(p.size(), 400u);
+  EXPECT_LT(p.size(), 900u);
+  double top = 0, vmax = 0, mass_small = 0, mass = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_GE(p.x[i][0], 0.0);
+    EXPECT_LE(p.x[i][0], req.width);
+    EXPECT_GE(p.x[i][1], 0.0);
+    top = std::max(top, p.x[i][1] + p.r[i]);
+    vmax = std::max(vmax, norm(p.v[i]));
+    mass += p.m[i];
+    if (p.r[i] < 0.003) mass_small += p.m[i];
+  }
+  EXPECT_NEAR(top, req.height, 0.009);
+  EXPECT_LT(vmax, 0.05);
+  EXPECT_NEAR(mass_small / mass, 0.6, 0.05);
+  EXPECT_LT(sys.contact_stats().max_overlap_ratio, 0.15);
+  EXPECT_EQ(sys.time(), 0.0);
+
+  auto again = column_system<2>(req, 3.75e-5);
+  pack<2>(again, req);
+  ASSERT_EQ(again.size(), sys.size());
+  for (std::size_t i = 0; i < p.size(); ++i) ASSERT_EQ(again.particles().x[i][0], p.x[i][0]);
+  auto other_req = req;
+  other_req.seed = 2;
+  auto other = column_system<2>(other_req, 3.75e-5);
+  pack<2>(other, other_req);
+  bool differs = other.size() != sys.size();
+  for (std::size_t i = 0; !differs && i < p.size(); ++i) differs = other.particles().x[i][0] != p.x[i][0];
+  EXPECT_TRUE(differs);
+}
+
+// The drum is filled to its fill fraction: the particles' area / packing fraction of the bed
+// is within 15 % of f π R² (the level is set by area, the bed's porosity is ~0.18), all inside.
+TEST(Packing, DrumFill) {
+  PackingRequest req;
+  req.drum = true;
+  req.radius = 0.125;
+  req.fill_fraction = 0.2;
+  req.diameters = {0.0048, 0.009};
+  req.mass_fractions = {0.6, 0.4};
+  auto sys = column_system<2>(req, 3.75e-5);
+  pack<2>(sys, req);
+  const auto& p = sys.particles();
+  double area = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    area += M_PI * p.r[i] * p.r[i];
+    EXPECT_LE(norm(p.x[i]), req.radius);
+  }
+  EXPECT_NEAR(area / 0.82 / (0.2 * M_PI * req.radius * req.radius), 1.0, 0.15);
+  EXPECT_NEAR(circle_fill_level(1.0, M_PI / 2), 0.0, 1e-12);
+}

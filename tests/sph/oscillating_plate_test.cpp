@@ -1,0 +1,123 @@
+// Elastic oscillating (cantilever) plate of Gray, Monaghan & Swift (2001): the first bending
+// period against thin-plate theory (data/sph_oscillating_plate_gms2001.csv).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "granflow/sph/sph_solver.hpp"
+
+using namespace granflow;
+using namespace granflow::sph;
+
+namespace {
+std::map<std::string, std::string> plate_data() {
+  std::ifstream in(std::string(GRANFLOW_DATA_DIR) + "/sph_oscillating_plate_gms2001.csv");
+  std::map<std::string, std::string> m;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream ss(line);
+    std::string q, v;
+    std::getline(ss, q, ',');
+    std::getline(ss, v, ',');
+    m[q] = v;
+  }
+  return m;
+}
+
+// Period of the first mode measured from the two zero crossings of the tip velocity
+// (v_tip ∝ cos ωt: crossings at T/4 and 3T/4).
+double measured_period(int layers, double smoothing_ratio, double* analytic, double eps = 0.5) {
+  auto d = plate_data();
+  const double L = std::stod(d.at("plate length L (free part)"));
+  const double H = std::stod(d.at("plate thickness H"));
+  const double rho = std::stod(d.at("density rho"));
+  const double E = std::stod(d.at("Young modulus E"));
+  const double nu = std::stod(d.at("Poisson ratio nu"));
+  const double kl = std::stod(d.at("kL"));
+  *analytic = std::stod(d.at("period T (kL=1.875)"));
+  const double clamp = 0.06;  // SPHinXsys inserted length
+  const double dx = H / layers;
+  const double k = kl / L;
+  const double M = std::sin(kl) + std::sinh(kl), N = std::cos(kl) + std::cosh(kl);
+  const double Q = 2.0 * (std::cos(kl) * std::sinh(kl) - std::sin(kl) * std::cosh(kl));
+  const double c0 = std::sqrt(E / rho);
+  // Vf = 0.01 (GMS 2001 also ran 0.01): tip amplitude ≈ 0.018 m = 9 % of L, close to linear;
+  // the data file's 0.05 gives a 45 % amplitude, far from the linear theory compared with.
+  const double vf = 0.01;
+  SphScene sc;
+  sc.spacing_x = sc.spacing_y = dx;
+  const int nx = static_cast<int>(std::lround((L + clamp) / dx));
+  for (int j = 0; j < layers; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const double x = -clamp + (i + 0.5) * dx, y = -0.5 * H + (j + 0.5) * dx;
+      sc.position.push_back({{x, y}});
+      double vy = 0.0;
+      if (x > 0.0)
+        vy = vf * c0 *
+             (M * (std::cos(k * x) - std::cosh(k * x)) - N * (std::sin(k * x) - std::sinh(k * x))) /
+             Q;
+      sc.velocity.push_back({{0.0, vy}});
+      sc.stress.push_back({});
+      sc.clamped.push_back(x < 0.0);
+    }
+  SphParams p;
+  p.density = rho;
+  p.youngs_modulus = E;
+  p.material = make_drucker_prager(E, nu, 0.0, 0.0, 0.0, true);
+  p.gravity = {{0.0, 0.0}};
+  p.smoothing_ratio = smoothing_ratio;
+  p.threads = 1;
+  p.artificial_stress = eps;
+  if (std::getenv("AV")) p.viscosity_alpha = std::atof(std::getenv("AV"));
+  if (std::getenv("NOCORR")) p.gradient_correction = false;
+  SphSolver s(sc, p);
+  auto tip_velocity = [&] {
+    double v = 0.0;
+    int c = 0;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (sc.position[i][0] > L - dx) {
+        v += s.state().vy[i];
+        ++c;
+      }
+    return v / c;
+  };
+  double t_prev = 0.0, v_prev = tip_velocity();
+  std::vector<double> crossings;
+  while (s.time() < 0.4 && crossings.size() < 2) {
+    s.step();
+    const double v = tip_velocity();
+    if (std::getenv("DUMP") && s.step_index() % 200 == 0) std::printf("%g %g\n", s.time(), v);
+    if ((v_prev > 0.0) != (v > 0.0))
+      crossings.push_back(t_prev + (s.time() - t_prev) * v_prev / (v_prev - v));
+    t_prev = s.time();
+    v_prev = v;
+  }
+  EXPECT_FALSE(s.health_problem().has_value());
+  if (crossings.size() < 2) return 0.0;
+  const double period = 2.0 * (crossings[1] - crossings[0]);
+  std::printf("[oscillating plate] H/dx %d, h/dx %.2f: period %.5f s (analytic %.5f), %lld steps\n",
+              layers, smoothing_ratio, period, *analytic, static_cast<long long>(s.step_index()));
+  return period;
+}
+}  // namespace
+
+TEST(SphOscillatingPlate, FirstModePeriodMatchesPlateTheory) {
+  // Tolerance 5 % ("a few percent"): thin-plate (Euler–Bernoulli, plane strain D = EH³/12(1−ν²))
+  // theory neglects shear and rotary inertia (H/L = 0.1: ≈ 1–2 % longer period), the clamp is
+  // not perfectly rigid at its edge, and the SPH stress gradient is ~3.6 % soft at h = 1.2 Δx.
+  double analytic = 0.0;
+  const double t = measured_period(8, 1.2, &analytic);
+  EXPECT_NEAR(t, analytic, 0.05 * analytic);
+}
+
+TEST(SphOscillatingPlate, DISABLED_Explore) {
+  double a = 0;
+  measured_period(std::atoi(std::getenv("L")), std::atof(std::getenv("R")), &a, std::atof(std::getenv("E")));
+}
