@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -23,6 +24,12 @@ using namespace granflow;
 
 namespace {
 
+/// The packing cache: $GRANFLOW_CACHE_DIR if set, else `fallback`.
+fs::path cache_dir(const fs::path& fallback) {
+  const char* env = std::getenv("GRANFLOW_CACHE_DIR");
+  return env && *env ? fs::path(env) : fallback;
+}
+
 fs::path default_out(const std::string& case_path, const std::string& suffix = "") {
   return fs::path("runs") / (fs::path(case_path).stem().string() + suffix);
 }
@@ -32,7 +39,7 @@ int cmd_check(const std::string& case_path, const std::vector<std::string>& sets
   std::cout << fmt::format("{}: valid. case {} with {} in {}D\n", case_path,
                            cfg.string("case.type"), cfg.string("case.method"),
                            cfg.integer("case.dimension"));
-  const fs::path cache = fs::path("runs") / ".packing-cache";
+  const fs::path cache = cache_dir(fs::path("runs") / ".packing-cache");
   auto sim = make_simulation(cfg, cache.string());
   const double dt = sim->time_step();
   const double end = cfg.real("case.end_time");
@@ -54,6 +61,7 @@ int cmd_run(const std::string& case_path, const std::vector<std::string>& sets,
   opt.threads = threads;
   opt.show_progress = !quiet;
   opt.stop_at = stop_at;
+  opt.cache_dir = cache_dir({});
   Config cfg = [&] {
     if (!restart_dir.empty()) {
       if (!case_path.empty() || !sets.empty() || !out.empty())

@@ -6,15 +6,17 @@
 //   dem_throughput            all of it
 //   dem_throughput bed        the beds only        dem_throughput collapse   the collapse only
 //   dem_throughput quick      N = 1e4 beds only (a smoke run)
+//   dem_throughput collapse 4000 1   the first 4000 steps, one thread only
 // A plain main() printing a table (no Google Benchmark fixtures: each case runs once, long).
 #include <omp.h>
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <sstream>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "granflow/cases/dem_case.hpp"
@@ -101,8 +103,8 @@ DemSystem<D> settled_bed(std::size_t n, ListMode list, int threads) {
     }
   }
   SettleSettings st;
-  st.damping = 10.0;  // preparation only
-  st.max_time = 0.4;
+  st.damping = 30.0;  // preparation only: rows fall ≤ 1.5 mm into contact, then rest
+  st.max_time = 0.06;
   st.rest_speed = 0.05;
   const auto t0 = std::chrono::steady_clock::now();
   const double t = settle(sys, st);
@@ -135,8 +137,9 @@ void run_bed(std::size_t n, int threads, ListMode list, int steps) {
 
 void beds(bool quick) {
   std::printf("settled bed of the bidisperse mixture (contacts/p = mean coordination)\n");
-  std::printf("dim N        threads  list  steps   wall_s     p-steps/s   rebuilds  "
-              "contacts/p  B/p(arrays)  B/p(peak RSS, cumulative)\n");
+  std::printf(
+      "dim N        threads  list  steps   wall_s     p-steps/s   rebuilds  "
+      "contacts/p  B/p(arrays)  B/p(peak RSS, cumulative)\n");
   for (std::size_t n : {std::size_t{10000}, std::size_t{100000}}) {
     if (quick && n > 10000) break;
     const int steps = n > 10000 ? 200 : 1000;
@@ -151,16 +154,22 @@ void beds(bool quick) {
   }
 }
 
-void collapse(const std::string& list, int threads) {
+void collapse(const std::string& list, int threads, std::int64_t max_steps) {
   omp_set_num_threads(threads);
-  const std::string text = "[case]\ntype = \"column_collapse\"\ndimension = 2\nend_time = 1.0\n"
-                           "[dem]\nneighbor_list = \"" + list + "\"\n";
+  const std::string text =
+      "[case]\ntype = \"column_collapse\"\ndimension = 2\nend_time = 1.0\n"
+      "[dem]\nneighbor_list = \"" +
+      list + "\"\n";
   const Config cfg = Config::load_string(text, "bench", all_parameters());
   const auto t_pack = std::chrono::steady_clock::now();
   auto sim = make_dem_simulation(cfg, "/tmp/granflow_dem_bench_cache");
   const double pack_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_pack).count();
-  const auto steps = static_cast<std::int64_t>(std::llround(1.0 / sim->time_step()));
+  auto steps = static_cast<std::int64_t>(std::llround(1.0 / sim->time_step()));
+  if (max_steps > 0) steps = std::min(steps, max_steps);
+  double builds0 = 0;
+  for (const auto& q : sim->diagnostics())
+    if (q.name == "list_builds") builds0 = q.value;  // those of the packing
   const auto t0 = std::chrono::steady_clock::now();
   for (std::int64_t k = 0; k < steps; ++k) sim->step();
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -170,12 +179,13 @@ void collapse(const std::string& list, int threads) {
     if (q.name == "max_overlap_ratio") overlap = q.value;
   }
   const auto health = sim->health_problem();
-  std::printf("2D collapse: N = %zu, list %s, %d threads, %lld steps of %.3g s: %.2f s wall "
-              "(%.3e particle-steps/s), %g list builds, max overlap/d %.3f, setup (pack or "
-              "cache) %.1f s%s\n",
-              sim->particle_count(), list.c_str(), threads, static_cast<long long>(steps),
-              sim->time_step(), secs, sim->particle_count() * static_cast<double>(steps) / secs,
-              builds, overlap, pack_s, health ? (", HEALTH: " + *health).c_str() : "");
+  std::printf(
+      "2D collapse: N = %zu, list %s, %d threads, %lld steps of %.3g s: %.2f s wall "
+      "(%.3e particle-steps/s), %g list builds, max overlap/d %.3f, setup (pack or "
+      "cache) %.1f s%s\n",
+      sim->particle_count(), list.c_str(), threads, static_cast<long long>(steps), sim->time_step(),
+      secs, sim->particle_count() * static_cast<double>(steps) / secs, builds - builds0, overlap,
+      pack_s, health ? (", HEALTH: " + *health).c_str() : "");
   std::fflush(stdout);
 }
 
@@ -187,9 +197,11 @@ int main(int argc, char** argv) {
               omp_get_max_threads());
   if (what == "all" || what == "bed" || what == "quick") beds(what == "quick");
   if (what == "all" || what == "collapse") {
-    collapse("half", 1);
-    collapse("half", 2);
-    collapse("full", 2);
+    const std::int64_t max_steps = argc > 2 ? std::atoll(argv[2]) : 0;
+    collapse("half", 1, max_steps);
+    if (argc > 3) return 0;
+    collapse("half", 2, max_steps);
+    collapse("full", 2, max_steps);
   }
   return 0;
 }

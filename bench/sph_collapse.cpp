@@ -1,5 +1,5 @@
 // Throughput of the SPH solver on the paper's column collapse (PHYSICS.md §3): N = 1326
-// (51 × 26) for 1 s of physical time on 1 and 2 threads, and N ≈ 1e5 (447 × 224) for a short
+// (51 × 26, ψ = 5°, matched potential) for 1 s of physical time on 1 and 2 threads, and N ≈ 1e5 (447 × 224) for a short
 // run, to show the cost per particle-step at scale. Run:
 //   build/sph_collapse --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
@@ -25,7 +25,10 @@ SphSolver make_collapse(int across, int threads) {
   SphParams p;
   p.density = 2080.0;
   p.youngs_modulus = 5.84e6;
-  p.material = make_drucker_prager(5.84e6, 0.3, 21.9 * deg, 5.0 * deg, 0.0);
+  // ψ = 5° with the matched potential: the paper's α_ψ = 3 sin ψ blows up at ψ = 5°
+  // (docs/sph.md, Known problems).
+  p.material = make_drucker_prager(5.84e6, 0.3, 21.9 * deg, 5.0 * deg, 0.0, false,
+                                   DilatancyPotential::matched);
   p.threads = threads;
   return SphSolver(build_column_scene(spec), p);
 }

@@ -330,6 +330,31 @@ class Run:
         self.drum_mean = read_csv_columns(os.path.join(path, "drum_surface_mean.csv"))
         self.velocity_grid = read_csv_columns(os.path.join(path, "drum_velocity_grid.csv"))
         self.reference = self._read_reference()
+        if self.case == "drum" and not self.drum_mean and self.surfaces:
+            self.drum_mean = self._surface_band()
+
+    def _surface_band(self):
+        """The drum's mean surface ± std over the frames after equilibrium, from surface.csv
+        (when the run folder has no drum_surface_mean.csv); the last half without one."""
+        teq = self.measures.get("equilibrium_time_s", math.nan)
+        times = [s[0] for s in self.surfaces]
+        start = teq if math.isfinite(teq) else times[len(times) // 2]
+        by_x = {}
+        used = 0
+        for t, x, y in self.surfaces:
+            if t < start - 1e-12:
+                continue
+            used += 1
+            for xi, yi in zip(np.round(x, 9), y):
+                by_x.setdefault(xi, []).append(yi)
+        # Bins the surface covers in at least half of the frames (as the C++ band: where the
+        # surface exists, not where a grain flew once).
+        xs = sorted(k for k, v in by_x.items() if len(v) >= max(2, used / 2))
+        if not xs:
+            return {}
+        return {"x_m": np.array(xs),
+                "mean_y_m": np.array([np.mean(by_x[k]) for k in xs]),
+                "std_y_m": np.array([np.std(by_x[k], ddof=1) for k in xs])}
 
     def param(self, key, default=None):
         return self.config.get(key, default)
@@ -356,6 +381,8 @@ class Run:
             try:
                 for ds in ET.parse(pvd).getroot().iter("DataSet"):
                     f = os.path.join(self.path, ds.get("file"))
+                    if os.path.basename(f).startswith("walls"):
+                        continue  # the walls are another part of the same time step
                     if os.path.exists(f):
                         frames.append((float(ds.get("timestep")), f))
             except ET.ParseError as e:
@@ -810,7 +837,8 @@ def run_measure_rows(run, facts):
         p = paper.get(k)
         e = fact.get(k)
         rows.append((k, v, unit_of(k), p[0] if p else None,
-                     e[1] if e else None, (p[1] if p else "") + (e[3] if e else "")))
+                     e[1] if e else None, "; ".join(x for x in (p[1] if p else "",
+                                                                 e[3] if e else "") if x)))
     return rows
 
 

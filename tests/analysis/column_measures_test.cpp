@@ -47,6 +47,20 @@ TEST(ColumnMeasures, PackedColumnKnownValues) {
   EXPECT_NEAR(get(sum, "bin_width_m"), 0.002, 1e-15);
 }
 
+TEST(ColumnMeasures, DetachedGrainIsNotTheToe) {
+  // The packed column plus one 2 mm grain resting at x = 0.5: the connected toe stays at
+  // 0.20096 (exact, see above), the farthest grain's top (2 mm = the threshold, so add 1 µm)
+  // gives the farthest run-out within its own bin: 0.5 ± one bin (2 mm).
+  auto f = column(0.2, 0.1, 0.002, 0.0);
+  f.positions.push_back({0.5, 0.001001, 0.0});
+  f.extents.push_back(0.001);
+  f.fields[0].values.insert(f.fields[0].values.end(), {0.0, 0.0, 0.0});
+  auto m = make_column_measures(ColumnMeasureSettings{});
+  const auto fm = m->at_frame(f);
+  EXPECT_NEAR(get(fm.values, "runout_m"), 0.20096, 1e-12);
+  EXPECT_NEAR(get(fm.values, "runout_farthest_m"), 0.5, 0.002);
+}
+
 TEST(ColumnMeasures, SameKeysEveryFrameAndToeStopTime) {
   ColumnMeasureSettings s;
   auto m = make_column_measures(s);

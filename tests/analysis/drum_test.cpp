@@ -113,19 +113,41 @@ TEST(Equilibrium, RampNeverSettles) {
   EXPECT_FALSE(equilibrium_time({0.0, 0.1}, {1.0, 1.0}, 0.5, 1.0).has_value());  // too short
 }
 
+TEST(Equilibrium, NoisyPlateauIsNotMistakenForDrift) {
+  // A rise to 30° by t = 0.3 s, then 30° plus deterministic pseudo-random noise of standard
+  // deviation 4° (a coarse DEM run's angle scatters so). The window means scatter by
+  // 4/√11 ≈ 1.2°, which the σ_w/√n allowance accepts, so equilibrium is found by 1.0 s. The
+  // same allowance (2° + 2·4/√11 ≈ 4.4°) admits a window that still holds the end of the rise
+  // (the one from 0.1 s has mean ≈ 27° against the plateau's 30°): detection may precede the
+  // plateau by up to about half a window, hence the bracket [0.05, 1.0] s.
+  std::vector<double> t, v;
+  unsigned state = 12345;
+  for (int k = 0; k <= 100; ++k) {
+    t.push_back(0.05 * k);
+    state = state * 1103515245u + 12345u;
+    const double u = ((state >> 8) & 0xffff) / 65535.0 * 2.0 - 1.0;  // uniform in [−1, 1]
+    v.push_back(t.back() < 0.3 ? 100.0 * t.back() : 30.0 + 4.0 * std::sqrt(3.0) * u);
+  }
+  const auto te = equilibrium_time(t, v, 0.5, 2.0);
+  ASSERT_TRUE(te.has_value());
+  EXPECT_GE(*te, 0.05);
+  EXPECT_LE(*te, 1.0);
+}
+
 TEST(DrumMeasures, SummaryAveragesAfterEquilibriumAndGivesTheBand) {
-  // Three frames of the same 30° surface shifted by −δ, 0, +δ: every bin's sample standard
-  // deviation is δ, hence surface_std_m = δ (rounding only); the angle is 30° (±0.2°).
+  // Six frames of the same 30° surface shifted by −δ, 0, +δ, −δ, 0, +δ: every bin's sample
+  // standard deviation is δ √(4/5) (four deviations of δ over n − 1 = 5), hence
+  // surface_std_m = δ √0.8 (rounding only); the angle is 30° (±0.2°).
   const double delta = 0.002;
   DrumMeasureSettings s;
   s.bin_width = 0.002;
   s.radius = kR;
   s.angular_velocity = 2 * std::numbers::pi;
-  s.equilibrium_window = 0.5;
+  s.equilibrium_window = 0.2;
   auto m = make_drum_measures(s);
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < 6; ++k) {
     const FrameMeasures fm =
-        m->at_frame(tilted_fill(30.0, -0.05 + (k - 1) * delta, 0.25 * k, 0.08));
+        m->at_frame(tilted_fill(30.0, -0.05 + (k % 3 - 1) * delta, 0.1 * k, 0.08));
     EXPECT_EQ(fm.values.front().name, "dynamic_angle_deg");
   }
   const auto sum = m->summary();
@@ -140,7 +162,7 @@ TEST(DrumMeasures, SummaryAveragesAfterEquilibriumAndGivesTheBand) {
   EXPECT_EQ(get("equilibrium_reached"), 1.0);
   // The material spans |x| <= 0.08 m, clear of the wall, so the same bins are occupied in every
   // frame and each bin's top shifts by exactly δ: tolerance 1e-9 m (rounding).
-  EXPECT_NEAR(get("surface_std_m"), delta, 1e-9);
+  EXPECT_NEAR(get("surface_std_m"), delta * std::sqrt(0.8), 1e-9);
   EXPECT_GT(get("area_m2"), 0.0);
   const auto files = m->files();
   ASSERT_EQ(files.size(), 2u);

@@ -42,6 +42,20 @@ TEST(Runout, KnownRampCrossesThresholdByInterpolation) {
   EXPECT_EQ(runout(Profile{{0.0, 0.6}, {0.1, 0.05}}, 0.002), 0.6);
 }
 
+TEST(Runout, ConnectedToeIgnoresGrainsBeyondAGap) {
+  // Deposit ramping to 0 at x = 0.3 (2 mm crossing at 0.296), a 5 mm grain alone at
+  // x ≈ 0.40–0.405 and another heap at 0.31–0.32 (gap from 0.296: < 2 cm).
+  const Profile p{{0.0, 0.1, 0.3, 0.31, 0.315, 0.32, 0.40, 0.4025, 0.405, 0.6},
+                  {0.1, 0.1, 0.0, 0.0, 0.004, 0.0, 0.0, 0.005, 0.0, 0.0}};
+  // The first heap's down-crossing: S from 0.004 at 0.315 to 0 at 0.32, 2 mm at 0.3175.
+  EXPECT_NEAR(runout_connected(p, 0.002, 0.02), 0.3175, kExact);
+  // A 1 cm gap limit stops at the deposit: the heap starts 0.0165 m after the crossing.
+  EXPECT_NEAR(runout_connected(p, 0.002, 0.01), 0.296, kExact);
+  // No limit: the farthest grain, as runout().
+  EXPECT_NEAR(runout_connected(p, 0.002, 1e9), runout(p, 0.002), kExact);
+  EXPECT_EQ(runout_connected(Profile{{0.0, 0.6}, {0.001, 0.0}}, 0.002, 0.01), 0.0);
+}
+
 TEST(HeightAt, InterpolatesAndIsZeroOutside) {
   const Profile p{{0.0, 0.1, 0.3}, {0.1, 0.1, 0.0}};
   EXPECT_NEAR(height_at(p, 0.2), 0.05, kExact);

@@ -1,33 +1,14 @@
 // The command line as a user meets it: exit codes and messages for bad input, --version,
 // and the generated config reference kept in step with docs/config.md.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
-#include <string>
+#include "../support/run_granflow.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Result {
-  int code;
-  std::string output;  // stdout and stderr together
-};
-
-Result granflow(const std::string& args) {
-  const std::string cmd = std::string(GRANFLOW_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (std::size_t n = fread(buf.data(), 1, buf.size(), pipe)) out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using granflow::test::granflow;
+using Result = granflow::test::CommandResult;
 
 fs::path write_case(const std::string& name, const std::string& text) {
   const fs::path dir = fs::temp_directory_path() / "granflow_cli_test";

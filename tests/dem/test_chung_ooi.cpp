@@ -28,7 +28,8 @@ ImpactResult sphere_sphere(const Material& m, double r, double v0, double e, dou
   double mass, inertia;
   mass_and_inertia<D>(r, m.density, 0.05, mass, inertia);
   const double e_star = m.youngs_modulus / (2 * (1 - m.poisson_ratio * m.poisson_ratio));
-  const double tc = 2.87 * std::pow(std::pow(mass / 2, 2) / (r / 2 * e_star * e_star * 2 * v0), 0.2);
+  const double tc =
+      2.87 * std::pow(std::pow(mass / 2, 2) / (r / 2 * e_star * e_star * 2 * v0), 0.2);
   const double dt = tc * dt_fraction;
   auto sys = make_system<D>(m, c, dt);
   sys.add_particle(v<D>(-r - 1e-9, 0), r, 0, v<D>(v0, 0));
@@ -60,8 +61,8 @@ ImpactResult sphere_sphere(const Material& m, double r, double v0, double e, dou
 /// A particle hitting the rigid floor y = 0 at speed v0 with incidence angle `angle` from the
 /// normal (no gravity).
 template <int D>
-ImpactResult sphere_wall(const Material& m, double r, double v0, double angle, double e,
-                         double mu, double dt) {
+ImpactResult sphere_wall(const Material& m, double r, double v0, double angle, double e, double mu,
+                         double dt) {
   ContactSettings c;
   c.beta = beta_from_restitution(e, "exact");
   c.friction = mu;
@@ -215,7 +216,8 @@ TEST(ChungOoi, RestitutionMappings) {
 // digitised points themselves scatter by up to 6 rad/s about the sliding formula.
 TEST(ChungOoi, Test4ObliqueSpin) {
   const Material m{3.8e11, 0.23, 4000};
-  const auto curve = read_csv(GRANFLOW_DATA_DIR "/dem_chung_ooi_test4_post_collision_angular_velocity.csv");
+  const auto curve =
+      read_csv(GRANFLOW_DATA_DIR "/dem_chung_ooi_test4_post_collision_angular_velocity.csv");
   double full_scale = 0;
   for (const auto& row : curve) full_scale = std::max(full_scale, std::abs(row[1]));
   for (const auto& row : curve) {
@@ -241,9 +243,46 @@ TEST(ChungOoi, Test4ReboundAngle) {
     const double ang = row[0] * M_PI / 180.0;
     const auto res = sphere_wall<3>(m, 0.0025, 3.9, ang, 0.98, 0.092, 6.10451e-6 / 400);
     const double reb = std::atan2(res.v_after[0], res.v_after[1]) * 180.0 / M_PI;
-    const double theory = std::atan2(std::sin(ang) - 0.092 * 1.98 * std::cos(ang),
-                                     0.98 * std::cos(ang)) * 180.0 / M_PI;
+    const double theory =
+        std::atan2(std::sin(ang) - 0.092 * 1.98 * std::cos(ang), 0.98 * std::cos(ang)) * 180.0 /
+        M_PI;
     EXPECT_NEAR(reb, theory, 0.5) << "incidence " << row[0];
     EXPECT_NEAR(reb, row[1], 3.0) << "incidence " << row[0];
+  }
+}
+
+// Linear spring–dashpot alternative: contact time π/√(k_n/m* − (γ/2m*)²) within 1 % and, with
+// attraction allowed, rebound e within 1 % (the linear-spring β formula is exact for it);
+// with the clamp the rebound is higher than e (no pull-back at the end of the contact).
+TEST(LinearLaw, ContactTimeAndRestitution) {
+  const Material m{1e8, 0.3, 2500};
+  const double r = 0.005, v0 = 0.5, e = 0.5, kn = 2e4;
+  for (bool clamp : {false, true}) {
+    ContactSettings c;
+    c.beta = beta_liggghts(e);
+    c.linear_stiffness = kn;
+    c.clamp_normal_force = clamp;
+    double mass, inertia;
+    mass_and_inertia<3>(r, m.density, 0, mass, inertia);
+    const double ms = mass / 2;
+    const double gamma = -2 * c.beta * std::sqrt(kn * ms);
+    const double tc = M_PI / std::sqrt(kn / ms - std::pow(gamma / (2 * ms), 2));
+    auto sys = make_system<3>(m, c, tc / 2000, {kInf, 0, 0}, NormalModel::Linear);
+    sys.add_particle(v<3>(-r - 1e-9, 0), r, 0, v<3>(v0, 0));
+    sys.add_particle(v<3>(r + 1e-9, 0), r, 0, v<3>(-v0, 0));
+    double t_in = -1, t_out = -1;
+    for (int k = 0; k < 10000 && t_out < 0; ++k) {
+      sys.step();
+      const double gap = norm(sys.particles().x[0] - sys.particles().x[1]) - 2 * r;
+      if (gap < 0 && t_in < 0) t_in = sys.time();
+      if (gap >= 0 && t_in >= 0) t_out = sys.time();
+    }
+    const double rebound = (sys.particles().v[1][0] - sys.particles().v[0][0]) / (2 * v0);
+    if (!clamp) {
+      EXPECT_NEAR((t_out - t_in) / tc, 1.0, 0.01);
+      EXPECT_NEAR(rebound / e, 1.0, 0.01);
+    } else {
+      EXPECT_GT(rebound, e * 1.01);
+    }
   }
 }

@@ -41,7 +41,8 @@ double elastic_energy(const DemSystem<D>& sys, double l) {
   for (std::size_t i = 0; i < p.size(); ++i) {
     for (std::size_t j = i + 1; j < p.size(); ++j) {
       const double d = p.r[i] + p.r[j] - norm(p.x[i] - p.x[j]);
-      if (d > 0) u += 8.0 / 15.0 * es_pp * std::sqrt(p.r[i] * p.r[j] / (p.r[i] + p.r[j])) * std::pow(d, 2.5);
+      if (d > 0)
+        u += 8.0 / 15.0 * es_pp * std::sqrt(p.r[i] * p.r[j] / (p.r[i] + p.r[j])) * std::pow(d, 2.5);
     }
     for (int k = 0; k < D; ++k)
       for (double gap : {p.x[i][k], l - p.x[i][k]}) {
@@ -129,7 +130,7 @@ DemSystem<D> stack(ListMode list, double skin) {
     spin = 30.0;
   else
     spin = Vec3{{5.0, 0.0, 30.0}};
-  sys.add_particle(v<D>(r - 1e-6, r - 1e-6), r, 0);                     // B, id 0
+  sys.add_particle(v<D>(r - 1e-6, r - 1e-6), r, 0);                      // B, id 0
   sys.add_particle(v<D>(3 * r - 3e-6, r - 1e-6), r, 0, Vec<D>{}, spin);  // A, id 1
   return sys;
 }
@@ -203,12 +204,14 @@ TEST(Threads, OneAndTwoAgree) {
       auto a = settle_bed<2>(ListMode::Half, 1, 1500);
       auto b = settle_bed<2>(ListMode::Half, 2, 1500);
       for (std::size_t i = 0; i < a.size(); ++i)
-        worst = std::max(worst, norm(a.particles().x[i] - b.particles().x[b.index_of(a.particles().id[i])]));
+        worst = std::max(
+            worst, norm(a.particles().x[i] - b.particles().x[b.index_of(a.particles().id[i])]));
     } else {
       auto a = settle_bed<3>(ListMode::Half, 1, 1500);
       auto b = settle_bed<3>(ListMode::Half, 2, 1500);
       for (std::size_t i = 0; i < a.size(); ++i)
-        worst = std::max(worst, norm(a.particles().x[i] - b.particles().x[b.index_of(a.particles().id[i])]));
+        worst = std::max(
+            worst, norm(a.particles().x[i] - b.particles().x[b.index_of(a.particles().id[i])]));
     }
     EXPECT_LT(worst, 1e-10) << "D " << dim;
   }

@@ -30,7 +30,8 @@ void incline(double theta, double mu, double& accel, double& slip, double span =
   double m, inertia;
   mass_and_inertia<D>(kR, kMat.density, 0.05, m, inertia);
   const double e_star = 1.0 / ((1 - 0.09) / kMat.youngs_modulus);
-  const double delta = std::pow(m * kG * std::cos(theta) / (4.0 / 3.0 * e_star * std::sqrt(kR)), 2.0 / 3.0);
+  const double delta =
+      std::pow(m * kG * std::cos(theta) / (4.0 / 3.0 * e_star * std::sqrt(kR)), 2.0 / 3.0);
   sys.add_particle(v<D>(0, kR - delta), kR, 0);
   const int warm = 2000, steps = static_cast<int>(span / 2e-6);
   for (int k = 0; k < warm; ++k) sys.step();

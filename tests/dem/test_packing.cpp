@@ -77,8 +77,9 @@ TEST(Packing, MixtureComposition) {
 // A coarse column (≈ 600 disks) packs in a few seconds: inside the box, top surface within one
 // large diameter of the target height, at rest (fastest particle < 0.05 m/s), overlaps < 15 %
 // of the diameter (E = 5.84 MPa with the Hertz sphere law: the static overlap under the
-// column's weight is ≈ 5 % at the base, 11 % measured at the worst contact), mass fractions within 0.05 of the target after trimming, and identical
-// when repeated with the same seed (different with another).
+// column's weight is ≈ 5 % at the base, 11 % measured at the worst contact), mass fractions within
+// 0.05 of the target after trimming, and identical when repeated with the same seed (different with
+// another).
 TEST(Packing, CoarseColumnIsDeterministicAndAtHeight) {
   const auto req = coarse_column();
   const auto t0 = std::chrono::steady_clock::now();
@@ -114,7 +115,8 @@ TEST(Packing, CoarseColumnIsDeterministicAndAtHeight) {
   auto other = column_system<2>(other_req, 3.75e-5);
   pack<2>(other, other_req);
   bool differs = other.size() != sys.size();
-  for (std::size_t i = 0; !differs && i < p.size(); ++i) differs = other.particles().x[i][0] != p.x[i][0];
+  for (std::size_t i = 0; !differs && i < p.size(); ++i)
+    differs = other.particles().x[i][0] != p.x[i][0];
   EXPECT_TRUE(differs);
 }
 

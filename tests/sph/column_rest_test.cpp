@@ -42,12 +42,12 @@ struct RestResult {
   double max_displacement_over_dx = 0.0;
   double worst_syy_error = 0.0;  // max |σ_yy/(−ρ g depth) − 1| in the interior
   double worst_k0_error = 0.0;   // max |(σ_xx/σ_yy)/K0 − 1| in the interior
-  double slope_error = 0.0;      // |fitted dσ_yy/d(depth) / (−ρ g) − 1| over the interior
+  double slope_error = 0.0;      // fitted dσ_yy/d(depth) / (−ρ g) − 1 over the interior
   double fitted_k0_error = 0.0;  // |(fitted σ_xx slope / σ_yy slope)/K0 − 1|
   bool healthy = true;
 };
 
-RestResult stand(double k0, double poisson, double phi_deg, bool free_slip) {
+RestResult stand(double k0, double poisson, double phi_deg, bool free_slip, bool corrected) {
   ColumnSceneSpec spec;
   spec.particles_across_width = 20;  // Δx = 1 cm: 20 × 10 particles
   spec.k0 = k0;
@@ -57,7 +57,8 @@ RestResult stand(double k0, double poisson, double phi_deg, bool free_slip) {
   p.youngs_modulus = 5.84e6;
   p.material = make_drucker_prager(5.84e6, poisson, phi_deg * deg, 0.0, 0.0);
   p.free_slip = free_slip;
-  if (std::getenv("NOCORR")) p.gradient_correction = false;
+  p.gradient_correction = corrected;
+  p.momentum_correction = corrected;
   p.threads = 1;
   SphScene scene = build_column_scene(spec);
   const double dx = scene.spacing_x;
@@ -120,14 +121,15 @@ RestResult stand(double k0, double poisson, double phi_deg, bool free_slip) {
   }
   const double den = cnt * sdd - sd * sd;
   const double slope_y = (cnt * sdy - sd * sy) / den, slope_x = (cnt * sdx - sd * sx) / den;
-  r.slope_error = std::abs(slope_y / (-spec.density * spec.gravity) - 1.0);
+  r.slope_error = slope_y / (-spec.density * spec.gravity) - 1.0;  // signed
   r.fitted_k0_error = std::abs(slope_x / slope_y / k0 - 1.0);
   std::printf("[column at rest] fitted slope error %.3g, fitted K0 error %.3g\n", r.slope_error,
               r.fitted_k0_error);
-  std::printf("[column at rest] K0 %.4f free_slip %d: max displacement %.3g dx, sigma_yy error "
-              "%.3g, K0 error %.3g, steps %lld\n",
-              k0, free_slip, r.max_displacement_over_dx, r.worst_syy_error, r.worst_k0_error,
-              static_cast<long long>(s.step_index()));
+  std::printf(
+      "[column at rest] K0 %.4f free_slip %d: max displacement %.3g dx, sigma_yy error "
+      "%.3g, K0 error %.3g, steps %lld\n",
+      k0, free_slip, r.max_displacement_over_dx, r.worst_syy_error, r.worst_k0_error,
+      static_cast<long long>(s.step_index()));
   return r;
 }
 }  // namespace
@@ -143,12 +145,12 @@ TEST(SphColumnAtRest, ElasticK0WithPoissonRatio) {
   const double k0 = k0_from_data("elastic K0 = nu/(1-nu)", "nu=0.3");
   EXPECT_NEAR(k0, 0.3 / 0.7, 1e-6);
   // φ = 45°: the elastic K0 state of ν = 0.3 lies inside the yield surface (it does not for
-  // the paper's φ = 21.9°, see docs/sph.md).
-  const RestResult r = stand(k0, 0.3, 45.0, false);
+  // the paper's φ = 21.9°, see docs/sph.md). Renormalised gradients (B⁻¹ in L and momentum).
+  const RestResult r = stand(k0, 0.3, 45.0, false, true);
   EXPECT_TRUE(r.healthy);
   EXPECT_LT(r.max_displacement_over_dx, 0.05);
   EXPECT_LT(r.worst_syy_error, 0.06);
-  EXPECT_LT(r.slope_error, 0.02);
+  EXPECT_LT(std::abs(r.slope_error), 0.02);
   EXPECT_LT(r.fitted_k0_error, 0.02);
   EXPECT_LT(r.worst_k0_error, 0.05);
 }
@@ -156,11 +158,26 @@ TEST(SphColumnAtRest, ElasticK0WithPoissonRatio) {
 TEST(SphColumnAtRest, JakyK0WithThePaperMaterialFreeSlip) {
   const double k0 = k0_from_data("Jaky K0 = 1 - sin(phi)", "phi=21.9 deg");
   EXPECT_NEAR(k0, 1.0 - std::sin(21.9 * deg), 1e-5);
-  const RestResult r = stand(k0, 0.3, 21.9, true);
+  const RestResult r = stand(k0, 0.3, 21.9, true, true);
   EXPECT_TRUE(r.healthy);
   EXPECT_LT(r.max_displacement_over_dx, 0.05);
   EXPECT_LT(r.worst_syy_error, 0.06);
-  EXPECT_LT(r.slope_error, 0.02);
+  EXPECT_LT(std::abs(r.slope_error), 0.02);
   EXPECT_LT(r.fitted_k0_error, 0.02);
+  EXPECT_LT(r.worst_k0_error, 0.05);
+}
+
+TEST(SphColumnAtRest, PlainBuiFormCarriesTheLatticeError) {
+  // The default (plain Bui 2008 sums, no renormalisation): the discrete stress divergence is
+  // B_xx = 0.96385 of the true one on the lattice at h = 1.2 Δx (kernel_test), so the static
+  // column needs a stress gradient ρ g / 0.96385, i.e. +3.75 %. Tolerance ±1.5 % on that
+  // prediction; K0 (ratio of slopes) within 2 %; pointwise as above.
+  const double k0 = k0_from_data("elastic K0 = nu/(1-nu)", "nu=0.3");
+  const RestResult r = stand(k0, 0.3, 45.0, false, false);
+  EXPECT_TRUE(r.healthy);
+  EXPECT_LT(r.max_displacement_over_dx, 0.05);
+  EXPECT_NEAR(r.slope_error, 1.0 / 0.96385 - 1.0, 0.015);
+  EXPECT_LT(r.fitted_k0_error, 0.02);
+  EXPECT_LT(r.worst_syy_error, 0.06);
   EXPECT_LT(r.worst_k0_error, 0.05);
 }

@@ -1,11 +1,11 @@
 // Drucker–Prager constitutive update (PHYSICS.md §2 Constitutive model) as pure functions.
+#include "granflow/sph/drucker_prager.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 #include <random>
-
-#include "granflow/sph/drucker_prager.hpp"
 
 using namespace granflow::sph;
 
@@ -74,9 +74,8 @@ TEST(DruckerPrager, PlasticMultiplierKeepsTheStressOnTheSurface) {
       const double sqrt_j2 = std::sqrt(invariants(s).j2);
       EXPECT_LT(std::abs(yield_function(m, next)) / sqrt_j2, 1e-5) << "psi " << psi << " c " << c;
       // Without the plastic correction the stress would leave the surface at first order.
-      const StressRateResult el = stress_rate(make_drucker_prager(5.84e6, 0.3, 21.9 * deg,
-                                                                  psi * deg, c, true),
-                                              s, l);
+      const StressRateResult el =
+          stress_rate(make_drucker_prager(5.84e6, 0.3, 21.9 * deg, psi * deg, c, true), s, l);
       EXPECT_GT(yield_function(m, add(s, el.rate, dt)) / sqrt_j2, 1e-4);
       // Equivalent plastic strain rate is λ̇/√3 (deviatoric part of λ̇ ∂g/∂σ).
       EXPECT_NEAR(r.plastic_strain_rate, r.lambda_dot / std::sqrt(3.0), 1e-15);
@@ -140,7 +139,8 @@ TEST(DruckerPrager, EveryReturnedStressIsAdmissible) {
     for (int k = 0; k < 10000; ++k) {
       PlaneStress s{u(rng), u(rng), u(rng), 0.3 * u(rng)};
       const PlaneStress before = s;
-      const bool inside = yield_function(m, s) <= 0.0 && -m.alpha_phi * (s.xx + s.yy + s.zz) + m.k_c >= 0.0;
+      const bool inside =
+          yield_function(m, s) <= 0.0 && -m.alpha_phi * (s.xx + s.yy + s.zz) + m.k_c >= 0.0;
       return_to_yield(m, s);
       EXPECT_LE(yield_function(m, s), 1e-12 * 4e4);
       if (inside) {

@@ -58,7 +58,7 @@ TEST(SphKernel, DerivativeMatchesFiniteDifference) {
 
 namespace {
 struct LatticeSums {
-  double shepard = 0.0;         // Σ V W_ij
+  double shepard = 0.0;               // Σ V W_ij
   double b[2][2] = {{0, 0}, {0, 0}};  // Σ V (x_j − x_i) ⊗ ∇_i W_ij
 };
 LatticeSums lattice_sums(double ratio, double dx) {

@@ -31,7 +31,8 @@ void check_conservation(int threads, int steps) {
   SphParams p;
   p.density = 2000.0;
   p.youngs_modulus = 5e6;
-  p.material = make_drucker_prager(5e6, 0.3, 30.0 * std::numbers::pi / 180, 5.0 * std::numbers::pi / 180, 3000.0);
+  p.material = make_drucker_prager(5e6, 0.3, 30.0 * std::numbers::pi / 180,
+                                   5.0 * std::numbers::pi / 180, 3000.0);
   p.gravity = {{0.0, 0.0}};
   p.threads = threads;
   SphSolver s(patch(16, 0.01, 3), p);
@@ -49,5 +50,9 @@ void check_conservation(int threads, int steps) {
 }
 }  // namespace
 
-TEST(SphMomentum, IsolatedPatchConservesMomentum) { check_conservation(1, 300); }
-TEST(SphMomentum, IsolatedPatchConservesMomentumTwoThreads) { check_conservation(2, 60); }
+TEST(SphMomentum, IsolatedPatchConservesMomentum) {
+  check_conservation(1, 300);
+}
+TEST(SphMomentum, IsolatedPatchConservesMomentumTwoThreads) {
+  check_conservation(2, 60);
+}

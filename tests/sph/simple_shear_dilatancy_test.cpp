@@ -16,9 +16,10 @@ struct ShearResult {
   double volumetric_strain;             // ε_v at the end (expansion > 0)
 };
 
-ShearResult shear(double psi_deg) {
+ShearResult shear(double psi_deg, DilatancyPotential pot = DilatancyPotential::paper) {
   const double deg = std::numbers::pi / 180.0;
-  const DruckerPrager m = make_drucker_prager(5.84e6, 0.3, 21.9 * deg, psi_deg * deg, 0.0);
+  const DruckerPrager m =
+      make_drucker_prager(5.84e6, 0.3, 21.9 * deg, psi_deg * deg, 0.0, false, pot);
   PlaneStress s{-6500.0, -10000.0, -6500.0, 0.0};  // K0 = 0.65: inside the surface
   const double gdot = 1.0, dt = 2e-6, total = 0.06;
   double ev = 0.0, ev_mark = 0.0, g = 0.0;
@@ -56,6 +57,19 @@ TEST(SphSimpleShear, PositiveDilatancyAngleDilatesAtTheTheoreticalRate) {
     const double sp = std::sin(psi * std::numbers::pi / 180.0);
     const double expected = 9.0 * sp / std::sqrt(1.0 - 108.0 * sp * sp);
     const ShearResult r = shear(psi);
+    EXPECT_GT(r.volumetric_strain, 0.0);
+    EXPECT_NEAR(r.volumetric_strain_rate_ratio, expected, 0.02 * expected) << "psi " << psi;
+  }
+}
+
+TEST(SphSimpleShear, MatchedPotentialDilatesAtItsRate) {
+  // General α_ψ: s_zz = −2 α_ψ √J2, s_xy = √J2 √(1 − 12 α_ψ²), ε̇_v/γ̇ = 3 α_ψ/√(1 − 12 α_ψ²);
+  // α_ψ = tan ψ/√(9 + 12 tan²ψ) for the matched potential. Tolerance 2 %.
+  for (double psi : {5.0, 10.0, 20.0}) {
+    const double t = std::tan(psi * std::numbers::pi / 180.0);
+    const double a = t / std::sqrt(9.0 + 12.0 * t * t);
+    const double expected = 3.0 * a / std::sqrt(1.0 - 12.0 * a * a);
+    const ShearResult r = shear(psi, DilatancyPotential::matched);
     EXPECT_GT(r.volumetric_strain, 0.0);
     EXPECT_NEAR(r.volumetric_strain_rate_ratio, expected, 0.02 * expected) << "psi " << psi;
   }

@@ -208,14 +208,16 @@ TEST_F(Report, DrumRun) {
   EXPECT_NE(slurp(out / "report.md").find("dynamic_angle_deg"), std::string::npos);
 }
 
-TEST_F(Report, ComparisonAndSweep) {
+TEST_F(Report, Comparison) {
   write_run(root_ / "cmp" / "dem", {"dem", "column_collapse", 1.0});
   write_run(root_ / "cmp" / "sph", {"sph", "column_collapse", 0.8});
   ASSERT_EQ(report(root_ / "cmp"), 0) << slurp(root_ / "cmp" / "report.log");
   for (const char* png : {"surfaces.png", "surfaces_final.png", "snapshots.png"})
     expect_png(root_ / "cmp" / "report" / png);
   expect_png(root_ / "cmp" / "report" / "runs" / "sph" / "surfaces.png");
+}
 
+TEST_F(Report, Sweep) {
   const fs::path sw = root_ / "sweep";
   std::vector<SweepRow> rows;
   for (double psi : {0.0, 5.0}) {

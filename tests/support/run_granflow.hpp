@@ -25,8 +25,11 @@ inline CommandResult run_command(const std::string& cmd) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
+/// Runs granflow with a packing cache shared by all tests, so a case packs once per suite.
 inline CommandResult granflow(const std::string& args) {
-  return run_command(std::string(GRANFLOW_BINARY) + " " + args);
+  const auto cache = std::filesystem::temp_directory_path() / "granflow_tests" / ".packing-cache";
+  return run_command("GRANFLOW_CACHE_DIR=" + cache.string() + " " + std::string(GRANFLOW_BINARY) +
+                     " " + args);
 }
 
 inline std::string case_file(const std::string& name) {

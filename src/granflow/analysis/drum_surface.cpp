@@ -81,20 +81,46 @@ std::optional<double> equilibrium_time(const std::vector<double>& t, const std::
   const std::size_t n = std::min(t.size(), v.size());
   if (n == 0) return std::nullopt;
   const double t_last = t[n - 1];
+  struct Window {
+    double mean = 0.0, var = 0.0;
+    std::size_t count = 0;
+  };
+  // The window starting at each frame, if fully observed.
+  std::vector<std::optional<Window>> windows(n);
   for (std::size_t k = 0; k < n; ++k) {
-    if (t[k] + window > t_last) break;  // the window must be fully observed
-    double sum = 0.0;
-    std::size_t m = 0;
-    for (std::size_t j = k; j < n && t[j] <= t[k] + window; ++j, ++m) sum += v[j];
-    if (m < 3) continue;
-    const double mean = sum / static_cast<double>(m);
-    bool steady = std::isfinite(mean);
-    for (std::size_t j = k; steady && j < k + m; ++j) steady = std::abs(v[j] - mean) <= tolerance;
-    if (!steady) continue;
+    if (t[k] + window > t_last) break;
+    Window w;
+    for (std::size_t j = k; j < n && t[j] <= t[k] + window; ++j, ++w.count) w.mean += v[j];
+    w.mean /= static_cast<double>(w.count);
+    for (std::size_t j = k; j < k + w.count; ++j) w.var += (v[j] - w.mean) * (v[j] - w.mean);
+    w.var /= static_cast<double>(std::max<std::size_t>(1, w.count - 1));
+    if (w.count >= 3 && std::isfinite(w.mean)) windows[k] = w;
+  }
+  // The noise level of the steady state: the median within-window variance over the windows
+  // in the second half of the run (a run that is to show equilibrium ends in it).
+  std::vector<double> tail;
+  for (std::size_t j = 0; j < n; ++j)
+    if (windows[j] && t[j] >= 0.5 * (t[0] + t_last)) tail.push_back(windows[j]->var);
+  if (tail.empty()) return std::nullopt;
+  std::nth_element(tail.begin(), tail.begin() + tail.size() / 2, tail.end());
+  const double noise = tail[tail.size() / 2];
+  for (std::size_t k = 0; k < n; ++k) {
+    if (t[k] + 2.0 * window > t_last) break;  // at least two windows of data after t_k
+    if (!windows[k]) continue;
     double rest = 0.0;
     for (std::size_t j = k; j < n; ++j) rest += v[j];
     rest /= static_cast<double>(n - k);
-    if (std::abs(rest - mean) <= tolerance) return t[k];
+    bool steady = std::isfinite(rest);
+    for (std::size_t j = k; steady && j < n; ++j) {
+      if (!windows[j]) continue;
+      const auto& w = *windows[j];
+      // Window means of a stationary signal scatter by σ/√n: that is not drift. A window whose
+      // own spread is well above the steady noise (an oscillation the mean would average
+      // away) is not steady either.
+      const double allowed = tolerance + 2.0 * std::sqrt(noise / static_cast<double>(w.count));
+      steady = std::abs(w.mean - rest) <= allowed && w.var <= 3.0 * noise + tolerance * tolerance;
+    }
+    if (steady) return t[k];
   }
   return std::nullopt;
 }

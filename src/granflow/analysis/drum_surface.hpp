@@ -35,10 +35,13 @@ double dynamic_angle_deg(const Profile& surface, double angular_velocity, double
 /// y_wall(x) = −√(R² − x²) the drum's bottom; heights are clamped at ≥ 0.
 double drum_area(const Profile& surface, double radius, double bin_width);
 
-/// Earliest t_k such that (a) every value in [t_k, t_k + window] (at least 3 samples, the
-/// window fully observed) lies within `tolerance` of that window's mean and (b) the mean of all
-/// values from t_k on lies within `tolerance` of it too. Nothing if no such time exists.
-/// NaN values are never within tolerance.
+/// Dynamic equilibrium: the earliest t_k, with at least two windows of data after it, such that
+/// every fully observed window [t_j, t_j + window] with t_j >= t_k (>= 3 samples; mean m_j,
+/// variance s_j², n_j samples) has |m_j − M_k| <= tolerance + 2 σ/√n_j, M_k the mean of all v
+/// from t_k on, and s_j² <= 3 σ² + tolerance². σ² is the steady noise: the median s_j² over
+/// the windows in the second half of the series. So noise is not mistaken for drift, a drift
+/// larger than `tolerance` is rejected, and so is an oscillation a window mean would average
+/// away. Nothing if no such time exists.
 std::optional<double> equilibrium_time(const std::vector<double>& t, const std::vector<double>& v,
                                        double window, double tolerance);
 

@@ -60,8 +60,12 @@ class ColumnMeasures final : public CaseMeasures {
   }
 
   FrameMeasures at_frame(const ParticleFrame& frame) override {
-    if (!(bin_width_ > 0.0))
+    if (!(bin_width_ > 0.0)) {
       bin_width_ = s_.bin_width > 0.0 ? s_.bin_width : default_bin_width(frame);
+      double largest = 0.0;
+      for (double e : frame.extents) largest = std::max(largest, 2.0 * e);
+      gap_ = s_.runout_gap > 0.0 ? s_.runout_gap : std::max(2.0 * largest, bin_width_);
+    }
     FrameMeasures m;
     m.surface = free_surface(frame, bin_width_, s_.wall_x, s_.x_max);
     const Speeds sp = speeds(frame);
@@ -69,12 +73,15 @@ class ColumnMeasures final : public CaseMeasures {
     for (double y : m.surface.y) hmax = std::max(hmax, y);
     // PHYSICS.md §4: run-out, height at the wall (the bin next to it), area.
     m.values = {
-        {"runout_m", runout(m.surface, s_.threshold), "m", "toe: last x with S > threshold"},
+        {"runout_m", runout_connected(m.surface, s_.threshold, gap_), "m",
+         "toe of the connected deposit: last x with S > threshold"},
         {"height_at_wall_m", m.surface.y.front(), "m", "S in the bin next to the back wall"},
         {"deposit_area_m2", area(m.surface), "m^2", "∫ S dx (volume per unit depth)"},
         {"max_height_m", hmax, "m", "max S"},
         {"mean_speed_m_s", sp.mean, "m/s", "mean particle speed"},
         {"max_speed_m_s", sp.max, "m/s", "largest particle speed"},
+        {"runout_farthest_m", runout(m.surface, s_.threshold), "m",
+         "farthest x with S > threshold, detached grains included"},
     };
     if (s_.reference)
       m.values.push_back({"discrepancy_cm2", discrepancy(m.surface, *s_.reference) * 1e4, "cm^2",
@@ -99,12 +106,14 @@ class ColumnMeasures final : public CaseMeasures {
     }
     out.push_back({"toe_stop_time_s", stop, "s", "run-out within one bin of its final value"});
     out.push_back({"bin_width_m", bin_width_, "m", "free-surface bin width"});
+    out.push_back({"runout_gap_m", gap_, "m", "gap that detaches grains from the deposit"});
     return out;
   }
 
  private:
   ColumnMeasureSettings s_;
   double bin_width_ = 0.0;
+  double gap_ = 0.0;
   std::vector<double> times_, runouts_;
   std::optional<std::vector<Quantity>> first_, last_;
 };

@@ -43,6 +43,7 @@ struct ColumnMeasureSettings {
   double wall_x = 0.0;               // back wall position
   double x_max = 0.6;                // floor end
   std::optional<Profile> reference;  // for discrepancy_cm2
+  double runout_gap = 0.0;  // gap that detaches grains from the deposit; 0: 2 × largest diameter
 };
 
 struct DrumMeasureSettings {

@@ -43,6 +43,31 @@ double runout(const Profile& p, double threshold) {
   return p.x.front();
 }
 
+double runout_connected(const Profile& p, double threshold, double max_gap) {
+  const std::size_t n = p.x.size();
+  if (n == 0) return 0.0;
+  // Where the linear piece k-1 → k crosses the threshold.
+  auto crossing = [&](std::size_t k) {
+    const double f = (p.y[k - 1] - threshold) / (p.y[k - 1] - p.y[k]);
+    return p.x[k - 1] + f * (p.x[k] - p.x[k - 1]);
+  };
+  bool above = p.y[0] > threshold;
+  double toe = p.x[0];        // end of the connected deposit so far
+  double gap_start = p.x[0];  // where S last fell to the threshold or below
+  for (std::size_t k = 1; k < n; ++k) {
+    const bool now = p.y[k] > threshold;
+    if (now == above) continue;
+    const double xc = crossing(k);
+    if (now) {
+      if (xc - gap_start > max_gap) return toe;  // a detached grain or heap
+    } else {
+      toe = gap_start = xc;
+    }
+    above = now;
+  }
+  return above ? p.x.back() : toe;
+}
+
 double height_at(const Profile& p, double x) {
   const std::size_t n = p.x.size();
   if (n == 0 || x < p.x.front() || x > p.x.back()) return 0.0;

@@ -23,6 +23,11 @@ struct Profile {
 Profile free_surface(const ParticleFrame& frame, double bin_width, double x_min, double x_max);
 /// Largest x where S(x) > threshold (linear interpolation to the crossing); x_min if none.
 double runout(const Profile& p, double threshold);
+/// The toe of the deposit that holds together from the first point: walking in +x, the last
+/// down-crossing of `threshold` (interpolated) before a stretch longer than `max_gap` where
+/// S <= threshold. Grains thrown ahead of the front, beyond such a gap, are not the deposit.
+/// With max_gap = ∞ it equals runout(). x_min (the first point) if S is nowhere above.
+double runout_connected(const Profile& p, double threshold, double max_gap);
 /// S at x by linear interpolation (0 outside).
 double height_at(const Profile& p, double x);
 /// ∫ S dx (trapezoidal).

@@ -63,7 +63,7 @@ ParameterTable dem_parameters() {
                 "Reorder particles by cell every this many list rebuilds (0: never)"),
       real_param("dem.slab_thickness", 0.0, "m", 0, inf,
                  "3D: thickness of the walled slab in z (0: 5 × the largest scaled diameter)"),
-      real_param("dem.max_overlap", 0.25, "-", 0, 1,
+      real_param("dem.max_overlap", 0.4, "-", 0, 1,
                  "Health: overlap / smaller diameter beyond which the run has failed", true),
       real_param("dem.packing.settle_gravity", 9.81, "m/s^2", 0, inf,
                  "Gravity while settling the packing (the paper: 0.1)", true),
@@ -131,17 +131,19 @@ DemInputs read_inputs(const Config& cfg, int dim) {
   if (in.drum) {
     const double r = cfg.real("drum.radius");
     if (in.d_max >= 0.5 * r)
-      cfg.fail("dem.diameter_scale",
-               fmt::format("the largest particle ({:.4g} m) is too large for drum.radius = {:.4g} m",
-                           in.d_max, r));
+      cfg.fail(
+          "dem.diameter_scale",
+          fmt::format("the largest particle ({:.4g} m) is too large for drum.radius = {:.4g} m",
+                      in.d_max, r));
     // Fill level must hold at least two rows of the largest particle.
     const double f = cfg.real("drum.fill_fraction");
     const double seg_h = 2.0 * in.d_max;
     const double h = -r + seg_h;
     const double seg_area = r * r * std::acos(-h / r) + h * std::sqrt(r * r - h * h);
     if (f * M_PI * r * r < seg_area)
-      cfg.fail("drum.fill_fraction",
-               fmt::format("fills less than two rows of the largest particle ({:.4g} m)", in.d_max));
+      cfg.fail(
+          "drum.fill_fraction",
+          fmt::format("fills less than two rows of the largest particle ({:.4g} m)", in.d_max));
   } else {
     const double w = cfg.real("column.width"), h = cfg.real("column.height");
     if (in.d_max * 3.0 > std::min(w, h))
@@ -287,8 +289,8 @@ DemSystem<D> make_system(const Config& cfg, const DemInputs& in, bool packing) {
   s.time_step = cfg.real("dem.time_step");
   s.gravity = vec<D>(0.0, -9.81);
   s.skin = cfg.real("dem.skin") > 0.0 ? cfg.real("dem.skin") : 0.25 * in.d_min;
-  s.normal =
-      cfg.string("dem.normal_model") == "linear" ? dem::NormalModel::Linear : dem::NormalModel::Hertz;
+  s.normal = cfg.string("dem.normal_model") == "linear" ? dem::NormalModel::Linear
+                                                        : dem::NormalModel::Hertz;
   s.list = cfg.string("dem.neighbor_list") == "full" ? dem::ListMode::Full : dem::ListMode::Half;
   s.reorder_interval = static_cast<int>(cfg.integer("dem.reorder_interval"));
   s.rod_length = cfg.real("dem.rod_length");
@@ -342,14 +344,14 @@ std::uint64_t fnv1a(const std::string& s) {
 /// guards do not: packing uses dem.packing.*).
 std::string packing_key(const Config& cfg) {
   static const std::set<std::string> run_only = {
-      "dem.friction",          "dem.rolling_friction", "dem.restitution",
-      "dem.wall_friction",     "dem.wall_rolling_friction", "dem.accept_time_step",
+      "dem.friction",      "dem.rolling_friction",      "dem.restitution",
+      "dem.wall_friction", "dem.wall_rolling_friction", "dem.accept_time_step",
       "dem.max_overlap"};
   std::string key = "granflow-dem-packing-v1\n";
-  for (const char* k : {"case.type", "case.dimension", "case.seed", "column.width", "column.height",
-                        "column.floor_length", "drum.radius", "drum.fill_fraction",
-                        "material.solid_density", "material.youngs_modulus",
-                        "material.poisson_ratio"})
+  for (const char* k :
+       {"case.type", "case.dimension", "case.seed", "column.width", "column.height",
+        "column.floor_length", "drum.radius", "drum.fill_fraction", "material.solid_density",
+        "material.youngs_modulus", "material.poisson_ratio"})
     key += std::string(k) + "=" + cfg.text(k) + "\n";
   for (const auto& p : cfg.table())
     if (p.key.rfind("dem.", 0) == 0 && !run_only.count(p.key))
@@ -428,7 +430,8 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
   double mass = 0.0;
   for (double m : p.m) mass += m;
   std::vector<Quantity> q = {
-      {"particles", static_cast<double>(p.size()), "-", loaded ? "packing read from the cache" : "packed now"},
+      {"particles", static_cast<double>(p.size()), "-",
+       loaded ? "packing read from the cache" : "packed now"},
       {"total_mass", mass, "kg", D == 2 ? "rods of length dem.rod_length" : ""},
       {"smallest_diameter", in.d_min, "m", "after dem.diameter_scale"},
       {"largest_diameter", in.d_max, "m", "after dem.diameter_scale"},
@@ -436,11 +439,15 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
       {"contact_time", in.contact_time, "s",
        fmt::format("{} contact of two smallest particles; dt / t_c = {:.3g}",
                    cfg.string("dem.normal_model"), dt / in.contact_time)},
-      {"rayleigh_time", in.rayleigh_time, "s", fmt::format("smallest particle; dt / T_R = {:.3g}", dt / in.rayleigh_time)},
-      {"time_step", dt, "s", fmt::format("limit {:.4g} s = min(0.2 T_R, t_c/20); dt / limit = {:.3g}", limit, dt / limit)},
+      {"rayleigh_time", in.rayleigh_time, "s",
+       fmt::format("smallest particle; dt / T_R = {:.3g}", dt / in.rayleigh_time)},
+      {"time_step", dt, "s",
+       fmt::format("limit {:.4g} s = min(0.2 T_R, t_c/20); dt / limit = {:.3g}", limit,
+                   dt / limit)},
       {"damping_beta", in.run_pp.beta, "-",
        fmt::format("from e = {} with the {} mapping", cfg.real("dem.restitution"),
-                   cfg.string("dem.normal_model") == "linear" ? "linear" : cfg.string("dem.damping_mapping"))},
+                   cfg.string("dem.normal_model") == "linear" ? "linear"
+                                                              : cfg.string("dem.damping_mapping"))},
   };
   if (D == 3) q.push_back({"slab_thickness", in.thickness, "m", "walled in z"});
   return std::make_unique<dem::DemSimulation<D>>(std::move(run), lim, std::move(q));

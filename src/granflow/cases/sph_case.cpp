@@ -2,8 +2,9 @@
 // (PHYSICS.md §2, §3) and exposes the solver's state to output, checks and restarts.
 #include "granflow/cases/sph_case.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 #include <limits>
 #include <numbers>
 
@@ -37,9 +38,12 @@ ParameterTable sph_parameters() {
       string_param("sph.wall_slip", "no_slip", {"no_slip", "free_slip"},
                    "Wall, floor and drum boundary particles: no-slip or free-slip"),
       int_param("sph.boundary_layers", 3, 1, 20, "Layers of boundary particles (≥ 2h thick)"),
-      bool_param("sph.gradient_correction", true,
+      bool_param("sph.gradient_correction", false,
                  "Renormalise the velocity gradient by B⁻¹ (exact for linear fields, also at "
                  "free surfaces); false: the plain Bui 2008 form"),
+      string_param("sph.dilatancy_potential", "paper", {"paper", "matched"},
+                   "Plastic potential g = √J2 + α_ψ I1: paper α_ψ = 3 sin ψ (PHYSICS.md §2); "
+                   "matched α_ψ = tan ψ/√(9 + 12 tan²ψ) (docs/sph.md)"),
   };
 }
 
@@ -142,6 +146,7 @@ class SphSimulation final : public Simulation {
         {"shear_modulus", m.shear_modulus, "Pa", "G = E/(2(1+ν))"},
         {"alpha_phi", m.alpha_phi, "-", "tan φ/√(9 + 12 tan²φ)"},
         {"k_c", m.k_c, "Pa", "3c/√(9 + 12 tan²φ)"},
+        {"alpha_psi", m.alpha_psi, "-", "I1 coefficient of the plastic potential"},
         {"k0", k0_, "-", "initial σ_xx/σ_yy"},
     };
     return q;
@@ -201,7 +206,11 @@ std::unique_ptr<Simulation> make_sph_simulation(const Config& cfg) {
   sph::SphParams p;
   p.density = rho;
   p.youngs_modulus = E;
-  p.material = sph::make_drucker_prager(E, nu, phi * kDeg, psi * kDeg, cfg.real("material.cohesion"));
+  const auto potential = cfg.string("sph.dilatancy_potential") == "matched"
+                             ? sph::DilatancyPotential::matched
+                             : sph::DilatancyPotential::paper;
+  p.material = sph::make_drucker_prager(E, nu, phi * kDeg, psi * kDeg,
+                                        cfg.real("material.cohesion"), false, potential);
   p.smoothing_ratio = ratio;
   p.cfl = cfg.real("sph.cfl");
   p.fixed_time_step = cfg.real("sph.time_step");
@@ -251,9 +260,9 @@ std::unique_ptr<Simulation> make_sph_simulation(const Config& cfg) {
   spec.particles_across_width = static_cast<int>(cfg.integer("sph.particles_across_width"));
   const double dx = width / spec.particles_across_width;
   if (height < 2.0 * dx)
-    cfg.fail("sph.particles_across_width",
-             fmt::format("Δx = {:.4g} m leaves fewer than 2 rows in column.height = {} m", dx,
-                         height));
+    cfg.fail(
+        "sph.particles_across_width",
+        fmt::format("Δx = {:.4g} m leaves fewer than 2 rows in column.height = {} m", dx, height));
   spec.boundary_layers = layers;
   spec.with_gate = cfg.real("column.gate_removal_time") > 0.0;
   spec.density = rho;

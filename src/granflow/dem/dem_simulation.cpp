@@ -35,7 +35,8 @@ template <int D>
 std::vector<Quantity> DemSimulation<D>::diagnostics() const {
   const ContactStats c = sys_.contact_stats();
   return {
-      {"kinetic_energy", sys_.kinetic_energy(), "J", D == 2 ? "translational, rods of length L" : ""},
+      {"kinetic_energy", sys_.kinetic_energy(), "J",
+       D == 2 ? "translational, rods of length L" : ""},
       {"rotational_energy", sys_.rotational_energy(), "J", ""},
       {"max_overlap_ratio", c.max_overlap_ratio, "-", "max overlap / smaller diameter"},
       {"contacts", static_cast<double>(c.contacts), "-", "particle-particle + particle-wall"},
@@ -55,17 +56,20 @@ std::optional<std::string> DemSimulation<D>::health_problem() const {
       if (!std::isfinite(p.x[i][k])) return where(i, "position is not finite");
       if (!std::isfinite(p.v[i][k])) return where(i, "velocity is not finite");
       if (p.x[i][k] < limits_.domain_lo[k] || p.x[i][k] > limits_.domain_hi[k])
-        return where(i, fmt::format("left the domain: x[{}] = {:.6g} m outside [{:.6g}, {:.6g}]",
-                                    k, p.x[i][k], limits_.domain_lo[k], limits_.domain_hi[k]));
+        return where(i, fmt::format("left the domain: x[{}] = {:.6g} m outside [{:.6g}, {:.6g}]", k,
+                                    p.x[i][k], limits_.domain_lo[k], limits_.domain_hi[k]));
     }
     if (!std::isfinite(rot_norm(p.w[i]))) return where(i, "angular velocity is not finite");
   }
   const ContactStats c = sys_.contact_stats();
   if (c.max_overlap_ratio > limits_.max_overlap_ratio)
     return fmt::format(
-        "DEM step {} (t = {:.6g} s): maximum overlap / diameter = {:.3g} exceeds {:.3g} "
-        "(time step too large or particles too soft)",
-        sys_.step_index(), sys_.time(), c.max_overlap_ratio, limits_.max_overlap_ratio);
+        "DEM step {} (t = {:.6g} s): particle id {}: overlap / diameter = {:.3g} with {} exceeds "
+        "{:.3g} (dem.max_overlap; time step too large or particles too soft)",
+        sys_.step_index(), sys_.time(), c.worst_id, c.max_overlap_ratio,
+        c.worst_partner >= 0 ? fmt::format("particle id {}", c.worst_partner)
+                             : fmt::format("wall {}", -c.worst_partner - 2),
+        limits_.max_overlap_ratio);
   return std::nullopt;
 }
 

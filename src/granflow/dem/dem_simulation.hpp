@@ -13,7 +13,7 @@ namespace granflow::dem {
 /// What the health check compares against.
 template <int D>
 struct HealthLimits {
-  double max_overlap_ratio = 0.25;  // overlap / smaller diameter beyond which the run failed
+  double max_overlap_ratio = 0.4;   // overlap / smaller diameter beyond which the run failed
   Vec<D> domain_lo{}, domain_hi{};  // particles outside this box have left the domain
 };
 

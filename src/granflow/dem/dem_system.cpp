@@ -21,6 +21,8 @@ PairParams make_pair_params(const Material& a, const Material& b, const ContactS
   p.hertz.g_star = 1.0 / (inv_g(a) + inv_g(b));
   p.hertz.damping = -2.0 * std::sqrt(5.0 / 6.0) * s.beta;
   p.hertz.clamp = p.linear.clamp = s.clamp_normal_force;
+  p.hertz.damp_n = p.hertz.damping * std::sqrt(2.0 * p.hertz.e_star);
+  p.hertz.damp_t = p.hertz.damping * std::sqrt(8.0 * p.hertz.g_star);
   p.linear.kn = s.linear_stiffness;
   // Linear law: k_t/k_n = 4G*/E*, the Hertz–Mindlin ratio k_t/S_n at equal overlap.
   p.linear.kt_ratio = 4.0 * p.hertz.g_star / p.hertz.e_star;
@@ -219,8 +221,9 @@ void DemSystem<D>::rebuild() {
 
 template <int D>
 template <class Law>
-bool DemSystem<D>::pair_force(std::size_t i, std::size_t j, ContactHistory<D>& h, Vec<D>& f,
-                              Rot<D>& ti, Rot<D>& tj) const {
+GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
+                                                  ContactHistory<D>& h, Vec<D>& f, Rot<D>& ti,
+                                                  Rot<D>& tj) const {
   // PHYSICS.md §1 Contact geometry: n from j to i, overlap δ = R_i + R_j − |x_i − x_j|.
   const Vec<D> d = p_.x[i] - p_.x[j];
   const double r2 = norm2(d);
@@ -238,8 +241,8 @@ bool DemSystem<D>::pair_force(std::size_t i, std::size_t j, ContactHistory<D>& h
   const double m_eff = p_.m[i] * p_.m[j] / (p_.m[i] + p_.m[j]);
   const double i_r = 1.0 / (p_.inv_roll[i] + p_.inv_roll[j]);
   const PairParams& pp = pair_[p_.mat[i] * materials_.size() + p_.mat[j]];
-  const ContactForce<D> c = resolve_contact<Law, D>(pp, n, rs - dist, vrel, wrel, r_eff, m_eff,
-                                                    i_r, s_.time_step, h);
+  const ContactForce<D> c =
+      resolve_contact<Law, D>(pp, n, rs - dist, vrel, wrel, r_eff, m_eff, i_r, s_.time_step, h);
   f = c.force;
   // Each particle's own lever arm (PHYSICS.md §1 erratum): −R_i n on i, +R_j n on j.
   const Rot<D> nxft = cross(n, c.ft);
@@ -250,7 +253,7 @@ bool DemSystem<D>::pair_force(std::size_t i, std::size_t j, ContactHistory<D>& h
 
 template <int D>
 template <class Law>
-void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t) {
+GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t) {
   const int nw = walls_.count();
   for (int w = 0; w < nw; ++w) {
     ContactHistory<D>& h = wall_hist_[i * nw + w];
@@ -398,15 +401,24 @@ ContactStats DemSystem<D>::contact_stats() const {
       const double delta = p_.r[i] + p_.r[j] - norm(p_.x[i] - p_.x[j]);
       if (delta > 0.0) {
         ++pairs;
-        s.max_overlap_ratio =
-            std::max(s.max_overlap_ratio, delta / (2.0 * std::min(p_.r[i], p_.r[j])));
+        const double ratio = delta / (2.0 * std::min(p_.r[i], p_.r[j]));
+        if (ratio > s.max_overlap_ratio) {
+          s.max_overlap_ratio = ratio;
+          s.worst_id = p_.id[i];
+          s.worst_partner = static_cast<int>(p_.id[j]);
+        }
       }
     }
     for (int w = 0; w < walls_.count(); ++w) {
       WallContact<D> c;
       if (walls_.query(w, p_.x[i], p_.r[i], time_, c)) {
         ++s.contacts;
-        s.max_overlap_ratio = std::max(s.max_overlap_ratio, (p_.r[i] - c.distance) / (2 * p_.r[i]));
+        const double ratio = (p_.r[i] - c.distance) / (2 * p_.r[i]);
+        if (ratio > s.max_overlap_ratio) {
+          s.max_overlap_ratio = ratio;
+          s.worst_id = p_.id[i];
+          s.worst_partner = -(w + 2);
+        }
       }
     }
   }

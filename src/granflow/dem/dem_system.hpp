@@ -37,11 +37,11 @@ struct Material {
 
 /// The contact settings of a pair of materials (or material and walls).
 struct ContactSettings {
-  double friction = 0.0;         // μ_s
-  double rolling_friction = 0.0;  // μ_r
-  double rolling_damping = 0.3;   // η_r
-  double beta = 0.0;              // damping parameter from e (restitution.hpp), <= 0
-  double linear_stiffness = 0.0;  // k_n for the linear law, N/m
+  double friction = 0.0;           // μ_s
+  double rolling_friction = 0.0;   // μ_r
+  double rolling_damping = 0.3;    // η_r
+  double beta = 0.0;               // damping parameter from e (restitution.hpp), <= 0
+  double linear_stiffness = 0.0;   // k_n for the linear law, N/m
   bool clamp_normal_force = true;  // F_n >= 0 (PHYSICS.md §1); false: attraction allowed
 };
 
@@ -62,8 +62,10 @@ struct DemSettings {
 };
 
 struct ContactStats {
-  std::size_t contacts = 0;       // particle–particle + particle–wall
+  std::size_t contacts = 0;        // particle–particle + particle–wall
   double max_overlap_ratio = 0.0;  // max δ / (2 min(R_i, R_j))
+  std::uint32_t worst_id = 0;       // a particle of the most overlapping contact
+  int worst_partner = -1;           // its partner's id, or −(wall index + 2) for a wall
 };
 
 template <int D>

@@ -18,14 +18,16 @@ std::vector<double> mixture_radii(const std::vector<double>& diameters,
   const std::size_t k = diameters.size();
   std::vector<double> number(k);
   double total = 0.0;
-  for (std::size_t a = 0; a < k; ++a) total += number[a] = mass_fractions[a] / volume_of<D>(diameters[a]);
+  for (std::size_t a = 0; a < k; ++a)
+    total += number[a] = mass_fractions[a] / volume_of<D>(diameters[a]);
   std::vector<double> radii;
   radii.reserve(count);
   double cumulative = 0.0;
   std::size_t placed = 0;
   for (std::size_t a = 0; a < k; ++a) {
     cumulative += number[a] / total;
-    const auto upto = a + 1 == k ? count : static_cast<std::size_t>(std::llround(cumulative * count));
+    const auto upto =
+        a + 1 == k ? count : static_cast<std::size_t>(std::llround(cumulative * count));
     for (; placed < upto; ++placed) radii.push_back(0.5 * diameters[a]);
   }
   for (std::size_t i = radii.size(); i > 1; --i)  // Fisher–Yates
@@ -121,7 +123,8 @@ double settle(DemSystem<D>& sys, const SettleSettings& s) {
 
 double circle_fill_level(double r, double area) {
   auto below = [r](double h) {
-    return r * r * std::acos(std::clamp(-h / r, -1.0, 1.0)) + h * std::sqrt(std::max(0.0, r * r - h * h));
+    return r * r * std::acos(std::clamp(-h / r, -1.0, 1.0)) +
+           h * std::sqrt(std::max(0.0, r * r - h * h));
   };
   double lo = -r, hi = r;
   for (int it = 0; it < 100; ++it) {
@@ -153,7 +156,8 @@ void pack(DemSystem<D>& sys, const PackingRequest& req) {
     region.x_hi = req.width;
   }
   region.z_hi = req.thickness;
-  const auto count = static_cast<std::size_t>(std::ceil(req.overfill * phi * target_volume / mean_vol));
+  const auto count =
+      static_cast<std::size_t>(std::ceil(req.overfill * phi * target_volume / mean_vol));
   const auto radii = mixture_radii<D>(req.diameters, req.mass_fractions, count, rng);
   const auto pos = shelf_positions<D>(radii, region, rng);
   for (std::size_t i = 0; i < radii.size(); ++i) sys.add_particle(pos[i], radii[i], req.material);
@@ -169,7 +173,8 @@ void pack(DemSystem<D>& sys, const PackingRequest& req) {
   std::vector<bool> keep(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) keep[i] = p.x[i][1] <= trim_level;
   sys.remove_if_not(keep);
-  const auto relax = static_cast<std::int64_t>(std::llround(req.relax_time / sys.settings().time_step));
+  const auto relax =
+      static_cast<std::int64_t>(std::llround(req.relax_time / sys.settings().time_step));
   for (std::int64_t k = 0; k < relax; ++k) sys.step();
   sys.reset_clock();
 }
@@ -178,11 +183,9 @@ template void pack<2>(DemSystem<2>&, const PackingRequest&);
 template void pack<3>(DemSystem<3>&, const PackingRequest&);
 
 template std::vector<double> mixture_radii<2>(const std::vector<double>&,
-                                              const std::vector<double>&, std::size_t,
-                                              SplitMix64&);
+                                              const std::vector<double>&, std::size_t, SplitMix64&);
 template std::vector<double> mixture_radii<3>(const std::vector<double>&,
-                                              const std::vector<double>&, std::size_t,
-                                              SplitMix64&);
+                                              const std::vector<double>&, std::size_t, SplitMix64&);
 template double mixture_mean_volume<2>(const std::vector<double>&, const std::vector<double>&);
 template double mixture_mean_volume<3>(const std::vector<double>&, const std::vector<double>&);
 template std::vector<Vec<2>> shelf_positions<2>(const std::vector<double>&, const PackingRegion&,

@@ -39,11 +39,11 @@ double mixture_mean_volume(const std::vector<double>& diameters,
                            const std::vector<double>& mass_fractions);
 
 struct PackingRegion {
-  bool circle = false;       // false: box [x_lo, x_hi] (× [z_lo, z_hi] in 3D); true: circle
+  bool circle = false;  // false: box [x_lo, x_hi] (× [z_lo, z_hi] in 3D); true: circle
   double x_lo = 0.0, x_hi = 0.0;
   double z_lo = 0.0, z_hi = 0.0;
-  double radius = 0.0;       // circle about the origin
-  double y_floor = 0.0;      // first row base (box: the floor; circle: −radius)
+  double radius = 0.0;   // circle about the origin
+  double y_floor = 0.0;  // first row base (box: the floor; circle: −radius)
 };
 
 /// Shelf insertion: rows of touching-free particles from the floor up, gap ~5 % of the
@@ -53,11 +53,11 @@ std::vector<Vec<D>> shelf_positions(const std::vector<double>& radii, const Pack
                                     SplitMix64& rng);
 
 struct SettleSettings {
-  double gravity = 9.81;      // m/s², along −y
-  double damping = 0.0;       // 1/s global drag while settling
-  double max_time = 1.0;      // s
-  double min_time = 0.05;     // s
-  double rest_speed = 0.02;   // m/s: settled when the fastest particle is slower
+  double gravity = 9.81;     // m/s², along −y
+  double damping = 0.0;      // 1/s global drag while settling
+  double max_time = 1.0;     // s
+  double min_time = 0.05;    // s
+  double rest_speed = 0.02;  // m/s: settled when the fastest particle is slower
 };
 
 /// Runs `sys` until at rest (or max_time). Returns the simulated time.
@@ -67,9 +67,9 @@ double settle(DemSystem<D>& sys, const SettleSettings& s);
 /// A whole packing of one of the paper's containers.
 struct PackingRequest {
   bool drum = false;
-  double width = 0.0, height = 0.0;          // column: fill [0, width] up to height
-  double radius = 0.0, fill_fraction = 0.0;  // drum about the origin
-  double thickness = 0.0;                    // 3D slab in z
+  double width = 0.0, height = 0.0;               // column: fill [0, width] up to height
+  double radius = 0.0, fill_fraction = 0.0;       // drum about the origin
+  double thickness = 0.0;                         // 3D slab in z
   std::vector<double> diameters, mass_fractions;  // scaled diameters
   std::uint64_t seed = 1;
   SettleSettings settle;

@@ -19,7 +19,7 @@ double hertz_restitution_of_beta(double beta) {
   const double c = std::sqrt(5.0) * std::abs(beta);
   auto acc = [c](double x, double u) {
     const double xp = std::max(x, 0.0);
-    const double q = std::sqrt(std::sqrt(xp));  // x^{1/4}
+    const double q = std::sqrt(std::sqrt(xp));        // x^{1/4}
     const double f = xp * std::sqrt(xp) + c * q * u;  // repulsive force (clamped below)
     return f > 0.0 ? -f : 0.0;
   };

@@ -56,7 +56,8 @@ class CellGrid {
     for (std::size_t c = 0; c < total; ++c) cell_start_[c + 1] += cell_start_[c];
     items_.resize(n);
     fill_.assign(cell_start_.begin(), cell_start_.end() - 1);  // member: no allocation per build
-    for (std::size_t i = 0; i < n; ++i) items_[fill_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < n; ++i)
+      items_[fill_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
   }
 
   /// Calls f(j) for every point j in the cells around `p` (a superset of those within the

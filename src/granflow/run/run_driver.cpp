@@ -203,6 +203,7 @@ RunResult run_case(const Config& cfg, const RunOptions& options, std::ostream& c
   if (result.status == RunStatus::Interrupted) return result;
   if (frame_index == 0 || std::abs((frame_index - 1) * interval - sim->time()) > 0.5 * dt) output();
   write_checkpoint_now();
+  for (const auto& f : measures->files()) write_file_atomic(dir / f.name, f.contents);
 
   const std::int64_t steps = sim->step_index() - first_step;
   nlohmann::json summary;

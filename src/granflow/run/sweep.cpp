@@ -95,7 +95,14 @@ int run_sweep(const SweepOptions& o, std::ostream& console) {
       console << fmt::format("  {}: done\n", runs[i].name);
     }
   }
-  write_sweep_tables(o.out_dir, rows, {base.string("case.type"), base.string("case.method")});
+  // The base case's fixed parameters decide whether the paper's figures apply (Table 3 holds
+  // μ_s = 0.4 and e = 0.12).
+  SweepTableInfo info{base.string("case.type"), base.string("case.method"), {}};
+  for (const char* k : {"dem.friction", "dem.restitution"}) {
+    const bool varied = std::any_of(keys.begin(), keys.end(), [&](const auto& v) { return v.key == k; });
+    if (!varied) info.base_parameters.emplace_back(k, base.real(k));
+  }
+  write_sweep_tables(o.out_dir, rows, info);
   console << fmt::format("granflow sweep: table in {}\n", (o.out_dir / "table.md").string());
   return failed == 0 ? 0 : 1;
 }

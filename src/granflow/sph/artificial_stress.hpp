@@ -15,6 +15,9 @@ inline ArtificialStress artificial_stress(double sxx, double syy, double sxy, do
                                           double epsilon) {
   ArtificialStress r;
   if (epsilon == 0.0) return r;
+  // No tensile principal stress (the usual granular state): nothing to add, no trigonometry.
+  const double mean = 0.5 * (sxx + syy), half = 0.5 * (sxx - syy);
+  if (mean + std::sqrt(half * half + sxy * sxy) <= 0.0) return r;
   const double theta = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
   const double c = std::cos(theta), s = std::sin(theta);
   const double cc = c * c, ss = s * s, cs = c * s;

@@ -7,7 +7,7 @@ namespace granflow::sph {
 
 DruckerPrager make_drucker_prager(double youngs_modulus, double poisson_ratio,
                                   double friction_angle, double dilatancy_angle, double cohesion,
-                                  bool elastic_only) {
+                                  bool elastic_only, DilatancyPotential potential) {
   // PHYSICS.md §2 Constitutive model: plane-strain Drucker–Prager constants.
   DruckerPrager m;
   m.bulk_modulus = youngs_modulus / (3.0 * (1.0 - 2.0 * poisson_ratio));
@@ -16,7 +16,9 @@ DruckerPrager make_drucker_prager(double youngs_modulus, double poisson_ratio,
   const double root = std::sqrt(9.0 + 12.0 * t * t);
   m.alpha_phi = t / root;
   m.k_c = 3.0 * cohesion / root;
-  m.sin_psi = std::sin(dilatancy_angle);
+  const double tp = std::tan(dilatancy_angle);
+  m.alpha_psi = potential == DilatancyPotential::paper ? 3.0 * std::sin(dilatancy_angle)
+                                                       : tp / std::sqrt(9.0 + 12.0 * tp * tp);
   m.elastic_only = elastic_only;
   return m;
 }
@@ -61,11 +63,12 @@ StressRateResult stress_rate(const DruckerPrager& m, const PlaneStress& s,
   if (f < -tol) return out;
   const double s_dot_e = v.s.xx * exx + v.s.yy * eyy + 2.0 * v.s.xy * exy;  // s^{mn} ε̇^{mn}
   const double g_over = G / sqrt_j2;
-  // PHYSICS.md §2: λ̇ = [3 α_φ K ε̇_v + (G/√J2) s:ε̇] / [27 α_φ K sin ψ + G].
+  // PHYSICS.md §2: λ̇ = [3 α_φ K ε̇_v + (G/√J2) s:ε̇] / [9 α_φ α_ψ K + G]
+  // (= 27 α_φ K sin ψ + G for the paper's α_ψ = 3 sin ψ).
   const double lambda =
-      (3.0 * m.alpha_phi * K * ev + g_over * s_dot_e) / (27.0 * m.alpha_phi * K * m.sin_psi + G);
+      (3.0 * m.alpha_phi * K * ev + g_over * s_dot_e) / (9.0 * m.alpha_phi * m.alpha_psi * K + G);
   if (lambda <= 0.0) return out;
-  const double vol = 9.0 * K * m.sin_psi * lambda;
+  const double vol = 3.0 * K * m.alpha_psi * lambda;  // 9K sin ψ λ̇ for the paper's α_ψ
   out.rate.xx -= vol + lambda * g_over * v.s.xx;
   out.rate.yy -= vol + lambda * g_over * v.s.yy;
   out.rate.zz -= vol + lambda * g_over * v.s.zz;

@@ -20,19 +20,26 @@ struct DruckerPrager {
   double shear_modulus = 0.0;  // G = E/(2(1+ν))
   double alpha_phi = 0.0;      // tan φ/√(9 + 12 tan²φ)
   double k_c = 0.0;            // 3c/√(9 + 12 tan²φ)
-  double sin_psi = 0.0;        // sin ψ
+  double alpha_psi = 0.0;      // α_ψ of the potential g = √J2 + α_ψ I1 (paper: 3 sin ψ)
   bool elastic_only = false;   // no yield surface (elastic verification cases)
+};
+
+/// The I1 coefficient α_ψ of the plastic potential g = √J2 + α_ψ I1.
+enum class DilatancyPotential {
+  paper,  // α_ψ = 3 sin ψ (PHYSICS.md §2, the paper's g = √J2 + 3 I1 sin ψ)
+  matched,  // α_ψ = tan ψ/√(9 + 12 tan²ψ), the plane-strain match used for α_φ (Bui 2008 form)
 };
 
 /// Builds the model from E [Pa], ν, φ and ψ [rad] and c [Pa].
 DruckerPrager make_drucker_prager(double youngs_modulus, double poisson_ratio,
                                   double friction_angle, double dilatancy_angle, double cohesion,
-                                  bool elastic_only = false);
+                                  bool elastic_only = false,
+                                  DilatancyPotential potential = DilatancyPotential::paper);
 
 struct Invariants {
-  double i1 = 0.0;       // tr σ (with σ_zz)
-  double j2 = 0.0;       // ½ s:s
-  PlaneStress s;         // deviator
+  double i1 = 0.0;  // tr σ (with σ_zz)
+  double j2 = 0.0;  // ½ s:s
+  PlaneStress s;    // deviator
 };
 Invariants invariants(const PlaneStress& s);
 
@@ -40,19 +47,20 @@ Invariants invariants(const PlaneStress& s);
 double yield_function(const DruckerPrager& m, const PlaneStress& s);
 
 struct StressRateResult {
-  PlaneStress rate;               // dσ/dt
-  double lambda_dot = 0.0;        // plastic multiplier rate λ̇ (0 while elastic)
+  PlaneStress rate;                  // dσ/dt
+  double lambda_dot = 0.0;           // plastic multiplier rate λ̇ (0 while elastic)
   double plastic_strain_rate = 0.0;  // equivalent deviatoric plastic strain rate λ̇/√3
 };
 
-/// dσ/dt = Jaumann rotation + 2G ė + K ε̇_v δ − λ̇ [9K sin ψ δ + (G/√J2) s], with λ̇ from the
-/// consistency condition, denominator 27 α_φ K sin ψ + G (PHYSICS.md §2, erratum).
+/// dσ/dt = Jaumann rotation + 2G ė + K ε̇_v δ − λ̇ [3K α_ψ δ + (G/√J2) s], with λ̇ from the
+/// consistency condition, denominator 9 α_φ α_ψ K + G (PHYSICS.md §2: with α_ψ = 3 sin ψ these
+/// are 9K sin ψ and 27 α_φ K sin ψ + G).
 StressRateResult stress_rate(const DruckerPrager& m, const PlaneStress& s,
                              const VelocityGradient& l);
 
 struct ReturnResult {
-  bool cracked = false;  // tension cracking shifted the normal stresses
-  bool scaled = false;   // the deviator was scaled back to the yield surface
+  bool cracked = false;         // tension cracking shifted the normal stresses
+  bool scaled = false;          // the deviator was scaled back to the yield surface
   double plastic_strain = 0.0;  // equivalent deviatoric plastic strain of the scaling
 };
 

@@ -45,7 +45,7 @@ SphScene build_column_scene(const ColumnSceneSpec& sp) {
       add((i + 0.5) * dx, -(k + 0.5) * dy, 0.0, 1.0, BoundaryMotion::fixed);
   for (int k = 0; k < nl; ++k)
     for (int j = 0; j < wall_rows; ++j) {
-      add(-(k + 0.5) * dx, (j + 0.5) * dy, 1.0, 0.0, BoundaryMotion::fixed);          // back
+      add(-(k + 0.5) * dx, (j + 0.5) * dy, 1.0, 0.0, BoundaryMotion::fixed);           // back
       add(length + (k + 0.5) * dx, (j + 0.5) * dy, -1.0, 0.0, BoundaryMotion::fixed);  // end
     }
   if (sp.with_gate)
@@ -71,7 +71,8 @@ double drum_fill_level(double radius, double fraction) {
   double lo = -radius, hi = radius;
   for (int it = 0; it < 200; ++it) {
     const double y = 0.5 * (lo + hi);
-    const double a = radius * radius * std::acos(-y / radius) + y * std::sqrt(radius * radius - y * y);
+    const double a =
+        radius * radius * std::acos(-y / radius) + y * std::sqrt(radius * radius - y * y);
     (a < target ? lo : hi) = y;
   }
   return 0.5 * (lo + hi);

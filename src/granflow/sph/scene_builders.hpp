@@ -10,10 +10,10 @@ struct ColumnSceneSpec {
   double width = 0.2, height = 0.1, floor_length = 0.6;
   int particles_across_width = 51;
   int boundary_layers = 3;
-  bool with_gate = true;   // boundary particles of the gate at x = width
+  bool with_gate = true;  // boundary particles of the gate at x = width
   double density = 2080.0;
-  double gravity = 9.81;   // magnitude, acting along −y
-  double k0 = 0.5;         // σ_xx = σ_zz = K0 σ_yy
+  double gravity = 9.81;  // magnitude, acting along −y
+  double k0 = 0.5;        // σ_xx = σ_zz = K0 σ_yy
 };
 
 /// Δx = width/particles_across_width; ny = round(height/Δx) rows (ties up), Δy = height/ny,

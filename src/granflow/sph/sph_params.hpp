@@ -8,25 +8,28 @@
 namespace granflow::sph {
 
 struct SphParams {
-  double density = 2080.0;        // reference density ρ0 [kg/m³]
-  double youngs_modulus = 5.84e6;  // E, for the sound speed c = √(E/ρ0) [Pa]
-  DruckerPrager material;          // constitutive constants
-  double smoothing_ratio = 1.2;    // h = ratio × Δx
-  double cfl = 0.2;                // Δt = cfl h / (c + |v|max)
-  double fixed_time_step = 0.0;    // > 0: use this Δt instead of the CFL rule
-  double viscosity_alpha = 0.1;    // α_Π
-  double viscosity_beta = 0.0;     // β_Π
-  double artificial_stress = 0.5;  // ε of Gray–Monaghan–Swift (0: off)
+  double density = 2080.0;                   // reference density ρ0 [kg/m³]
+  double youngs_modulus = 5.84e6;            // E, for the sound speed c = √(E/ρ0) [Pa]
+  DruckerPrager material;                    // constitutive constants
+  double smoothing_ratio = 1.2;              // h = ratio × Δx
+  double cfl = 0.2;                          // Δt = cfl h / (c + |v|max)
+  double fixed_time_step = 0.0;              // > 0: use this Δt instead of the CFL rule
+  double viscosity_alpha = 0.1;              // α_Π
+  double viscosity_beta = 0.0;               // β_Π
+  double artificial_stress = 0.5;            // ε of Gray–Monaghan–Swift (0: off)
   double artificial_stress_exponent = 2.55;  // n
   Vec2 gravity{{0.0, -9.81}};
-  bool free_slip = false;          // walls: free-slip (true) or no-slip (false)
-  bool gradient_correction = true;  // renormalise the velocity gradient by B⁻¹ (docs/sph.md)
-  double skin_ratio = 0.15;        // neighbour-list skin as a fraction of h
+  bool free_slip = false;            // walls: free-slip (true) or no-slip (false)
+  bool gradient_correction = false;  // renormalise the velocity gradient by B⁻¹ (docs/sph.md)
+  bool momentum_correction = false;  // also B⁻ᵀ in the momentum stress term (elastic solids only:
+                                     // unstable at free surfaces of granular flows, docs/sph.md)
+  double skin_ratio = 0.15;  // neighbour-list skin as a fraction of h
   double gate_removal_time = std::numeric_limits<double>::infinity();
-  double angular_velocity = 0.0;   // Ω of rotating boundaries [rad/s]
-  double spin_up_time = 0.0;       // linear ramp of Ω from t = 0 [s]
-  double max_density_deviation = 0.5;  // health: |ρ/ρ0 − 1| above this is a blow-up
-  int threads = 0;                 // OpenMP threads (0: the OpenMP default)
+  double angular_velocity = 0.0;       // Ω of rotating boundaries [rad/s]
+  double spin_up_time = 0.0;           // linear ramp of Ω from t = 0 [s]
+  double max_density_deviation = 0.5;  // health: ρ/ρ0 − 1 above this is a blow-up
+  double max_density_expansion = 0.9;  // health: 1 − ρ/ρ0 above this is a blow-up
+  int threads = 0;                     // OpenMP threads (0: the OpenMP default)
 };
 
 }  // namespace granflow::sph

@@ -1,10 +1,10 @@
 #include "granflow/sph/sph_solver.hpp"
 
+#include <fmt/format.h>
 #include <omp.h>
 
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 
 #include "granflow/core/error.hpp"
 #include "granflow/sph/artificial_stress.hpp"
@@ -13,8 +13,8 @@ namespace granflow::sph {
 
 namespace {
 constexpr double kMinDet = 0.2;  // below: no renormalisation of the velocity gradient
-constexpr int kFields = 9;  // kinematic pass: drho, Lxx, Lxy, Lyx, Lyy, Bxx, Bxy, Byx, Byy
-}
+constexpr int kFields = 9;       // kinematic pass: drho, Lxx, Lxy, Lyx, Lyy, Bxx, Bxy, Byx, Byy
+}  // namespace
 
 void SphState::resize(std::size_t n) {
   for (auto* v : {&x, &y, &vx, &vy, &rho, &sxx, &syy, &szz, &sxy}) v->assign(n, 0.0);
@@ -56,12 +56,14 @@ SphSolver::SphSolver(SphScene scene, const SphParams& params)
   mid_.resize(n_);
   eps_p_.assign(n_, 0.0);
   yielding_.assign(n_, 0);
+  has_rotating_ = std::any_of(scene_.boundary_motion.begin(), scene_.boundary_motion.end(),
+                              [](BoundaryMotion m) { return m == BoundaryMotion::rotating; });
   const bool has_gate = std::any_of(scene_.boundary_motion.begin(), scene_.boundary_motion.end(),
                                     [](BoundaryMotion m) { return m == BoundaryMotion::gate; });
   gate_present_ = has_gate && params_.gate_removal_time > 0.0;
 
-  for (auto* v : {&px_, &py_, &pvx_, &pvy_, &prho_, &pvol_, &mxx_, &mxy_, &myx_, &myy_, &rxx_,
-                  &ryy_, &rxy_})
+  for (auto* v : {&px_, &py_, &pvx_, &pvy_, &cvx_, &cvy_, &prho_, &pvol_, &mxx_, &mxy_, &myx_,
+                  &myy_, &rxx_, &ryy_, &rxy_})
     v->assign(nt_, 0.0);
   has_r_.assign(nt_, 0);
   bnx_.assign(nb_, 0.0);
@@ -96,13 +98,17 @@ double SphSolver::drum_rate(double t) const {
   return params_.angular_velocity * t / ts;
 }
 
-Vec2 SphSolver::boundary_position(std::size_t b) const { return {{px_[n_ + b], py_[n_ + b]}}; }
+Vec2 SphSolver::boundary_position(std::size_t b) const {
+  return {{px_[n_ + b], py_[n_ + b]}};
+}
 
 bool SphSolver::boundary_active(std::size_t b) const {
   return gate_present_ || scene_.boundary_motion[b] != BoundaryMotion::gate;
 }
 
 void SphSolver::update_boundary_positions(double t) {
+  if (!has_rotating_ && boundaries_placed_) return;
+  boundaries_placed_ = true;
   const double th = drum_angle(t);
   const double c = std::cos(th), s = std::sin(th);
   for (std::size_t b = 0; b < nb_; ++b) {
@@ -198,10 +204,9 @@ double SphSolver::next_time_step() const {
 
 void SphSolver::boundary_ghosts(const SphState& u, double t) {
   const double w = drum_rate(t);
-  const double wdot =
-      (params_.spin_up_time > 0.0 && t < params_.spin_up_time)
-          ? params_.angular_velocity / params_.spin_up_time
-          : 0.0;
+  const double wdot = (params_.spin_up_time > 0.0 && t < params_.spin_up_time)
+                          ? params_.angular_velocity / params_.spin_up_time
+                          : 0.0;
   const double gx = params_.gravity[0], gy = params_.gravity[1];
   const double eps = params_.artificial_stress;
 #pragma omp for schedule(static)
@@ -215,8 +220,8 @@ void SphSolver::boundary_ghosts(const SphState& u, double t) {
       awx = -w * w * xb - wdot * yb;  // centripetal + tangential acceleration
       awy = -w * w * yb + wdot * xb;
     }
-    double sw = 0.0, sxx = 0.0, syy = 0.0, sxy = 0.0, srho = 0.0, svx = 0.0, svy = 0.0,
-           srx = 0.0, sry = 0.0;
+    double sw = 0.0, sxx = 0.0, syy = 0.0, sxy = 0.0, srho = 0.0, svx = 0.0, svy = 0.0, srx = 0.0,
+           sry = 0.0;
     for (std::uint32_t a = bstart_[b]; a < bstart_[b + 1]; ++a) {
       const std::uint32_t i = bitems_[a];
       const double dx = xb - px_[i], dy = yb - py_[i];
@@ -263,6 +268,8 @@ void SphSolver::boundary_ghosts(const SphState& u, double t) {
     }
     pvx_[k] = vx;
     pvy_[k] = vy;
+    cvx_[k] = vwx;  // continuity and artificial viscosity see the wall's own velocity
+    cvy_[k] = vwy;
     prho_[k] = rho;
     pvol_[k] = mass_ / rho;
     const double ir2 = 1.0 / (rho * rho);
@@ -283,8 +290,8 @@ void SphSolver::prepare_material(const SphState& u, bool with_stress) {
   for (std::size_t i = 0; i < n_; ++i) {
     px_[i] = u.x[i];
     py_[i] = u.y[i];
-    pvx_[i] = u.vx[i];
-    pvy_[i] = u.vy[i];
+    pvx_[i] = cvx_[i] = u.vx[i];
+    pvy_[i] = cvy_[i] = u.vy[i];
     const double rho = u.rho[i];
     prho_[i] = rho;
     pvol_[i] = m / rho;
@@ -292,7 +299,8 @@ void SphSolver::prepare_material(const SphState& u, bool with_stress) {
     const double ir2 = 1.0 / (rho * rho);
     const double a_xx = u.sxx[i] * ir2, a_yy = u.syy[i] * ir2, a_xy = u.sxy[i] * ir2;
     // M = (σ/ρ²) B⁻ᵀ with the renormalisation of the last kinematic pass (identity if off).
-    const VelocityGradient& c = binv_[i];
+    static constexpr VelocityGradient identity{1.0, 0.0, 0.0, 1.0};
+    const VelocityGradient& c = params_.momentum_correction ? binv_[i] : identity;
     mxx_[i] = a_xx * c.xx + a_xy * c.xy;
     mxy_[i] = a_xx * c.yx + a_xy * c.yy;
     myx_[i] = a_xy * c.xx + a_yy * c.xy;
@@ -306,6 +314,14 @@ void SphSolver::prepare_material(const SphState& u, bool with_stress) {
 }
 
 void SphSolver::kinematic_pairs(int thread, int threads) {
+  if (params_.gradient_correction)
+    kinematic_pairs_impl<true>(thread, threads);
+  else
+    kinematic_pairs_impl<false>(thread, threads);
+}
+
+template <bool kWithB>
+void SphSolver::kinematic_pairs_impl(int thread, int threads) {
   double* acc = acc_.data() + static_cast<std::size_t>(thread) * kFields * nt_;
   double* drho = acc;
   double* lxx = acc + nt_;
@@ -316,7 +332,7 @@ void SphSolver::kinematic_pairs(int thread, int threads) {
   double* bxy = acc + 6 * nt_;
   double* byx = acc + 7 * nt_;
   double* byy = acc + 8 * nt_;
-  std::fill(acc, acc + kFields * nt_, 0.0);
+  std::fill(acc, acc + (kWithB ? kFields : 5) * nt_, 0.0);
   const std::size_t np = pair_i_.size();
   const std::size_t p0 = np * static_cast<std::size_t>(thread) / threads;
   const std::size_t p1 = np * static_cast<std::size_t>(thread + 1) / threads;
@@ -326,6 +342,7 @@ void SphSolver::kinematic_pairs(int thread, int threads) {
   const std::uint32_t* pi = pair_i_.data();
   const std::uint32_t* pj = pair_j_.data();
   const double *x = px_.data(), *y = py_.data(), *vx = pvx_.data(), *vy = pvy_.data();
+  const double *cx = cvx_.data(), *cy = cvy_.data();
   const double* vol = pvol_.data();
   for (std::size_t p = p0; p < p1; ++p) {
     const std::uint32_t i = pi[p], j = pj[p];
@@ -336,8 +353,9 @@ void SphSolver::kinematic_pairs(int thread, int threads) {
     const double f = fcoef * a * a * a;
     const double gx = dx * f, gy = dy * f;  // ∇_i W_ij (PHYSICS.md §2 Kernel)
     const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j];
-    // Continuity (PHYSICS.md §2): dρ_i/dt = Σ m_j v_ij·∇_i W_ij, same sign for j.
-    const double vg = dvx * gx + dvy * gy;
+    // Continuity (PHYSICS.md §2): dρ_i/dt = Σ m_j v_ij·∇_i W_ij, same sign for j (a wall
+    // particle enters with the wall velocity: no spurious compression by the ghost shear).
+    const double vg = (cx[i] - cx[j]) * gx + (cy[i] - cy[j]) * gy;
     drho[i] += m * vg;
     drho[j] += m * vg;
     // Velocity gradient (PHYSICS.md §2): L_i += (m_j/ρ_j)(v_j − v_i) ⊗ ∇_i W_ij, and the
@@ -352,14 +370,16 @@ void SphSolver::kinematic_pairs(int thread, int threads) {
     lxy[j] -= dvx * uy;
     lyx[j] -= dvy * ux;
     lyy[j] -= dvy * uy;
-    bxx[i] -= dx * wx;
-    bxy[i] -= dx * wy;
-    byx[i] -= dy * wx;
-    byy[i] -= dy * wy;
-    bxx[j] -= dx * ux;
-    bxy[j] -= dx * uy;
-    byx[j] -= dy * ux;
-    byy[j] -= dy * uy;
+    if constexpr (kWithB) {
+      bxx[i] -= dx * wx;
+      bxy[i] -= dx * wy;
+      byx[i] -= dy * wx;
+      byy[i] -= dy * wy;
+      bxx[j] -= dx * ux;
+      bxy[j] -= dx * uy;
+      byx[j] -= dy * ux;
+      byy[j] -= dy * uy;
+    }
   }
 }
 
@@ -380,7 +400,7 @@ void SphSolver::momentum_pairs(int thread, int threads) {
   const double m = mass_;
   const std::uint32_t* pi = pair_i_.data();
   const std::uint32_t* pj = pair_j_.data();
-  const double *x = px_.data(), *y = py_.data(), *vx = pvx_.data(), *vy = pvy_.data();
+  const double *x = px_.data(), *y = py_.data(), *vx = cvx_.data(), *vy = cvy_.data();
   const double* rho = prho_.data();
   const double *mxx = mxx_.data(), *mxy = mxy_.data(), *myx = myx_.data(), *myy = myy_.data();
   const std::uint8_t* hr = has_r_.data();
@@ -433,9 +453,10 @@ void SphSolver::kinematics(const SphState& u, double t) {
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n_; ++i) {
       double s[kFields] = {};
+      const int nf = correct ? kFields : 5;
       for (int th = 0; th < nth; ++th) {
         const double* acc = acc_.data() + static_cast<std::size_t>(th) * kFields * nt_;
-        for (int f = 0; f < kFields; ++f) s[f] += acc[f * nt_ + i];
+        for (int f = 0; f < nf; ++f) s[f] += acc[f * nt_ + i];
       }
       rate_rho_[i] = s[0];
       VelocityGradient l{s[1], s[2], s[3], s[4]};
@@ -511,13 +532,12 @@ void SphSolver::step() {
     u_.vy[i] = mid_.vy[i];
     u_.rho[i] += dt * rate_rho_[i];
     // Stress over Δt at the fixed velocity gradient, midpoint in σ (Jaumann and plastic terms
-    // depend on σ), with the return after each stage (PHYSICS.md §2 Stress return).
+    // depend on σ), then the return (PHYSICS.md §2 Stress return).
     const VelocityGradient& l = vel_grad_[i];
     const PlaneStress s0{u_.sxx[i], u_.syy[i], u_.szz[i], u_.sxy[i]};
     const StressRateResult r0 = stress_rate(mat, s0, l);
-    PlaneStress sh{s0.xx + half * r0.rate.xx, s0.yy + half * r0.rate.yy,
-                   s0.zz + half * r0.rate.zz, s0.xy + half * r0.rate.xy};
-    return_to_yield(mat, sh);
+    PlaneStress sh{s0.xx + half * r0.rate.xx, s0.yy + half * r0.rate.yy, s0.zz + half * r0.rate.zz,
+                   s0.xy + half * r0.rate.xy};
     const StressRateResult r1 = stress_rate(mat, sh, l);
     PlaneStress s1{s0.xx + dt * r1.rate.xx, s0.yy + dt * r1.rate.yy, s0.zz + dt * r1.rate.zz,
                    s0.xy + dt * r1.rate.xy};
@@ -553,15 +573,13 @@ double SphSolver::kinetic_energy() const {
 
 double SphSolver::max_speed() const {
   double v2 = 0.0;
-  for (std::size_t i = 0; i < n_; ++i)
-    v2 = std::max(v2, u_.vx[i] * u_.vx[i] + u_.vy[i] * u_.vy[i]);
+  for (std::size_t i = 0; i < n_; ++i) v2 = std::max(v2, u_.vx[i] * u_.vx[i] + u_.vy[i] * u_.vy[i]);
   return std::sqrt(v2);
 }
 
 double SphSolver::max_density_deviation() const {
   double d = 0.0;
-  for (std::size_t i = 0; i < n_; ++i)
-    d = std::max(d, std::abs(u_.rho[i] / params_.density - 1.0));
+  for (std::size_t i = 0; i < n_; ++i) d = std::max(d, std::abs(u_.rho[i] / params_.density - 1.0));
   return d;
 }
 
@@ -594,11 +612,14 @@ std::optional<std::string> SphSolver::health_problem() const {
       if (!std::isfinite(vals[k]))
         return fmt::format("SPH: non-finite {} = {} at {}", names[k], vals[k], where(i));
     const double dev = u_.rho[i] / params_.density - 1.0;
-    if (std::abs(dev) > params_.max_density_deviation)
-      return fmt::format("SPH: density {:.6g} kg/m^3 deviates {:.1f} % from the reference {:.6g} "
-                         "(limit {:.0f} %) at {}",
-                         u_.rho[i], 100.0 * dev, params_.density,
-                         100.0 * params_.max_density_deviation, where(i));
+    // Compression beyond the limit is a blow-up; expansion is allowed further, since a
+    // granular particle that leaves its neighbours (front, splash) dilutes without stress.
+    if (dev > params_.max_density_deviation || dev < -params_.max_density_expansion)
+      return fmt::format(
+          "SPH: density {:.6g} kg/m^3 deviates {:.1f} % from the reference {:.6g} "
+          "(limits +{:.0f} %, -{:.0f} %) at {}",
+          u_.rho[i], 100.0 * dev, params_.density, 100.0 * params_.max_density_deviation,
+          100.0 * params_.max_density_expansion, where(i));
     if (u_.x[i] < scene_.domain_lo[0] || u_.y[i] < scene_.domain_lo[1] ||
         u_.x[i] > scene_.domain_hi[0] || u_.y[i] > scene_.domain_hi[1])
       return fmt::format("SPH: particle left the domain [{:.4g}, {:.4g}] x [{:.4g}, {:.4g}] at {}",
@@ -616,8 +637,8 @@ void SphSolver::save_state(BinaryWriter& out) const {
   out.put(step_);
   out.put(last_dt_);
   out.put<std::uint8_t>(gate_present_);
-  for (const auto* v : {&u_.x, &u_.y, &u_.vx, &u_.vy, &u_.rho, &u_.sxx, &u_.syy, &u_.szz,
-                        &u_.sxy, &eps_p_, &x_build_, &y_build_})
+  for (const auto* v : {&u_.x, &u_.y, &u_.vx, &u_.vy, &u_.rho, &u_.sxx, &u_.syy, &u_.szz, &u_.sxy,
+                        &eps_p_, &x_build_, &y_build_})
     out.put(*v);
   out.put(yielding_);
   out.put(binv_);
@@ -630,9 +651,10 @@ void SphSolver::load_state(BinaryReader& in) {
   in.expect_tag("sph-solver-v1");
   const auto n = in.get<std::uint64_t>(), nb = in.get<std::uint64_t>();
   if (n != n_ || nb != nb_)
-    throw RunError(fmt::format("SPH checkpoint has {} particles and {} boundary particles; this "
-                               "case has {} and {}",
-                               n, nb, n_, nb_));
+    throw RunError(
+        fmt::format("SPH checkpoint has {} particles and {} boundary particles; this "
+                    "case has {} and {}",
+                    n, nb, n_, nb_));
   in.get(time_);
   in.get(step_);
   in.get(last_dt_);

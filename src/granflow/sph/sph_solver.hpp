@@ -78,8 +78,10 @@ class SphSolver {
   void build_from_reference();  // builds the pair list from x_build_, y_build_
   void maybe_rebuild(double dt);
   void prepare_material(const SphState& u, bool with_stress);  // inside a parallel region
-  void boundary_ghosts(const SphState& u, double t);            // inside a parallel region
+  void boundary_ghosts(const SphState& u, double t);           // inside a parallel region
   void kinematic_pairs(int thread, int threads);
+  template <bool kWithB>
+  void kinematic_pairs_impl(int thread, int threads);
   void momentum_pairs(int thread, int threads);
   /// Continuity rate, velocity gradient and B⁻¹ at state u (positions, velocities).
   void kinematics(const SphState& u, double t);
@@ -93,6 +95,7 @@ class SphSolver {
   std::size_t n_ = 0, nb_ = 0, nt_ = 0;
   double mass_ = 0.0, sound_speed_ = 0.0, w_dp_ = 1.0, skin_ = 0.0, cutoff_ = 0.0;
   int threads_ = 1;
+  bool has_rotating_ = false, boundaries_placed_ = false;
 
   // State.
   double time_ = 0.0;
@@ -102,8 +105,8 @@ class SphSolver {
   SphState u_, mid_;
   std::vector<double> eps_p_;
   std::vector<std::uint8_t> yielding_;
-  std::vector<double> x_build_, y_build_;    // positions at the last pair-list build (material
-                                             // then boundary)
+  std::vector<double> x_build_, y_build_;  // positions at the last pair-list build (material
+                                           // then boundary)
   std::int64_t rebuilds_ = 0;
 
   // Pair list (half list: material–material with i < j, and material–boundary).
@@ -111,14 +114,16 @@ class SphSolver {
   std::vector<Vec2> grid_points_;
   std::vector<std::uint32_t> grid_index_;  // grid point -> combined index
   std::vector<std::uint32_t> pair_i_, pair_j_;
-  std::vector<std::size_t> chunk_;          // pair ranges per thread
+  std::vector<std::size_t> chunk_;              // pair ranges per thread
   std::vector<std::uint32_t> bstart_, bitems_;  // boundary -> material neighbours (CSR)
   std::vector<std::uint32_t> cursor_;
 
   // Combined per-particle inputs of the pair loop (material 0..n−1, boundary n..nt−1).
   // m = (σ/ρ²) B⁻ᵀ (4 components), r = artificial stress.
-  std::vector<double> px_, py_, pvx_, pvy_, prho_, pvol_, mxx_, mxy_, myx_, myy_, rxx_, ryy_,
-      rxy_;
+  // pv: velocity in the velocity gradient (ghost velocity for walls); cv: in continuity and
+  // artificial viscosity (the wall's own velocity).
+  std::vector<double> px_, py_, pvx_, pvy_, cvx_, cvy_, prho_, pvol_, mxx_, mxy_, myx_, myy_, rxx_,
+      ryy_, rxy_;
   std::vector<std::uint8_t> has_r_;
   std::vector<double> bnx_, bny_;  // current boundary normals
   // Accumulators per thread: 9 fields × nt (kinematic pass: drho, L, B; momentum: ax, ay).

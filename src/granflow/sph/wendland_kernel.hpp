@@ -10,7 +10,7 @@ struct WendlandC2 {
   static_assert(D == 2 || D == 3);
   double h = 1.0;
   double inv_h = 1.0;
-  double alpha = 0.0;  // α_d
+  double alpha = 0.0;    // α_d
   double support = 2.0;  // 2h
 
   WendlandC2() = default;

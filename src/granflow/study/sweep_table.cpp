@@ -33,6 +33,17 @@ struct Layout {
   std::set<std::string> sources;
 };
 
+/// The unit a key's suffix names (docs/measures.md), for measures read without units.
+std::string unit_of_key(const std::string& key) {
+  static const std::pair<const char*, const char*> suffixes[] = {
+      {"_m_s", "m/s"}, {"_cm2", "cm^2"}, {"_m2", "m^2"}, {"_deg", "deg"}, {"_m", "m"}, {"_s", "s"}};
+  for (const auto& [suffix, unit] : suffixes) {
+    const std::string s(suffix);
+    if (key.size() > s.size() && key.compare(key.size() - s.size(), s.size(), s) == 0) return unit;
+  }
+  return "";
+}
+
 Layout layout(const std::vector<SweepRow>& rows, const SweepTableInfo& info) {
   Layout l;
   for (const auto& r : rows) {
@@ -41,7 +52,8 @@ Layout layout(const std::vector<SweepRow>& rows, const SweepTableInfo& info) {
     for (const auto& q : r.measures) {
       const bool seen = std::any_of(l.measures.begin(), l.measures.end(),
                                     [&](const Column& c) { return c.key == q.name; });
-      if (!seen) l.measures.push_back({q.name, q.unit, false});
+      if (!seen)
+        l.measures.push_back({q.name, q.unit.empty() ? unit_of_key(q.name) : q.unit, false});
     }
     auto params = r.parameters;
     for (const auto& kv : info.base_parameters)
@@ -54,7 +66,7 @@ Layout layout(const std::vector<SweepRow>& rows, const SweepTableInfo& info) {
       bool found = false;
       for (auto& c : l.measures)
         if (c.key == f.measure) c.paper = found = true;
-      if (!found) l.measures.push_back({f.measure, "", true});
+      if (!found) l.measures.push_back({f.measure, unit_of_key(f.measure), true});
     }
   }
   return l;

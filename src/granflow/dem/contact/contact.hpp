@@ -46,18 +46,18 @@ struct ContactForce {
 /// n points from j to i, delta > 0 the overlap, vrel the contact-point velocity of i relative
 /// to j, wrel = ω_i − ω_j. Torque on i: −R_i n × F_t + roll; on j: −R_j n × F_t − roll.
 template <class Law, int D>
-inline ContactForce<D> resolve_contact(const PairParams& p, const Vec<D>& n, double delta,
-                                       const Vec<D>& vrel, const Rot<D>& wrel, double r_eff,
-                                       double m_eff, double i_r, double dt,
-                                       ContactHistory<D>& h) {
+GRANFLOW_DEM_INLINE ContactForce<D> resolve_contact(const PairParams& p, const Vec<D>& n,
+                                                    double delta, const Vec<D>& vrel,
+                                                    const Rot<D>& wrel, double r_eff, double m_eff,
+                                                    double i_r, double dt, ContactHistory<D>& h) {
   const double vn = dot(vrel, n);
   const Vec<D> vt = vrel - vn * n;
   const NormalResult nr = Law::eval(normal_params<Law>(p), delta, vn, r_eff, m_eff);
   ContactForce<D> c;
   c.fn = nr.fn;
   c.ft = MindlinTangential::force<D>(p.tangential, h.xi, n, vt, dt, nr.kt, nr.gamma_t, nr.fn);
-  c.roll = EpsdRolling::torque(p.rolling, h.mk, tangent_part(wrel, n), nr.kn, r_eff, i_r, nr.fn,
-                               dt);
+  c.roll =
+      EpsdRolling::torque(p.rolling, h.mk, tangent_part(wrel, n), nr.kn, r_eff, i_r, nr.fn, dt);
   c.force = nr.fn * n + c.ft;
   return c;
 }

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "granflow/dem/contact/rot_ops.hpp"
+
 namespace granflow::dem {
 
 /// What a normal law returns: the (clamped) normal force magnitude and the stiffnesses and
@@ -22,17 +24,19 @@ struct HertzNormal {
     double g_star = 0.0;   // effective shear modulus G*
     double damping = 0.0;  // −2√(5/6) β >= 0, β from the restitution mapping
     bool clamp = true;     // F_n >= 0 (no attraction); false: LIGGGHTS' default limitForce off
+    // Precomputed: damping·√(2E*) and damping·√(8G*), so γ = that · (m* √(R*δ))^{1/2}.
+    double damp_n = 0.0, damp_t = 0.0;
   };
   /// PHYSICS.md §1: S_n = 2E*√(R*δ), k_n = 4/3 E*√(R*δ), γ_n = −2√(5/6)β√(S_n m*),
   /// F_n = k_n δ − γ_n v_n, clamped at zero; S_t = k_t = 8G*√(R*δ), γ_t = −2√(5/6)β√(S_t m*).
-  static NormalResult eval(const Params& p, double delta, double vn, double r_eff, double m_eff) {
+  GRANFLOW_DEM_INLINE static NormalResult eval(const Params& p, double delta, double vn,
+                                               double r_eff, double m_eff) {
     const double root = std::sqrt(r_eff * delta);
-    const double sn = 2.0 * p.e_star * root;
-    const double kn = (2.0 / 3.0) * sn;
+    const double kn = (4.0 / 3.0) * p.e_star * root;
     const double kt = 8.0 * p.g_star * root;
-    const double gamma_n = p.damping * std::sqrt(sn * m_eff);
-    const double f = kn * delta - gamma_n * vn;
-    return {p.clamp ? std::max(f, 0.0) : f, kn, kt, p.damping * std::sqrt(kt * m_eff)};
+    const double q = std::sqrt(m_eff * root);  // √(S_n m*) = √(2E*) q, √(S_t m*) = √(8G*) q
+    const double f = kn * delta - p.damp_n * q * vn;
+    return {p.clamp ? std::max(f, 0.0) : f, kn, kt, p.damp_t * q};
   }
 };
 
@@ -44,8 +48,8 @@ struct LinearNormal {
     bool clamp = true;
   };
   /// F_n = k_n δ − γ_n v_n, γ_n = −2β√(k_n m*), clamped at zero; k_t = ratio k_n.
-  static NormalResult eval(const Params& p, double delta, double vn, double /*r_eff*/,
-                           double m_eff) {
+  GRANFLOW_DEM_INLINE static NormalResult eval(const Params& p, double delta, double vn,
+                                               double /*r_eff*/, double m_eff) {
     const double kt = p.kt_ratio * p.kn;
     const double f = p.kn * delta - p.damping * std::sqrt(p.kn * m_eff) * vn;
     return {p.clamp ? std::max(f, 0.0) : f, p.kn, kt, p.damping * std::sqrt(kt * m_eff)};

@@ -18,8 +18,8 @@ struct EpsdRolling {
   /// k_r = 2.25 k_n μ_r² R*²; M_k ← M_k − k_r ω_r Δt, capped at μ_r R* F_n (damping off when
   /// capped); otherwise M_d = −2η_r√(I_r k_r) ω_r.
   template <class R>
-  static R torque(const Params& p, R& mk, const R& wr, double kn, double r_eff, double i_r,
-                  double fn, double dt) {
+  GRANFLOW_DEM_INLINE static R torque(const Params& p, R& mk, const R& wr, double kn, double r_eff,
+                                      double i_r, double fn, double dt) {
     if (p.mu_r <= 0.0) {
       mk = R{};
       return R{};

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "granflow/core/vec.hpp"
+#include "granflow/dem/contact/rot_ops.hpp"
 
 namespace granflow::dem {
 
@@ -14,8 +15,9 @@ struct MindlinTangential {
   /// The arithmetic is antisymmetric under i <-> j (n, v_t, ξ all change sign), so a full
   /// neighbour list keeps both copies of a contact's history exactly opposite.
   template <int D>
-  static Vec<D> force(const Params& p, Vec<D>& xi, const Vec<D>& n, const Vec<D>& vt, double dt,
-                      double kt, double gamma_t, double fn) {
+  GRANFLOW_DEM_INLINE static Vec<D> force(const Params& p, Vec<D>& xi, const Vec<D>& n,
+                                          const Vec<D>& vt, double dt, double kt, double gamma_t,
+                                          double fn) {
     // Rotate the spring onto the current tangent plane, keeping its length.
     const double len2 = norm2(xi);
     if (len2 > 0.0) {

@@ -1,0 +1,203 @@
+// Cost slope and thread speed-up, one configuration per process (so scripts/bench can time each
+// under /usr/bin/time and read its peak memory): a settled bed of the paper's bidisperse mixture
+// (DEM, 2D disks or 3D spheres, PHYSICS.md §1, §3), or the SPH column collapse at a given
+// resolution (PHYSICS.md §2). Prints one JSON line with wall and CPU seconds of the stepping
+// loop only (settling and set-up excluded).
+//
+//   scaling dem DIM N THREADS STEPS [half|full]   a bed of N particles, STEPS steps of 1.25e-5 s
+//   scaling sph ACROSS THREADS STEPS              the collapse, ACROSS particles across 0.2 m
+//
+// Settled beds are cached in $GRANFLOW_SCALING_CACHE (default /tmp/granflow_scaling_cache).
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+#include "granflow/core/binary_io.hpp"
+#include "granflow/dem/dem_system.hpp"
+#include "granflow/dem/packing.hpp"
+#include "granflow/dem/restitution.hpp"
+#include "granflow/sph/scene_builders.hpp"
+#include "granflow/sph/sph_solver.hpp"
+
+using namespace granflow;
+
+namespace {
+
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+double peak_rss_bytes() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) * 1024.0;
+  return 0.0;
+}
+
+struct Timer {
+  std::chrono::steady_clock::time_point wall = std::chrono::steady_clock::now();
+  double cpu = cpu_seconds();
+  double wall_s() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall).count();
+  }
+  double cpu_s() const { return cpu_seconds() - cpu; }
+};
+
+void print(const char* method, int dim, std::size_t n, int threads, long long steps, const Timer& t,
+           double settle_s, const std::string& extra) {
+  const double wall = t.wall_s(), cpu = t.cpu_s();
+  const double ps = static_cast<double>(n) * static_cast<double>(steps);
+  std::printf(
+      "{\"method\":\"%s\",\"dimension\":%d,\"particles\":%zu,\"threads\":%d,\"steps\":%lld,"
+      "\"wall_seconds\":%.6g,\"cpu_seconds\":%.6g,\"particle_steps_per_second\":%.6g,"
+      "\"particle_steps_per_cpu_second\":%.6g,\"seconds_per_particle_step\":%.6g,"
+      "\"peak_rss_bytes_per_particle\":%.6g,\"setup_seconds\":%.4g%s}\n",
+      method, dim, n, threads, steps, wall, cpu, ps / wall, ps / cpu, wall / ps,
+      peak_rss_bytes() / static_cast<double>(n), settle_s, extra.c_str());
+}
+
+// The bed of bench/dem_throughput.cpp's kind: an open box, about 4 bed heights wide (2D) or
+// square in x–z (3D), filled from above and settled under g with a preparation drag.
+template <int D>
+dem::DemSystem<D> make_bed(std::size_t n, dem::ListMode list, int threads) {
+  using namespace dem;
+  const Material al{5.84e6, 0.3, 2700};
+  ContactSettings c;
+  c.friction = 0.4;
+  c.rolling_friction = 0.05;
+  c.beta = beta_from_restitution(0.12, "exact");
+  DemSettings<D> s;
+  s.time_step = 1.25e-5;
+  s.gravity = Vec<D>{};
+  s.gravity[1] = -9.81;
+  s.skin = 0.4e-3;
+  s.list = list;
+  s.threads = threads;
+  DemSystem<D> sys(s);
+  sys.add_material(al);
+  sys.set_pair_settings(0, 0, c);
+  sys.set_wall_settings(0, al, c);
+  const double dmean = 1.9e-3;
+  PackingRegion g;
+  if constexpr (D == 2) {
+    g.x_hi = std::sqrt(static_cast<double>(n) * 4.0) * dmean * 1.1;
+  } else {
+    g.x_hi = std::cbrt(static_cast<double>(n) * 4.0) * dmean * 1.2;
+    g.z_hi = g.x_hi;
+  }
+  WallSet<D> w;
+  for (int k = 0; k < D; ++k)
+    for (int side = 0; side < 2; ++side) {
+      if (k == 1 && side == 1) continue;  // open top
+      PlaneWall<D> p;
+      p.point = Vec<D>{};
+      p.point[k] = side ? (k == 0 ? g.x_hi : g.z_hi) : 0.0;
+      p.normal = Vec<D>{};
+      p.normal[k] = side ? -1.0 : 1.0;
+      w.add_plane(p);
+    }
+  sys.set_walls(w);
+  SplitMix64 rng(42);
+  const auto radii = mixture_radii<D>({0.0016, 0.003}, {0.6, 0.4}, n, rng);
+  const auto pos = shelf_positions<D>(radii, g, rng);
+  for (std::size_t i = 0; i < n; ++i) sys.add_particle(pos[i], radii[i], 0);
+  return sys;
+}
+
+template <int D>
+int run_dem(std::size_t n, int threads, long long steps, dem::ListMode list) {
+  auto sys = make_bed<D>(n, list, threads);
+  const char* env = std::getenv("GRANFLOW_SCALING_CACHE");
+  const std::filesystem::path dir = env ? env : "/tmp/granflow_scaling_cache";
+  std::filesystem::create_directories(dir);
+  const auto file = dir / ("bed_" + std::to_string(D) + "d_" + std::to_string(n) + ".bin");
+  const Timer setup;
+  if (std::ifstream in{file, std::ios::binary}) {
+    BinaryReader r(in);
+    sys.load_state(r);
+    sys.force_rebuild(true);
+  } else {
+    dem::SettleSettings st;
+    st.damping = 10.0;  // preparation only
+    st.max_time = 0.4;
+    st.rest_speed = 0.05;
+    settle(sys, st);
+    sys.reset_clock();
+    std::ostringstream buf;
+    BinaryWriter w(buf);
+    sys.save_state(w);
+    std::ofstream(file, std::ios::binary) << buf.str();
+  }
+  const double setup_s = setup.wall_s();
+  const auto builds0 = sys.list_builds();
+  const Timer t;
+  for (long long k = 0; k < steps; ++k) sys.step();
+  const auto stats = sys.contact_stats();
+  char extra[160];
+  std::snprintf(extra, sizeof extra,
+                ",\"list\":\"%s\",\"list_builds\":%lld,\"contacts_per_particle\":%.4g",
+                list == dem::ListMode::Half ? "half" : "full",
+                static_cast<long long>(sys.list_builds() - builds0),
+                2.0 * static_cast<double>(stats.contacts) / static_cast<double>(n));
+  print("dem", D, n, threads, steps, t, setup_s, extra);
+  return 0;
+}
+
+int run_sph(int across, int threads, long long steps) {
+  using namespace sph;
+  const Timer setup;
+  ColumnSceneSpec spec;  // the paper's 0.2 × 0.1 m column, gate removed at t = 0
+  spec.particles_across_width = across;
+  spec.with_gate = false;
+  spec.density = 2080.0;
+  spec.k0 = 0.3 / 0.7;
+  const double deg = std::numbers::pi / 180.0;
+  SphParams p;
+  p.density = 2080.0;
+  p.youngs_modulus = 5.84e6;
+  p.material = make_drucker_prager(5.84e6, 0.3, 21.9 * deg, 5.0 * deg, 0.0);
+  p.threads = threads;
+  SphSolver s(build_column_scene(spec), p);
+  const double setup_s = setup.wall_s();
+  const Timer t;
+  for (long long k = 0; k < steps; ++k) s.step();
+  print("sph", 2, s.size(), threads, steps, t, setup_s, "");
+  return s.health_problem() ? 1 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string what = argc > 1 ? argv[1] : "";
+  if (what == "dem" && argc >= 6) {
+    const int dim = std::atoi(argv[2]);
+    const auto n = static_cast<std::size_t>(std::atoll(argv[3]));
+    const int threads = std::atoi(argv[4]);
+    const long long steps = std::atoll(argv[5]);
+    const auto list =
+        argc > 6 && std::string(argv[6]) == "full" ? dem::ListMode::Full : dem::ListMode::Half;
+    omp_set_num_threads(threads);
+    return dim == 3 ? run_dem<3>(n, threads, steps, list) : run_dem<2>(n, threads, steps, list);
+  }
+  if (what == "sph" && argc >= 5) {
+    omp_set_num_threads(std::atoi(argv[3]));
+    return run_sph(std::atoi(argv[2]), std::atoi(argv[3]), std::atoll(argv[4]));
+  }
+  std::fprintf(stderr,
+               "usage: scaling dem DIM N THREADS STEPS [half|full]\n"
+               "       scaling sph ACROSS THREADS STEPS\n");
+  return 2;
+}

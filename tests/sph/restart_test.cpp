@@ -1,0 +1,61 @@
+// save_state / load_state continue a run bit for bit (the pair list is rebuilt from the saved
+// reference positions, so every sum is taken in the same order).
+#include <gtest/gtest.h>
+
+#include <numbers>
+#include <sstream>
+
+#include "granflow/sph/scene_builders.hpp"
+#include "granflow/sph/sph_solver.hpp"
+
+using namespace granflow;
+using namespace granflow::sph;
+
+namespace {
+SphSolver make(bool drum) {
+  const double deg = std::numbers::pi / 180.0;
+  SphParams p;
+  p.material = make_drucker_prager(5.84e6, 0.3, 21.9 * deg, 2.0 * deg, 0.0);
+  p.threads = 1;
+  if (drum) {
+    DrumSceneSpec spec;
+    spec.spacing = 0.008;
+    p.angular_velocity = 6.0;
+    p.spin_up_time = 0.01;
+    return SphSolver(build_drum_scene(spec), p);
+  }
+  ColumnSceneSpec spec;
+  spec.particles_across_width = 16;
+  p.gate_removal_time = 0.004;  // removed during the run
+  return SphSolver(build_column_scene(spec), p);
+}
+
+void check(bool drum) {
+  SphSolver a = make(drum);
+  for (int k = 0; k < 150; ++k) a.step();
+  std::stringstream buf;
+  BinaryWriter w(buf);
+  a.save_state(w);
+  for (int k = 0; k < 250; ++k) a.step();
+  SphSolver b = make(drum);
+  BinaryReader r(buf);
+  b.load_state(r);
+  for (int k = 0; k < 250; ++k) b.step();
+  ASSERT_EQ(a.step_index(), b.step_index());
+  EXPECT_EQ(a.time(), b.time());
+  EXPECT_EQ(a.state().x, b.state().x);  // bit-identical (exact equality)
+  EXPECT_EQ(a.state().vy, b.state().vy);
+  EXPECT_EQ(a.state().syy, b.state().syy);
+  EXPECT_EQ(a.state().rho, b.state().rho);
+  EXPECT_EQ(a.plastic_strain(), b.plastic_strain());
+  EXPECT_EQ(a.gate_present(), b.gate_present());
+  EXPECT_GT(a.max_speed(), 0.0);
+}
+}  // namespace
+
+TEST(SphRestart, ColumnWithGateRemovalIsBitIdentical) {
+  check(false);
+}
+TEST(SphRestart, RotatingDrumIsBitIdentical) {
+  check(true);
+}
