@@ -1,10 +1,10 @@
 // granflow command line: run, check, sweep, calibrate, report, config-reference.
 // Exit codes: 0 success, 1 run failed (or interrupted), 2 bad input.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <omp.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -65,13 +65,15 @@ int cmd_run(const std::string& case_path, const std::vector<std::string>& sets,
   Config cfg = [&] {
     if (!restart_dir.empty()) {
       if (!case_path.empty() || !sets.empty() || !out.empty())
-        throw InputError("--restart DIR continues the run in DIR with its own case.toml; "
-                         "give no case file, --set or --out with it");
+        throw InputError(
+            "--restart DIR continues the run in DIR with its own case.toml; "
+            "give no case file, --set or --out with it");
       opt.restart = true;
       opt.out_dir = restart_dir;
       const fs::path ckpt = fs::path(restart_dir) / "checkpoint.bin";
       if (!fs::exists(ckpt))
-        throw InputError(fmt::format("--restart {}: no checkpoint.bin in that folder", restart_dir));
+        throw InputError(
+            fmt::format("--restart {}: no checkpoint.bin in that folder", restart_dir));
       return load_case((fs::path(restart_dir) / "case.toml").string(), {});
     }
     if (case_path.empty()) throw InputError("run: give a case file, or --restart RUN_DIR");
@@ -128,9 +130,11 @@ int main(int argc, char** argv) {
   run->add_option("case", case_path, "Case file (TOML)");
   run->add_option("--set", sets, "Override a key: --set key=value (repeatable)");
   run->add_option("--out", out, "Run folder (default runs/<case name>)");
-  run->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("--threads", threads, "OpenMP threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
   run->add_option("--restart", restart_dir, "Continue the run in RUN_DIR from its checkpoint");
-  run->add_option("--stop-at", stop_at, "Stop at this simulated time with a checkpoint, as if interrupted");
+  run->add_option("--stop-at", stop_at,
+                  "Stop at this simulated time with a checkpoint, as if interrupted");
   run->add_flag("--quiet", quiet, "No progress line");
 
   auto* check = app.add_subcommand("check", "Validate a case and print its derived quantities");
@@ -149,18 +153,21 @@ int main(int argc, char** argv) {
   calibrate->add_option("case", case_path, "Case file (TOML)")->required();
   calibrate->add_option("--fit", fits, "key=lo..hi")->required()->expected(1);
   calibrate->add_option("--target", targets, "measure=value, e.g. runout_m=0.42 (repeatable)");
-  calibrate->add_option("--target-profile", target_profile, "Reference free surface CSV (x,y): minimise the discrepancy");
+  calibrate->add_option("--target-profile", target_profile,
+                        "Reference free surface CSV (x,y): minimise the discrepancy");
   calibrate->add_option("--set", sets, "Override a key for every run");
   calibrate->add_option("--out", out, "Calibration folder (default runs/<case>-calibrate)");
   calibrate->add_option("--threads", threads, "Threads per run");
   calibrate->add_option("--max-evals", max_evals, "Most runs to make")->check(CLI::Range(3, 200));
   calibrate->add_option("--xtol", xtol, "Tolerance on the key (default 1% of the interval)");
 
-  auto* report = app.add_subcommand("report", "Make the report (HTML + PNG) of a run, sweep or comparison folder");
+  auto* report = app.add_subcommand(
+      "report", "Make the report (HTML + PNG) of a run, sweep or comparison folder");
   report->add_option("dir", dir, "Run, sweep or comparison folder")->required();
   report->add_option("--out", out, "Report folder (default DIR/report)");
 
-  auto* reference = app.add_subcommand("config-reference", "Print the case-file reference (Markdown)");
+  auto* reference =
+      app.add_subcommand("config-reference", "Print the case-file reference (Markdown)");
 
   try {
     app.parse(argc, argv);
@@ -172,14 +179,24 @@ int main(int argc, char** argv) {
     if (*run) return cmd_run(case_path, sets, out, restart_dir, threads, quiet, stop_at);
     if (*check) return cmd_check(case_path, sets);
     if (*sweep) {
-      SweepOptions o{case_path, sets, vary, out.empty() ? default_out(case_path, "-sweep") : fs::path(out),
-                     threads > 0 ? threads : omp_get_max_threads(), jobs};
+      SweepOptions o{case_path,
+                     sets,
+                     vary,
+                     out.empty() ? default_out(case_path, "-sweep") : fs::path(out),
+                     threads > 0 ? threads : omp_get_max_threads(),
+                     jobs};
       return run_sweep(o, std::cerr);
     }
     if (*calibrate) {
-      CalibrationOptions o{case_path, sets, fits.front(), targets, target_profile,
+      CalibrationOptions o{case_path,
+                           sets,
+                           fits.front(),
+                           targets,
+                           target_profile,
                            out.empty() ? default_out(case_path, "-calibrate") : fs::path(out),
-                           threads, max_evals, xtol};
+                           threads,
+                           max_evals,
+                           xtol};
       return run_calibration(o, std::cerr);
     }
     if (*report) return cmd_report(dir, out);

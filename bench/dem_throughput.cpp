@@ -6,9 +6,10 @@
 //   dem_throughput            all of it
 //   dem_throughput bed        the beds only        dem_throughput collapse   the collapse only
 //   dem_throughput quick      N = 1e4 beds only (a smoke run)
-//   dem_throughput collapse 4000 1   the first 4000 steps, one thread only
+//   dem_throughput collapse 4000 1   the first 4000 steps, one thread only (2: two only)
 // A plain main() printing a table (no Google Benchmark fixtures: each case runs once, long).
 #include <omp.h>
+#include <time.h>
 
 #include <chrono>
 #include <cstdio>
@@ -29,6 +30,14 @@ using namespace granflow;
 using namespace granflow::dem;
 
 namespace {
+
+/// CPU seconds of the whole process (all threads): with a shared, oversubscribed machine the
+/// wall time mostly measures the other jobs.
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 double peak_rss_mb() {
   std::ifstream in("/proc/self/status");
@@ -123,15 +132,18 @@ void run_bed(std::size_t n, int threads, ListMode list, int steps) {
   auto sys = settled_bed<D>(n, list, threads);
   const auto builds0 = sys.list_builds();
   const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = cpu_seconds();
   for (int k = 0; k < steps; ++k) sys.step();
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu = cpu_seconds() - c0;
   const auto stats = sys.contact_stats();
-  std::printf("%dD  %7zu  %7d  %-4s  %6d  %9.3f  %10.3e  %8lld  %8.2f  %8.0f  %8.0f\n", D, n,
-              threads, list == ListMode::Half ? "half" : "full", steps, secs,
-              static_cast<double>(n) * steps / secs,
-              static_cast<long long>(sys.list_builds() - builds0),
-              2.0 * stats.contacts / static_cast<double>(n),
-              static_cast<double>(sys.memory_bytes()) / n, peak_rss_mb() * 1048576.0 / n);
+  std::printf(
+      "%dD  %7zu  %7d  %-4s  %6d  %9.3f  %10.3e  %8.3f  %10.3e  %8lld  %8.2f  %8.0f  %8.0f\n", D, n,
+      threads, list == ListMode::Half ? "half" : "full", steps, secs,
+      static_cast<double>(n) * steps / secs, cpu, static_cast<double>(n) * steps / cpu,
+      static_cast<long long>(sys.list_builds() - builds0),
+      2.0 * stats.contacts / static_cast<double>(n), static_cast<double>(sys.memory_bytes()) / n,
+      peak_rss_mb() * 1048576.0 / n);
   std::fflush(stdout);
 }
 
@@ -171,8 +183,10 @@ void collapse(const std::string& list, int threads, std::int64_t max_steps) {
   for (const auto& q : sim->diagnostics())
     if (q.name == "list_builds") builds0 = q.value;  // those of the packing
   const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = cpu_seconds();
   for (std::int64_t k = 0; k < steps; ++k) sim->step();
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu = cpu_seconds() - c0;
   double builds = 0, overlap = 0;
   for (const auto& q : sim->diagnostics()) {
     if (q.name == "list_builds") builds = q.value;
@@ -181,11 +195,12 @@ void collapse(const std::string& list, int threads, std::int64_t max_steps) {
   const auto health = sim->health_problem();
   std::printf(
       "2D collapse: N = %zu, list %s, %d threads, %lld steps of %.3g s: %.2f s wall "
-      "(%.3e particle-steps/s), %g list builds, max overlap/d %.3f, setup (pack or "
-      "cache) %.1f s%s\n",
+      "(%.3e particle-steps/s), %.2f CPU s (%.3e per CPU s), %g list builds, max overlap/d "
+      "%.3f, setup (pack or cache) %.1f s%s\n",
       sim->particle_count(), list.c_str(), threads, static_cast<long long>(steps), sim->time_step(),
-      secs, sim->particle_count() * static_cast<double>(steps) / secs, builds - builds0, overlap,
-      pack_s, health ? (", HEALTH: " + *health).c_str() : "");
+      secs, sim->particle_count() * static_cast<double>(steps) / secs, cpu,
+      sim->particle_count() * static_cast<double>(steps) / cpu, builds - builds0, overlap, pack_s,
+      health ? (", HEALTH: " + *health).c_str() : "");
   std::fflush(stdout);
 }
 
@@ -198,8 +213,9 @@ int main(int argc, char** argv) {
   if (what == "all" || what == "bed" || what == "quick") beds(what == "quick");
   if (what == "all" || what == "collapse") {
     const std::int64_t max_steps = argc > 2 ? std::atoll(argv[2]) : 0;
-    collapse("half", 1, max_steps);
-    if (argc > 3) return 0;
+    const int only = argc > 3 ? std::atoi(argv[3]) : 0;  // 0: 1 and 2 threads
+    if (only != 2) collapse("half", 1, max_steps);
+    if (only == 1) return 0;
     collapse("half", 2, max_steps);
     collapse("full", 2, max_steps);
   }

@@ -1,6 +1,6 @@
 // Throughput of the SPH solver on the paper's column collapse (PHYSICS.md §3): N = 1326
-// (51 × 26, ψ = 5°, matched potential) for 1 s of physical time on 1 and 2 threads, and N ≈ 1e5 (447 × 224) for a short
-// run, to show the cost per particle-step at scale. Run:
+// (51 × 26, ψ = 5°, matched potential) for 1 s of physical time on 1 and 2 threads, and N ≈ 1e5
+// (447 × 224) for a short run, to show the cost per particle-step at scale. Run:
 //   build/sph_collapse --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 

@@ -40,7 +40,8 @@ TEST(Cli, UnknownSubcommandOrOptionIsBadInput) {
 }
 
 TEST(Cli, CheckRejectsAnUnknownKey) {
-  const fs::path p = write_case("unknown.toml", "[case]\nmethod = \"dem\"\n[dem]\nfrictoin = 0.4\n");
+  const fs::path p =
+      write_case("unknown.toml", "[case]\nmethod = \"dem\"\n[dem]\nfrictoin = 0.4\n");
   const Result r = granflow("check " + p.string());
   EXPECT_EQ(r.code, 2);
   expect_contains(r.output, p.string() + ":4");
@@ -107,8 +108,8 @@ TEST(Cli, ShippedCasesAreValid) {
     const std::string coarse = std::string(c).find("dem") != std::string::npos
                                    ? " --set dem.diameter_scale=3"
                                    : " --set sph.particles_across_width=20";
-    const Result r = granflow("check " + std::string(GRANFLOW_SOURCE_DIR) + "/cases/" + c +
-                              ".toml" + coarse);
+    const Result r =
+        granflow("check " + std::string(GRANFLOW_SOURCE_DIR) + "/cases/" + c + ".toml" + coarse);
     EXPECT_EQ(r.code, 0) << c << ":\n" << r.output;
     expect_contains(r.output, "particles");
     expect_contains(r.output, "time step");

@@ -1,9 +1,10 @@
 // The case-file loader: types, ranges, unknown keys, overrides, defaults, and messages that name
 // file:line, key, value and what is allowed.
+#include "granflow/config/config.hpp"
+
 #include <gtest/gtest.h>
 
 #include "granflow/config/common_parameters.hpp"
-#include "granflow/config/config.hpp"
 
 namespace granflow {
 namespace {
@@ -87,8 +88,7 @@ TEST(Config, ChoicesAreEnforced) {
 TEST(Config, IntegersAndListsAreChecked) {
   EXPECT_NE(error_of("[test]\ncount = 2.5\n").find("expected an integer"), std::string::npos);
   EXPECT_NE(error_of("[test]\ncount = 11\n").find("[1, 10]"), std::string::npos);
-  EXPECT_NE(error_of("[test]\ndiameters = [0.001, -1]\n").find("out of range"),
-            std::string::npos);
+  EXPECT_NE(error_of("[test]\ndiameters = [0.001, -1]\n").find("out of range"), std::string::npos);
   EXPECT_NE(error_of("[test]\ndiameters = []\n").find("empty"), std::string::npos);
 }
 
@@ -114,6 +114,7 @@ TEST(Config, ResolvedTomlRoundTrips) {
                                        "case.toml", table());
   const Config b = Config::load_string(a.to_toml(), "resolved.toml", table());
   for (const auto& p : table()) EXPECT_EQ(a.text(p.key), b.text(p.key)) << p.key;
+  EXPECT_EQ(a.canonical_text(), b.canonical_text());  // the checkpoint digest survives reload
 }
 
 TEST(Config, FailNamesOriginKeyAndValue) {

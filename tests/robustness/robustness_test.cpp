@@ -17,9 +17,9 @@ namespace {
 namespace fs = std::filesystem;
 
 // Coarse cases: a few hundred particles, fractions of a second.
-const std::string kDemCoarse =
-    case_file("column_collapse_dem.toml") +
-    " --set dem.diameter_scale=3 --set case.end_time=0.2 --set output.interval=0.05";
+const std::string kDemCoarse = case_file("column_collapse_dem.toml") +
+                               " --set dem.diameter_scale=3 --set dem.time_step=4e-5 --set "
+                               "case.end_time=0.2 --set output.interval=0.05";
 const std::string kSphCoarse =
     case_file("column_collapse_sph.toml") +
     " --set sph.particles_across_width=16 --set case.end_time=0.2 --set output.interval=0.05";
@@ -31,8 +31,8 @@ void expect_exact_restart(const std::string& name, const std::string& case_args,
   const std::string t = " --quiet --threads " + std::to_string(threads);
   const auto straight = granflow("run " + case_args + " --out " + (root / "straight").string() + t);
   ASSERT_EQ(straight.code, 0) << straight.output;
-  const auto first = granflow("run " + case_args + " --out " + (root / "split").string() + t +
-                              " --stop-at 0.1");
+  const auto first =
+      granflow("run " + case_args + " --out " + (root / "split").string() + t + " --stop-at 0.1");
   ASSERT_EQ(first.code, 1) << first.output;  // stopped, not finished
   EXPECT_NE(first.output.find("Resume with: granflow run --restart"), std::string::npos)
       << first.output;
@@ -47,17 +47,21 @@ void expect_exact_restart(const std::string& name, const std::string& case_args,
             read_file(root / "split" / "particles.pvd"));
 }
 
-TEST(Restart, DemIsBitIdentical) { expect_exact_restart("restart_dem", kDemCoarse, 1); }
+TEST(Restart, DemIsBitIdentical) {
+  expect_exact_restart("restart_dem", kDemCoarse, 1);
+}
 TEST(Restart, DemIsBitIdenticalWithTwoThreads) {
   expect_exact_restart("restart_dem2", kDemCoarse, 2);
 }
-TEST(Restart, SphIsBitIdentical) { expect_exact_restart("restart_sph", kSphCoarse, 1); }
+TEST(Restart, SphIsBitIdentical) {
+  expect_exact_restart("restart_sph", kSphCoarse, 1);
+}
 
 TEST(Determinism, SameSeedAndThreadsGiveIdenticalRuns) {
   const fs::path root = fresh_dir("determinism");
   for (const char* run : {"a", "b"}) {
-    const auto r = granflow("run " + kSphCoarse + " --quiet --threads 2 --out " +
-                            (root / run).string());
+    const auto r =
+        granflow("run " + kSphCoarse + " --quiet --threads 2 --out " + (root / run).string());
     ASSERT_EQ(r.code, 0) << r.output;
   }
   EXPECT_TRUE(read_file(root / "a" / "checkpoint.bin") == read_file(root / "b" / "checkpoint.bin"));
@@ -117,8 +121,8 @@ TEST(Interrupt, SigintLeavesACheckpointFromWhichTheRunCompletesIdentically) {
   ASSERT_EQ(straight.code, 0) << straight.output;
 
   const fs::path dir = root / "interrupted";
-  const std::string cmd = std::string(GRANFLOW_BINARY) + " run " + args + " --out " +
-                          dir.string() + " > " + (root / "console.txt").string() + " 2>&1";
+  const std::string cmd = std::string(GRANFLOW_BINARY) + " run " + args + " --out " + dir.string() +
+                          " > " + (root / "console.txt").string() + " 2>&1";
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
@@ -140,8 +144,7 @@ TEST(Interrupt, SigintLeavesACheckpointFromWhichTheRunCompletesIdentically) {
   EXPECT_NE(console.find("granflow run --restart"), std::string::npos) << console;
   const auto resumed = granflow("run --restart " + dir.string() + " --quiet --threads 1");
   ASSERT_EQ(resumed.code, 0) << resumed.output;
-  EXPECT_TRUE(read_file(root / "straight" / "checkpoint.bin") ==
-              read_file(dir / "checkpoint.bin"));
+  EXPECT_TRUE(read_file(root / "straight" / "checkpoint.bin") == read_file(dir / "checkpoint.bin"));
 }
 
 }  // namespace

@@ -106,9 +106,6 @@ RestResult stand(double k0, double poisson, double phi_deg, bool free_slip, bool
     if (x < two_h || x > spec.width - two_h || y < two_h || y > spec.height - two_h) continue;
     const double depth = spec.height - y;
     const double syy_ref = -spec.density * spec.gravity * depth;
-    if (std::getenv("DUMP"))
-      std::printf("x %.3f y %.3f syy/ref %.4f k0 %.4f\n", x, y, u.syy[i] / syy_ref,
-                  u.sxx[i] / u.syy[i]);
     cnt += 1;
     sd += depth;
     sdd += depth * depth;

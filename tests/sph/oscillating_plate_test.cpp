@@ -75,9 +75,8 @@ double measured_period(int layers, double smoothing_ratio, double* analytic, dou
   p.smoothing_ratio = smoothing_ratio;
   p.threads = 1;
   p.artificial_stress = eps;
-  if (std::getenv("AV")) p.viscosity_alpha = std::atof(std::getenv("AV"));
   p.gradient_correction = true;  // elastic solid: renormalised L and momentum
-  p.momentum_correction = !std::getenv("NOCORR");
+  p.momentum_correction = true;
   SphSolver s(sc, p);
   auto tip_velocity = [&] {
     double v = 0.0;
@@ -94,7 +93,6 @@ double measured_period(int layers, double smoothing_ratio, double* analytic, dou
   while (s.time() < 0.4 && crossings.size() < 2) {
     s.step();
     const double v = tip_velocity();
-    if (std::getenv("DUMP") && s.step_index() % 200 == 0) std::printf("%g %g\n", s.time(), v);
     if ((v_prev > 0.0) != (v > 0.0))
       crossings.push_back(t_prev + (s.time() - t_prev) * v_prev / (v_prev - v));
     t_prev = s.time();
@@ -127,10 +125,4 @@ TEST(SphOscillatingPlate, DISABLED_FirstModePeriodWithinFivePercent) {
   double analytic = 0.0;
   const double t = measured_period(8, 1.2, &analytic);
   EXPECT_NEAR(t, analytic, 0.05 * analytic);
-}
-
-TEST(SphOscillatingPlate, DISABLED_Explore) {
-  double a = 0;
-  measured_period(std::atoi(std::getenv("L")), std::atof(std::getenv("R")), &a,
-                  std::atof(std::getenv("E")));
 }

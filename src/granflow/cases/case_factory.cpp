@@ -1,6 +1,5 @@
 #include "granflow/cases/case_factory.hpp"
 
-#include <algorithm>
 #include <filesystem>
 
 #include "granflow/cases/dem_case.hpp"
@@ -8,7 +7,8 @@
 
 namespace granflow {
 
-std::unique_ptr<Simulation> make_simulation(const Config& cfg, const std::string& packing_cache_dir) {
+std::unique_ptr<Simulation> make_simulation(const Config& cfg,
+                                            const std::string& packing_cache_dir) {
   if (cfg.string("case.method") == "sph") {
     if (cfg.integer("case.dimension") != 2)
       cfg.fail("case.dimension", "SPH is plane strain (2D) only; use case.dimension = 2");
@@ -17,32 +17,17 @@ std::unique_ptr<Simulation> make_simulation(const Config& cfg, const std::string
   return make_dem_simulation(cfg, packing_cache_dir);
 }
 
-namespace {
-
-/// The free-surface bin width: the key if set, else the finest resolution of the method.
-double bin_width(const Config& cfg) {
-  const double key = cfg.real("analysis.bin_width");
-  if (key > 0.0) return key;
-  if (cfg.string("case.method") == "dem") {
-    const auto& d = cfg.reals("dem.diameters");
-    return *std::min_element(d.begin(), d.end()) * cfg.real("dem.diameter_scale");
-  }
-  return cfg.real("column.width") / static_cast<double>(cfg.integer("sph.particles_across_width"));
-}
-
-}  // namespace
-
 std::unique_ptr<CaseMeasures> make_measures(const Config& cfg) {
   if (cfg.string("case.type") == "drum") {
     DrumMeasureSettings s;
-    s.bin_width = bin_width(cfg);
+    s.bin_width = cfg.real("analysis.bin_width");  // 0: the smallest particle of the frame
     s.radius = cfg.real("drum.radius");
     s.angular_velocity = cfg.real("drum.angular_velocity");
     s.fill_fraction = cfg.real("drum.fill_fraction");
     return make_drum_measures(s);
   }
   ColumnMeasureSettings s;
-  s.bin_width = bin_width(cfg);
+  s.bin_width = cfg.real("analysis.bin_width");  // 0: the smallest particle of the frame
   s.threshold = cfg.real("analysis.surface_threshold");
   s.wall_x = 0.0;
   s.x_max = cfg.real("column.floor_length");

@@ -10,7 +10,8 @@
 
 namespace granflow {
 
-std::unique_ptr<Simulation> make_simulation(const Config& cfg, const std::string& packing_cache_dir);
+std::unique_ptr<Simulation> make_simulation(const Config& cfg,
+                                            const std::string& packing_cache_dir);
 
 /// The measures of cfg's case (column collapse or drum), with the reference profile read from
 /// analysis.reference_profile when set (relative paths are relative to the case file's folder).

@@ -287,6 +287,9 @@ template <int D>
 DemSystem<D> make_system(const Config& cfg, const DemInputs& in, bool packing) {
   DemSettings<D> s;
   s.time_step = cfg.real("dem.time_step");
+  // Packing never runs above the guard's limit, even when the run accepts a larger step.
+  if (packing)
+    s.time_step = std::min(s.time_step, std::min(0.2 * in.rayleigh_time, in.contact_time / 20.0));
   s.gravity = vec<D>(0.0, -9.81);
   s.skin = cfg.real("dem.skin") > 0.0 ? cfg.real("dem.skin") : 0.25 * in.d_min;
   s.normal = cfg.string("dem.normal_model") == "linear" ? dem::NormalModel::Linear

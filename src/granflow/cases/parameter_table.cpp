@@ -9,7 +9,8 @@ namespace granflow {
 const ParameterTable& all_parameters() {
   static const ParameterTable table = [] {
     ParameterTable t = common_parameters();
-    for (auto&& part : {dem_parameters(), sph_parameters()}) t.insert(t.end(), part.begin(), part.end());
+    for (auto&& part : {dem_parameters(), sph_parameters()})
+      t.insert(t.end(), part.begin(), part.end());
     return t;
   }();
   return table;

@@ -41,7 +41,7 @@ ParameterTable sph_parameters() {
       bool_param("sph.gradient_correction", false,
                  "Renormalise the velocity gradient by B⁻¹ (exact for linear fields, also at "
                  "free surfaces); false: the plain Bui 2008 form"),
-      string_param("sph.dilatancy_potential", "paper", {"paper", "matched"},
+      string_param("sph.dilatancy_potential", "matched", {"matched", "paper"},
                    "Plastic potential g = √J2 + α_ψ I1: paper α_ψ = 3 sin ψ (PHYSICS.md §2); "
                    "matched α_ψ = tan ψ/√(9 + 12 tan²ψ) (docs/sph.md)"),
   };

@@ -45,7 +45,8 @@ ParameterTable common_parameters() {
                  "Physical time between output frames and measures", true),
       bool_param("output.frames", true, "Write VTK frames (.vtp + .pvd) at every output time"),
       real_param("output.checkpoint_interval", 0.0, "s", 0, inf,
-                 "Physical time between checkpoints (0: at every output time), also written at the end and on interruption"),
+                 "Physical time between checkpoints (0: at every output time), also written at the "
+                 "end and on interruption"),
       real_param("output.progress_interval", 2.0, "s", 0, inf,
                  "Wall time between progress lines when output is not a terminal", true),
 

@@ -1,12 +1,12 @@
 #include "granflow/config/config.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 namespace granflow {
 
@@ -63,8 +63,8 @@ std::string node_text(const toml::node& node) {
 
 [[noreturn]] void bad(const std::string& where, const Parameter& p, const std::string& value,
                       const std::string& why) {
-  throw InputError(fmt::format("{}: {} = {}: {}; allowed: {}", where, p.key, value, why,
-                               p.allowed()));
+  throw InputError(
+      fmt::format("{}: {} = {}: {}; allowed: {}", where, p.key, value, why, p.allowed()));
 }
 
 bool in_range(const Parameter& p, double v) {
@@ -147,7 +147,8 @@ toml::table parse_toml(const std::string& text, const std::string& source) {
 template <class F>
 void for_each_leaf(const toml::table& t, const std::string& prefix, F&& f) {
   for (auto&& [k, v] : t) {
-    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    const std::string key =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
     if (auto sub = v.as_table())
       for_each_leaf(*sub, key, f);
     else
@@ -167,7 +168,8 @@ std::string suggestion(const ParameterTable& table, const std::string& key) {
   std::string section = dot == std::string::npos ? "" : key.substr(0, dot + 1);
   std::string known;
   for (const auto& p : table)
-    if (!section.empty() && p.key.rfind(section, 0) == 0) known += (known.empty() ? "" : ", ") + p.key;
+    if (!section.empty() && p.key.rfind(section, 0) == 0)
+      known += (known.empty() ? "" : ", ") + p.key;
   if (!known.empty()) return " (known keys in this table: " + known + ")";
   return " (see docs/config.md for the known keys)";
 }
@@ -206,8 +208,7 @@ Config Config::load_string(const std::string& text, const std::string& source_na
       throw InputError(fmt::format("--set {}: expected key=value", o));
     const std::string key = o.substr(0, eq), value = o.substr(eq + 1);
     const Parameter* p = find_param(table, key);
-    if (!p)
-      throw InputError(fmt::format("--set: unknown key '{}'{}", key, suggestion(table, key)));
+    if (!p) throw InputError(fmt::format("--set: unknown key '{}'{}", key, suggestion(table, key)));
     std::string literal = value;
     if (p->type == ParamType::String && (value.empty() || value.front() != '"'))
       literal = "\"" + value + "\"";
@@ -289,6 +290,12 @@ std::string Config::to_toml() const {
   return out;
 }
 
+std::string Config::canonical_text() const {
+  std::string out;
+  for (const auto& p : *table_) out += p.key + " = " + value_text(values_.at(p.key).value) + "\n";
+  return out;
+}
+
 std::string config_reference_markdown(const ParameterTable& table) {
   std::map<std::string, std::vector<const Parameter*>> groups;
   for (const auto& p : table) {
@@ -302,7 +309,8 @@ std::string config_reference_markdown(const ParameterTable& table) {
       "keys, wrong types and out-of-range values are errors (exit 2) naming file:line, key, value\n"
       "and what is allowed. Any key can be overridden with `--set key=value`.\n";
   for (const auto& [section, params] : groups) {
-    out += "\n## [" + section + "]\n\n| key | type | default | unit | allowed | description |\n"
+    out += "\n## [" + section +
+           "]\n\n| key | type | default | unit | allowed | description |\n"
            "|---|---|---|---|---|---|\n";
     for (const Parameter* p : params)
       out += fmt::format("| `{}` | {} | `{}` | {} | {} | {} |\n", p->key, type_name(p->type),

@@ -39,6 +39,9 @@ class Config {
 
   /// The resolved case as TOML, every default filled in, grouped by table.
   std::string to_toml() const;
+  /// "key = value" lines of every key in table order, with no comments: what a checkpoint's
+  /// case digest is taken of (so a case reloaded from its resolved file has the same digest).
+  std::string canonical_text() const;
   const std::string& source_name() const { return source_; }
   const ParameterTable& table() const { return *table_; }
 

@@ -1,12 +1,15 @@
 #include "granflow/config/parameter.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 
 namespace granflow {
 
 namespace {
-std::string number(double v) { return fmt::format("{}", v); }
+std::string number(double v) {
+  return fmt::format("{}", v);
+}
 }  // namespace
 
 std::string Parameter::allowed() const {
@@ -52,12 +55,19 @@ const char* type_name(ParamType t) {
 
 Parameter real_param(std::string key, double def, std::string unit, double min, double max,
                      std::string doc, bool min_open, bool max_open) {
-  return {std::move(key), ParamType::Real, fmt::format("{}", def), std::move(unit), min, max,
-          min_open,       max_open,        {},                     std::move(doc)};
+  return {std::move(key),
+          ParamType::Real,
+          fmt::format("{}", def),
+          std::move(unit),
+          min,
+          max,
+          min_open,
+          max_open,
+          {},
+          std::move(doc)};
 }
 
-Parameter int_param(std::string key, long long def, long long min, long long max,
-                    std::string doc) {
+Parameter int_param(std::string key, long long def, long long min, long long max, std::string doc) {
   return {std::move(key),
           ParamType::Integer,
           fmt::format("{}", def),

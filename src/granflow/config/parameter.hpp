@@ -10,7 +10,7 @@ namespace granflow {
 enum class ParamType { Real, Integer, Boolean, String, RealList };
 
 struct Parameter {
-  std::string key;            // dotted TOML path, e.g. "dem.friction"
+  std::string key;  // dotted TOML path, e.g. "dem.friction"
   ParamType type = ParamType::Real;
   std::string default_value;  // as a TOML literal: 0.4, "hertz", [0.0016, 0.003], true
   std::string unit;           // SI unit, "-" for dimensionless, "deg" for angles

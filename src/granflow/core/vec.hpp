@@ -56,9 +56,13 @@ constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
   return {{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}};
 }
 /// z-component of the 2D cross product a × b.
-constexpr double cross(const Vec2& a, const Vec2& b) { return a[0] * b[1] - a[1] * b[0]; }
+constexpr double cross(const Vec2& a, const Vec2& b) {
+  return a[0] * b[1] - a[1] * b[0];
+}
 /// ω ẑ × a for a scalar (out-of-plane) rotation rate ω in 2D: ω (−a_y, a_x).
-constexpr Vec2 cross(double w, const Vec2& a) { return {{-w * a[1], w * a[0]}}; }
+constexpr Vec2 cross(double w, const Vec2& a) {
+  return {{-w * a[1], w * a[0]}};
+}
 /// a × (f ẑ) is not needed; torque of a 2D force is the scalar cross(a, f).
 
 /// The rotation (angular velocity, torque) type: a scalar about z in 2D, a vector in 3D.

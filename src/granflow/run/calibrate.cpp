@@ -1,11 +1,11 @@
 #include "granflow/run/calibrate.hpp"
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <nlohmann/json.hpp>
 
 #include "granflow/core/error.hpp"
 #include "granflow/io/atomic_file.hpp"
@@ -60,7 +60,8 @@ int run_calibration(const CalibrationOptions& o, std::ostream& console) {
       throw InputError(fmt::format("--target {}: the target must be non-zero (relative error)", t));
   }
   if (targets.empty() == o.target_profile.empty())
-    throw InputError("calibrate: give either --target measure=value (one or more) or --target-profile CSV");
+    throw InputError(
+        "calibrate: give either --target measure=value (one or more) or --target-profile CSV");
   std::vector<std::string> sets = o.sets;
   if (!o.target_profile.empty()) {
     if (!fs::exists(o.target_profile))
@@ -97,7 +98,8 @@ int run_calibration(const CalibrationOptions& o, std::ostream& console) {
         f += rel * rel;  // NaN (an unknown measure) propagates and counts as worst
       }
     }
-    evals.push_back({{"x", x}, {"objective", f}, {"run", r.name}, {"exit_code", runs[0].exit_code}});
+    evals.push_back(
+        {{"x", x}, {"objective", f}, {"run", r.name}, {"exit_code", runs[0].exit_code}});
     console << fmt::format("  {} = {:.6g}: objective {:.6g}{}\n", key, x, f,
                            runs[0].exit_code ? " (run FAILED)" : "");
     return f;
@@ -108,8 +110,9 @@ int run_calibration(const CalibrationOptions& o, std::ostream& console) {
   console << fmt::format("granflow calibrate: {} in [{}, {}], at most {} runs, in {}\n", key, lo,
                          hi, bo.max_evaluations, o.out_dir.string());
   const MinimizeResult res = brent_minimize(objective, lo, hi, bo, [&](const Evaluation& e) {
-    log += fmt::format("{},{},{:.10g},{:.10g},{},{}\n", e.index, e.step, e.x, e.f,
-                       evals.back()["exit_code"].get<int>(), evals.back()["run"].get<std::string>());
+    log +=
+        fmt::format("{},{},{:.10g},{:.10g},{},{}\n", e.index, e.step, e.x, e.f,
+                    evals.back()["exit_code"].get<int>(), evals.back()["run"].get<std::string>());
     write_file_atomic(o.out_dir / "calibration.csv", log);
   });
   nlohmann::json j;

@@ -1,12 +1,13 @@
 #include "granflow/run/run_driver.hpp"
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <ostream>
 #include <sstream>
 
@@ -44,6 +45,11 @@ class AtomicTextFile {
     }
   }
   bool empty() const { return content_.empty(); }
+  /// Data lines (after the header).
+  std::int64_t rows() const {
+    const auto lines = std::count(content_.begin(), content_.end(), '\n');
+    return lines > 0 ? lines - 1 : 0;
+  }
 
  private:
   fs::path path_;
@@ -67,13 +73,16 @@ class RunLog {
 
 std::string quantities_line(const std::vector<Quantity>& qs) {
   std::string s;
-  for (const auto& q : qs) s += fmt::format(" {}={:.6g}{}", q.name, q.value, q.unit.empty() || q.unit == "-" ? "" : " " + q.unit);
+  for (const auto& q : qs)
+    s += fmt::format(" {}={:.6g}{}", q.name, q.value,
+                     q.unit.empty() || q.unit == "-" ? "" : " " + q.unit);
   return s;
 }
 
 nlohmann::json quantities_json(const std::vector<Quantity>& qs) {
   nlohmann::json j = nlohmann::json::object();
-  for (const auto& q : qs) j[q.name] = std::isfinite(q.value) ? nlohmann::json(q.value) : nlohmann::json(nullptr);
+  for (const auto& q : qs)
+    j[q.name] = std::isfinite(q.value) ? nlohmann::json(q.value) : nlohmann::json(nullptr);
   return j;
 }
 
@@ -86,7 +95,7 @@ RunResult run_case(const Config& cfg, const RunOptions& options, std::ostream& c
   const int threads = omp_get_max_threads();
 
   const std::string resolved = cfg.to_toml();
-  const std::string digest = digest_hex(resolved);
+  const std::string digest = digest_hex(cfg.canonical_text());
   if (!options.restart) write_file_atomic(dir / "case.toml", resolved);
   RunLog log(dir / "log.txt");
   log.line(fmt::format("granflow {} ({}) {} case={} method={} threads={}", kVersion, kGitCommit,
@@ -94,7 +103,8 @@ RunResult run_case(const Config& cfg, const RunOptions& options, std::ostream& c
                        cfg.string("case.method"), threads));
 
   const auto setup_start = std::chrono::steady_clock::now();
-  const fs::path cache = options.cache_dir.empty() ? dir.parent_path() / ".packing-cache" : options.cache_dir;
+  const fs::path cache =
+      options.cache_dir.empty() ? dir.parent_path() / ".packing-cache" : options.cache_dir;
   std::unique_ptr<Simulation> sim = make_simulation(cfg, cache.string());
   std::unique_ptr<CaseMeasures> measures = make_measures(cfg);
   const fs::path checkpoint = dir / "checkpoint.bin";
@@ -110,16 +120,18 @@ RunResult run_case(const Config& cfg, const RunOptions& options, std::ostream& c
   AtomicTextFile measures_csv(dir / "measures.csv"), surface_csv(dir / "surface.csv");
   if (options.restart) {
     const CheckpointInfo info = read_checkpoint(checkpoint, *sim, expected);
-    frame_index = static_cast<std::int64_t>(std::floor(info.time / interval + 1e-9)) + 1;
+    measures_csv.load_up_to(info.time);
+    surface_csv.load_up_to(info.time);
+    frame_index = measures_csv.rows();  // one row per output already made
     remove_stale_temporaries(dir);
     remove_stale_temporaries(dir / "frames");
     frame_writer = FrameWriter::resume(dir, info.time);
-    measures_csv.load_up_to(info.time);
-    surface_csv.load_up_to(info.time);
     // Measures that accumulate over frames (drum time averages) restart from this point: the
     // per-frame rows before it stay in measures.csv.
-    log.line(fmt::format("restarted from {} at t={} s step={}", checkpoint.string(), info.time, info.step));
-    console << fmt::format("granflow: restarting {} at t = {:.6g} s (step {})\n", dir.string(), info.time, info.step);
+    log.line(fmt::format("restarted from {} at t={} s step={}", checkpoint.string(), info.time,
+                         info.step));
+    console << fmt::format("granflow: restarting {} at t = {:.6g} s (step {})\n", dir.string(),
+                           info.time, info.step);
   }
   const double setup_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count();
@@ -129,14 +141,16 @@ RunResult run_case(const Config& cfg, const RunOptions& options, std::ostream& c
 
   double last_checkpoint_time = sim->time();
   auto write_checkpoint_now = [&] {
-    write_checkpoint(checkpoint, *sim, CheckpointInfo{sim->method(), digest, sim->time(), sim->step_index()});
+    write_checkpoint(checkpoint, *sim,
+                     CheckpointInfo{sim->method(), digest, sim->time(), sim->step_index()});
     last_checkpoint_time = sim->time();
   };
   auto check_health = [&] {
     if (auto problem = sim->health_problem())
-      throw RunError(fmt::format("the run blew up at step {} (t = {:.6g} s): {}. The last good frame "
-                                 "and checkpoint are in {}",
-                                 sim->step_index(), sim->time(), *problem, dir.string()));
+      throw RunError(
+          fmt::format("the run blew up at step {} (t = {:.6g} s): {}. The last good frame "
+                      "and checkpoint are in {}",
+                      sim->step_index(), sim->time(), *problem, dir.string()));
   };
   auto output = [&] {
     ParticleFrame frame = sim->particles();
@@ -218,7 +232,8 @@ RunResult run_case(const Config& cfg, const RunOptions& options, std::ostream& c
   summary["setup_seconds"] = setup_seconds;
   summary["wall_seconds"] = wall;
   summary["particle_steps_per_second"] =
-      wall > 0 ? static_cast<double>(steps) * static_cast<double>(sim->particle_count()) / wall : 0.0;
+      wall > 0 ? static_cast<double>(steps) * static_cast<double>(sim->particle_count()) / wall
+               : 0.0;
   summary["threads"] = threads;
   summary["version"] = kVersion;
   summary["git_commit"] = kGitCommit;

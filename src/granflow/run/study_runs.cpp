@@ -20,8 +20,8 @@ void execute_study_runs(const std::string& case_path, const std::vector<std::str
     (void)load_case(case_path, sets);  // bad input stops the study before any run starts
     fs::create_directories(r.dir);
     ChildRun c;
-    c.args = {"run", fs::absolute(case_path).string(), "--out", r.dir.string(), "--threads",
-              std::to_string(threads), "--quiet"};
+    c.args = {"run",       fs::absolute(case_path).string(), "--out",  r.dir.string(),
+              "--threads", std::to_string(threads),          "--quiet"};
     for (const auto& s : sets) {
       c.args.push_back("--set");
       c.args.push_back(s);

@@ -11,9 +11,9 @@
 namespace granflow {
 
 struct StudyRun {
-  std::string name;                // folder name, e.g. "dem.rolling_friction=0.05"
-  std::vector<std::string> sets;   // overrides of this run (after the common ones)
-  std::filesystem::path dir;       // the run folder
+  std::string name;               // folder name, e.g. "dem.rolling_friction=0.05"
+  std::vector<std::string> sets;  // overrides of this run (after the common ones)
+  std::filesystem::path dir;      // the run folder
   int exit_code = -1;
   std::vector<Quantity> measures;  // from summary.json (empty if the run failed)
 };

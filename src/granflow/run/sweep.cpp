@@ -1,10 +1,10 @@
 #include "granflow/run/sweep.hpp"
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstdlib>
+#include <nlohmann/json.hpp>
 
 #include "granflow/core/error.hpp"
 #include "granflow/io/atomic_file.hpp"
@@ -28,8 +28,8 @@ VariedKey parse_vary(const std::string& arg) {
     char* end = nullptr;
     std::strtod(value.c_str(), &end);
     if (value.empty() || *end != '\0')
-      throw InputError(fmt::format("--vary {}: '{}' is not a number (sweeps vary numeric keys)",
-                                   arg, value));
+      throw InputError(
+          fmt::format("--vary {}: '{}' is not a number (sweeps vary numeric keys)", arg, value));
     v.values.push_back(value);
     if (comma == std::string::npos) break;
     start = comma + 1;
@@ -99,7 +99,8 @@ int run_sweep(const SweepOptions& o, std::ostream& console) {
   // μ_s = 0.4 and e = 0.12).
   SweepTableInfo info{base.string("case.type"), base.string("case.method"), {}};
   for (const char* k : {"dem.friction", "dem.restitution"}) {
-    const bool varied = std::any_of(keys.begin(), keys.end(), [&](const auto& v) { return v.key == k; });
+    const bool varied =
+        std::any_of(keys.begin(), keys.end(), [&](const auto& v) { return v.key == k; });
     if (!varied) info.base_parameters.emplace_back(k, base.real(k));
   }
   write_sweep_tables(o.out_dir, rows, info);
