@@ -20,8 +20,13 @@ if(GRANFLOW_NATIVE)
 endif()
 option(GRANFLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(GRANFLOW_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+option(GRANFLOW_FUZZ "Build the libFuzzer target fuzz_case_loader (needs clang)" OFF)
+if(GRANFLOW_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for libFuzzer in every library
 endif()
 
 find_package(OpenMP REQUIRED)
@@ -107,6 +112,14 @@ foreach(dir ${test_dirs})
     endif()
   endif()
 endforeach()
+
+# The case-loader fuzz target (clang only: libFuzzer), built with -DGRANFLOW_FUZZ=ON.
+if(GRANFLOW_FUZZ)
+  add_executable(fuzz_case_loader fuzz/case_loader_fuzz.cpp)
+  target_compile_options(fuzz_case_loader PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_case_loader PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_case_loader PRIVATE granflow_cases)
+endif()
 
 # Benchmarks: each bench/*.cpp is one executable (not tests).
 if(benchmark_FOUND)

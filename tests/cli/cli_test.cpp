@@ -117,3 +117,23 @@ TEST(Cli, ShippedCasesAreValid) {
 }
 
 }  // namespace
+
+namespace {
+
+// The corpus of malformed case files (tests/malformed_cases/, also the fuzzer's seed corpus):
+// each is refused with exit 2 and an error message naming the file.
+TEST(Cli, EveryMalformedCaseIsRefusedWithAMessage) {
+  const fs::path dir = fs::path(GRANFLOW_SOURCE_DIR) / "tests" / "malformed_cases";
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    ++files;
+    const Result r = granflow("check " + entry.path().string());
+    EXPECT_EQ(r.code, 2) << entry.path() << ":\n" << r.output;
+    EXPECT_NE(r.output.find("granflow: error: " + entry.path().string()), std::string::npos)
+        << entry.path() << ":\n"
+        << r.output;
+  }
+  EXPECT_GE(files, 10);
+}
+
+}  // namespace

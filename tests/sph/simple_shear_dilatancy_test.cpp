@@ -22,7 +22,7 @@ ShearResult shear(double psi_deg, DilatancyPotential pot = DilatancyPotential::p
       make_drucker_prager(5.84e6, 0.3, 21.9 * deg, psi_deg * deg, 0.0, false, pot);
   PlaneStress s{-6500.0, -10000.0, -6500.0, 0.0};  // K0 = 0.65: inside the surface
   const double gdot = 1.0, dt = 2e-6, total = 0.06;
-  double ev = 0.0, ev_mark = 0.0, g = 0.0;
+  double ev = 0.0, ev_mark = 0.0;
   const int steps = static_cast<int>(total / dt);
   for (int n = 0; n < steps; ++n) {
     // σ̇_yy is affine in ε̇_yy on each branch: solve for σ̇_yy = 0 with two evaluations.
@@ -34,7 +34,6 @@ ShearResult shear(double psi_deg, DilatancyPotential pot = DilatancyPotential::p
          s.xy + dt * r.rate.xy};
     return_to_yield(m, s);
     ev += eyy * dt;
-    g += gdot * dt;
     if (n == steps / 2) ev_mark = ev;
   }
   return {(ev - ev_mark) / (0.5 * total), ev};
