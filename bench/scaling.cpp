@@ -22,6 +22,7 @@
 #include <string>
 
 #include "bench_bed.hpp"
+#include "bench_sph_collapse.hpp"
 #include "granflow/core/binary_io.hpp"
 #include "granflow/dem/dem_system.hpp"
 #include "granflow/dem/packing.hpp"
@@ -112,18 +113,7 @@ int run_dem(std::size_t n, int threads, long long steps, dem::ListMode list) {
 int run_sph(int across, int threads, long long steps) {
   using namespace sph;
   const Timer setup;
-  ColumnSceneSpec spec;  // the paper's 0.2 × 0.1 m column, gate removed at t = 0
-  spec.particles_across_width = across;
-  spec.with_gate = false;
-  spec.density = 2080.0;
-  spec.k0 = 0.3 / 0.7;
-  const double deg = std::numbers::pi / 180.0;
-  SphParams p;
-  p.density = 2080.0;
-  p.youngs_modulus = 5.84e6;
-  p.material = make_drucker_prager(5.84e6, 0.3, 21.9 * deg, 5.0 * deg, 0.0);
-  p.threads = threads;
-  SphSolver s(build_column_scene(spec), p);
+  SphSolver s = bench::make_sph_collapse(across, threads);
   const double setup_s = setup.wall_s();
   const Timer t;
   for (long long k = 0; k < steps; ++k) s.step();

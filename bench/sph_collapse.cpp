@@ -8,30 +8,13 @@
 #include <cmath>
 #include <numbers>
 
+#include "bench_sph_collapse.hpp"
 #include "granflow/sph/scene_builders.hpp"
 #include "granflow/sph/sph_solver.hpp"
 
 using namespace granflow::sph;
 
 namespace {
-
-SphSolver make_collapse(int across, int threads) {
-  ColumnSceneSpec spec;  // 0.2 × 0.1 m column, 0.6 m floor, gate removed at t = 0
-  spec.particles_across_width = across;
-  spec.with_gate = false;
-  spec.density = 2080.0;
-  spec.k0 = 0.3 / 0.7;
-  const double deg = std::numbers::pi / 180.0;
-  SphParams p;
-  p.density = 2080.0;
-  p.youngs_modulus = 5.84e6;
-  // ψ = 5° with the matched potential: the paper's α_ψ = 3 sin ψ blows up at ψ = 5°
-  // (docs/sph.md, Known problems).
-  p.material = make_drucker_prager(5.84e6, 0.3, 21.9 * deg, 5.0 * deg, 0.0, false,
-                                   DilatancyPotential::matched);
-  p.threads = threads;
-  return SphSolver(build_column_scene(spec), p);
-}
 
 // args: threads, particles across the width, physical time in ms (0: 200 steps)
 void BM_SphCollapse(benchmark::State& state) {
@@ -42,7 +25,7 @@ void BM_SphCollapse(benchmark::State& state) {
   std::size_t n = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    SphSolver s = make_collapse(across, threads);
+    SphSolver s = granflow::bench::make_sph_collapse(across, threads);
     n = s.size();
     state.ResumeTiming();
     if (end_time > 0.0)
