@@ -2,6 +2,7 @@
 // calibration log, and bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "../support/run_granflow.hpp"
@@ -60,10 +61,10 @@ TEST(Calibrate, FindsTheColumnHeightThatReproducesAHeightAtTheWall) {
   ASSERT_EQ(ref.code, 0) << ref.output;
   std::ifstream in(root / "reference" / "summary.json");
   const double target = nlohmann::json::parse(in)["measures"]["height_at_wall_m"].get<double>();
-  const auto r = granflow("calibrate " + args + " --fit column.height=0.06..0.12" +
-                          " --target height_at_wall_m=" + std::to_string(target) +
-                          " --max-evals 12 --xtol 0.0005 --threads 1 --out " +
-                          (root / "fit").string());
+  const auto r =
+      granflow("calibrate " + args + " --fit column.height=0.06..0.12" +
+               " --target height_at_wall_m=" + std::to_string(target) +
+               " --max-evals 12 --xtol 0.0005 --threads 1 --out " + (root / "fit").string());
   ASSERT_EQ(r.code, 0) << r.output;
   std::ifstream cj(root / "fit" / "calibration.json");
   const auto j = nlohmann::json::parse(cj);
