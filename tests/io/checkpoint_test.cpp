@@ -192,15 +192,16 @@ TEST(Checkpoint, OtherFormatVersionIsRefusedNamingBoth) {
   const FakeSimulation a = sample();
   write_checkpoint(dir / "c.bin", a, info_of(a));
   std::string bytes = test::read_file(dir / "c.bin");
-  const std::uint32_t other = 2;
+  const std::uint32_t other = kCheckpointFormat + 1;
   std::memcpy(bytes.data() + 12, &other, sizeof other);  // the format follows the magic
   reseal(bytes);
   test::write_raw(dir / "c.bin", bytes);
   FakeSimulation b;
   const std::string msg = refusal(dir / "c.bin", b, info_of(a));
-  EXPECT_TRUE(contains(msg, "was written by granflow " + std::string(kVersion) + " with format 2"))
+  EXPECT_TRUE(contains(msg, "was written by granflow " + std::string(kVersion) + " with format " +
+                                std::to_string(other)))
       << msg;
-  EXPECT_TRUE(contains(msg, "with format 1")) << msg;
+  EXPECT_TRUE(contains(msg, "with format " + std::to_string(kCheckpointFormat))) << msg;
   EXPECT_FALSE(b.loaded);
 }
 
@@ -258,6 +259,28 @@ TEST(Checkpoint, RewritingLeavesOnlyTheCheckpoint) {
   EXPECT_EQ(n, 1u);
   FakeSimulation b;
   EXPECT_EQ(read_checkpoint(dir / "c.bin", b, info_of(a)).step, 12346);
+}
+
+TEST(Checkpoint, ExtraStateRoundTripsAndAMisreadIsRefused) {
+  ScratchDir dir;
+  const FakeSimulation a = sample();
+  const std::vector<double> saved{1.5, -2.25, 3.0};
+  write_checkpoint(dir / "c.bin", a, info_of(a), [&](BinaryWriter& w) { w.put(saved); });
+  FakeSimulation b;
+  std::vector<double> got;
+  read_checkpoint(dir / "c.bin", b, info_of(a), [&](BinaryReader& r) { r.get(got); });
+  EXPECT_EQ(got, saved);
+  // Without a loader the section is skipped; a loader that reads less is refused.
+  FakeSimulation c;
+  EXPECT_EQ(read_checkpoint(dir / "c.bin", c, info_of(a)).step, a.step_index());
+  FakeSimulation d;
+  std::string msg;
+  try {
+    read_checkpoint(dir / "c.bin", d, info_of(a), [](BinaryReader& r) { r.get<std::uint64_t>(); });
+  } catch (const RunError& e) {
+    msg = e.what();
+  }
+  EXPECT_TRUE(contains(msg, "measures state holds")) << msg;
 }
 
 }  // namespace

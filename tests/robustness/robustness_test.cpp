@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "../support/run_granflow.hpp"
@@ -55,6 +56,24 @@ TEST(Restart, DemIsBitIdenticalWithTwoThreads) {
 }
 TEST(Restart, SphIsBitIdentical) {
   expect_exact_restart("restart_sph", kSphCoarse, 1);
+}
+
+TEST(Restart, DrumTimeAveragesContinueAcrossARestart) {
+  // The drum's post-equilibrium statistics accumulate over all frames; they travel in the
+  // checkpoint, so the restarted run's summary equals the straight run's.
+  const std::string drum = case_file("drum_dem.toml") +
+                           " --set dem.diameter_scale=3 --set dem.time_step=4e-5 --set "
+                           "case.end_time=0.2 --set output.interval=0.02";
+  expect_exact_restart("restart_drum", drum, 1);
+  const fs::path root = fs::temp_directory_path() / "granflow_tests" / "restart_drum";
+  const auto measures = [&](const char* run) {
+    const auto j = nlohmann::json::parse(read_file(root / run / "summary.json"), nullptr, false);
+    return j.is_object() && j.contains("measures") ? j["measures"].dump() : std::string();
+  };
+  ASSERT_FALSE(measures("straight").empty());
+  EXPECT_EQ(measures("straight"), measures("split"));
+  EXPECT_EQ(read_file(root / "straight" / "drum_surface_mean.csv"),
+            read_file(root / "split" / "drum_surface_mean.csv"));
 }
 
 TEST(Determinism, SameSeedAndThreadsGiveIdenticalRuns) {

@@ -42,6 +42,60 @@ Speeds speeds(const ParticleFrame& frame) {
   return s;
 }
 
+void put_quantities(BinaryWriter& out, const std::optional<std::vector<Quantity>>& q) {
+  out.put<std::uint8_t>(q.has_value());
+  if (!q) return;
+  out.put<std::uint64_t>(q->size());
+  for (const auto& x : *q) {
+    out.put(x.name);
+    out.put(x.value);
+    out.put(x.unit);
+    out.put(x.note);
+  }
+}
+
+std::optional<std::vector<Quantity>> get_quantities(BinaryReader& in) {
+  if (in.get<std::uint8_t>() == 0) return std::nullopt;
+  const auto n = in.get<std::uint64_t>();
+  if (n > 1000) throw RunError("checkpoint is damaged: measures");
+  std::vector<Quantity> q(n);
+  for (auto& x : q) {
+    in.get(x.name);
+    in.get(x.value);
+    in.get(x.unit);
+    in.get(x.note);
+  }
+  return q;
+}
+
+void put_grid(BinaryWriter& out, const VelocityGrid& g) {
+  out.put(g.x_min);
+  out.put(g.y_min);
+  out.put(g.cell);
+  out.put(g.nx);
+  out.put(g.ny);
+  out.put(g.sum_vx);
+  out.put(g.sum_vy);
+  out.put(g.sum_speed);
+  out.put(g.count);
+}
+
+void get_grid(BinaryReader& in, VelocityGrid& g) {
+  in.get(g.x_min);
+  in.get(g.y_min);
+  in.get(g.cell);
+  in.get(g.nx);
+  in.get(g.ny);
+  in.get(g.sum_vx);
+  in.get(g.sum_vy);
+  in.get(g.sum_speed);
+  in.get(g.count);
+  const auto cells = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny);
+  if (g.nx < 0 || g.ny < 0 || g.sum_vx.size() != cells || g.sum_vy.size() != cells ||
+      g.sum_speed.size() != cells || g.count.size() != cells)
+    throw RunError("checkpoint is damaged: velocity grid");
+}
+
 double value_of(const std::vector<Quantity>& q, const std::string& name) {
   for (const auto& x : q)
     if (x.name == name) return x.value;
@@ -108,6 +162,27 @@ class ColumnMeasures final : public CaseMeasures {
     out.push_back({"bin_width_m", bin_width_, "m", "free-surface bin width"});
     out.push_back({"runout_gap_m", gap_, "m", "gap that detaches grains from the deposit"});
     return out;
+  }
+
+  void save_state(BinaryWriter& out) const override {
+    out.tag("column-measures-v1");
+    out.put(bin_width_);
+    out.put(gap_);
+    out.put(times_);
+    out.put(runouts_);
+    put_quantities(out, first_);
+    put_quantities(out, last_);
+  }
+
+  void load_state(BinaryReader& in) override {
+    in.expect_tag("column-measures-v1");
+    in.get(bin_width_);
+    in.get(gap_);
+    in.get(times_);
+    in.get(runouts_);
+    if (times_.size() != runouts_.size()) throw RunError("checkpoint is damaged: measures");
+    first_ = get_quantities(in);
+    last_ = get_quantities(in);
   }
 
  private:
@@ -201,6 +276,39 @@ class DrumMeasures final : public CaseMeasures {
     VelocityGrid g = grid_template_;
     for (std::size_t k = st.first; k < samples_.size(); ++k) g.add(samples_[k].grid);
     return {{"drum_surface_mean.csv", surf}, {"drum_velocity_grid.csv", velocity_grid_csv(g)}};
+  }
+
+  void save_state(BinaryWriter& out) const override {
+    out.tag("drum-measures-v1");
+    out.put(bin_width_);
+    out.put<std::uint64_t>(bins_);
+    out.put<std::uint64_t>(samples_.size());
+    for (const auto& smp : samples_) {
+      out.put(smp.time);
+      out.put(smp.angle);
+      out.put(smp.tilt);
+      out.put(smp.area);
+      out.put(smp.surface);
+      put_grid(out, smp.grid);
+    }
+  }
+
+  void load_state(BinaryReader& in) override {
+    in.expect_tag("drum-measures-v1");
+    in.get(bin_width_);
+    bins_ = static_cast<std::size_t>(in.get<std::uint64_t>());
+    const auto n = in.get<std::uint64_t>();
+    if (n > (std::uint64_t{1} << 24)) throw RunError("checkpoint is damaged: drum measures");
+    samples_.assign(static_cast<std::size_t>(n), Sample{});
+    for (auto& smp : samples_) {
+      in.get(smp.time);
+      in.get(smp.angle);
+      in.get(smp.tilt);
+      in.get(smp.area);
+      in.get(smp.surface);
+      if (smp.surface.size() != bins_) throw RunError("checkpoint is damaged: drum surface");
+      get_grid(in, smp.grid);
+    }
   }
 
  private:

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "granflow/analysis/profile.hpp"
+#include "granflow/core/binary_io.hpp"
 #include "granflow/core/frame.hpp"
 #include "granflow/core/simulation.hpp"
 
@@ -35,6 +36,10 @@ class CaseMeasures {
   /// Extra files for the run folder, computed from all frames so far (call after the last
   /// frame; the drum's time-averaged surface and velocity grid). Default: none.
   virtual std::vector<OutputFile> files() const { return {}; }
+  /// What has been accumulated over the frames so far, for the run's checkpoint: a restart
+  /// that loads it continues the time averages as if the run had not stopped.
+  virtual void save_state(BinaryWriter& out) const = 0;
+  virtual void load_state(BinaryReader& in) = 0;
 };
 
 struct ColumnMeasureSettings {

@@ -18,6 +18,7 @@
 //   granflow version              uint64 n + bytes } future format can name its writer
 //   tag "info", method, case_digest (strings), time (double), step (int64)
 //   tag "state", state byte count (uint64), the Simulation's save_state bytes
+//   tag "extra", extra byte count (uint64), the extra state's bytes (format >= 2)
 //   tag "end"
 //   FNV-1a 64 of every byte before it (uint64)
 namespace granflow {
@@ -65,14 +66,18 @@ Prefix read_prefix(const std::string& bytes) {
 }  // namespace
 
 void write_checkpoint(const std::filesystem::path& path, const Simulation& sim,
-                      const CheckpointInfo& info) {
-  std::ostringstream state_buf(std::ios::binary);
+                      const CheckpointInfo& info, const SaveExtra& save_extra) {
+  std::ostringstream state_buf(std::ios::binary), extra_buf(std::ios::binary);
   {
     BinaryWriter state(state_buf);
     sim.save_state(state);
+    BinaryWriter extra(extra_buf);
+    if (save_extra) save_extra(extra);
   }
-  if (!state_buf) throw RunError("cannot serialise the state for checkpoint " + path.string());
+  if (!state_buf || !extra_buf)
+    throw RunError("cannot serialise the state for checkpoint " + path.string());
   const std::string state = std::move(state_buf).str();
+  const std::string extra = std::move(extra_buf).str();
 
   std::ostringstream buf(std::ios::binary);
   buf.write(kMagic, kMagicSize);
@@ -87,6 +92,9 @@ void write_checkpoint(const std::filesystem::path& path, const Simulation& sim,
   w.tag("state");
   w.put<std::uint64_t>(state.size());
   buf.write(state.data(), static_cast<std::streamsize>(state.size()));
+  w.tag("extra");
+  w.put<std::uint64_t>(extra.size());
+  buf.write(extra.data(), static_cast<std::streamsize>(extra.size()));
   w.tag("end");
   std::string bytes = std::move(buf).str();
   const std::uint64_t sum = fnv1a64(bytes);
@@ -152,7 +160,7 @@ CheckpointHeader read_checkpoint_header(const std::filesystem::path& path) {
 }
 
 CheckpointInfo read_checkpoint(const std::filesystem::path& path, Simulation& sim,
-                               const CheckpointInfo& expected) {
+                               const CheckpointInfo& expected, const LoadExtra& load_extra) {
   const std::string name = path.string();
   std::istringstream in(verified_bytes(path), std::ios::binary);
   in.seekg(static_cast<std::streamoff>(kMagicSize));
@@ -179,6 +187,20 @@ CheckpointInfo read_checkpoint(const std::filesystem::path& path, Simulation& si
           "the {} state holds {} bytes but {} were read: the method's state layout differs "
           "from the one that wrote it",
           info.method, state_size, consumed));
+    r.expect_tag("extra");
+    const auto extra_size = r.get<std::uint64_t>();
+    const auto extra_begin = static_cast<std::uint64_t>(in.tellg());
+    if (load_extra) {
+      load_extra(r);
+      const auto read = static_cast<std::uint64_t>(in.tellg()) - extra_begin;
+      if (!in || read != extra_size)
+        throw RunError(fmt::format(
+            "the run's measures state holds {} bytes but {} were read: its layout differs "
+            "from the one that wrote it",
+            extra_size, read));
+    } else {
+      in.seekg(static_cast<std::streamoff>(extra_begin + extra_size));
+    }
     r.expect_tag("end");
   } catch (const RunError& e) {
     throw RunError("checkpoint " + name + ": " + e.what());

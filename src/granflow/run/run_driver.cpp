@@ -119,15 +119,16 @@ RunResult run_case(const Config& cfg, const RunOptions& options, std::ostream& c
   FrameWriter frame_writer(dir);
   AtomicTextFile measures_csv(dir / "measures.csv"), surface_csv(dir / "surface.csv");
   if (options.restart) {
-    const CheckpointInfo info = read_checkpoint(checkpoint, *sim, expected);
+    const CheckpointInfo info = read_checkpoint(
+        checkpoint, *sim, expected, [&](BinaryReader& in) { measures->load_state(in); });
     measures_csv.load_up_to(info.time);
     surface_csv.load_up_to(info.time);
     frame_index = measures_csv.rows();  // one row per output already made
     remove_stale_temporaries(dir);
     remove_stale_temporaries(dir / "frames");
     frame_writer = FrameWriter::resume(dir, info.time);
-    // Measures that accumulate over frames (drum time averages) restart from this point: the
-    // per-frame rows before it stay in measures.csv.
+    // The measures' accumulated state (drum time averages, the column's first frame) came
+    // with the checkpoint: the summary is the same as a straight run's.
     log.line(fmt::format("restarted from {} at t={} s step={}", checkpoint.string(), info.time,
                          info.step));
     console << fmt::format("granflow: restarting {} at t = {:.6g} s (step {})\n", dir.string(),
@@ -142,7 +143,8 @@ RunResult run_case(const Config& cfg, const RunOptions& options, std::ostream& c
   double last_checkpoint_time = sim->time();
   auto write_checkpoint_now = [&] {
     write_checkpoint(checkpoint, *sim,
-                     CheckpointInfo{sim->method(), digest, sim->time(), sim->step_index()});
+                     CheckpointInfo{sim->method(), digest, sim->time(), sim->step_index()},
+                     [&](BinaryWriter& out) { measures->save_state(out); });
     last_checkpoint_time = sim->time();
   };
   auto check_health = [&] {
