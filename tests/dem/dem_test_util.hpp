@@ -34,6 +34,7 @@ inline DemSystem<D> make_system(const Material& m, const ContactSettings& c, dou
   s.normal = law;
   s.list = list;
   s.threads = threads;
+  s.parallel_min_particles = 0;  // small test systems still exercise the threaded paths
   s.skin = 1e-4;
   DemSystem<D> sys(s);
   sys.add_material(m);

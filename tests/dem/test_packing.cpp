@@ -140,3 +140,52 @@ TEST(Packing, DrumFill) {
   EXPECT_NEAR(area / 0.82 / (0.2 * M_PI * req.radius * req.radius), 1.0, 0.15);
   EXPECT_NEAR(circle_fill_level(1.0, M_PI / 2), 0.0, 1e-12);
 }
+
+namespace {
+
+/// Solid fraction of a packed 2D column in the window [2 d, W − 2 d] × [2 d, H − 3 d]
+/// (d: the largest diameter), away from the walls and the trimmed top: Σ π r² of the disks
+/// whose centre lies in the window, over the window's area.
+double window_solid_fraction(const DemSystem<2>& sys, const PackingRequest& req) {
+  const double d = req.diameters[1];
+  const double x0 = 2 * d, x1 = req.width - 2 * d, y0 = 2 * d, y1 = req.height - 3 * d;
+  double a = 0;
+  const auto& p = sys.particles();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.x[i][0] >= x0 && p.x[i][0] < x1 && p.x[i][1] >= y0 && p.x[i][1] < y1)
+      a += M_PI * p.r[i] * p.r[i];
+  return a / ((x1 - x0) * (y1 - y0));
+}
+
+}  // namespace
+
+// The paper's compression step: with the paper's settling (g* = 0.1 m/s², rest speed lowered
+// to 2e-4 m/s accordingly), the same seed packed with the lid (2000 Pa at 0.05 m/s, held
+// 0.05 s) reaches a higher solid fraction, in the window of window_solid_fraction, than
+// without it, by more than 0.01 (the window holds ≈ 400 disks: one disk more or less changes
+// the fraction by ≈ 0.002), keeps more particles below the same height, and ends at rest
+// within one large diameter of the target height.
+TEST(Packing, CompressionRaisesSolidFraction) {
+  auto req = coarse_column();
+  req.settle.gravity = 0.1;
+  req.settle.rest_speed = 2e-4;
+  auto loose = column_system<2>(req, 3.75e-5);
+  pack<2>(loose, req);
+  req.compress.enabled = true;
+  auto dense = column_system<2>(req, 3.75e-5);
+  pack<2>(dense, req);
+  const double phi_loose = window_solid_fraction(loose, req);
+  const double phi_dense = window_solid_fraction(dense, req);
+  std::printf("solid fraction: %.4f without, %.4f with compression; %zu vs %zu disks\n", phi_loose,
+              phi_dense, loose.size(), dense.size());
+  EXPECT_GT(phi_dense, phi_loose + 0.01);
+  EXPECT_GT(dense.size(), loose.size());
+  double top = 0, vmax = 0;
+  for (std::size_t i = 0; i < dense.size(); ++i) {
+    top = std::max(top, dense.particles().x[i][1] + dense.particles().r[i]);
+    vmax = std::max(vmax, norm(dense.particles().v[i]));
+  }
+  EXPECT_NEAR(top, req.height, 0.009);
+  EXPECT_LT(vmax, 0.05);
+  EXPECT_LT(dense.contact_stats().max_overlap_ratio, 0.15);
+}

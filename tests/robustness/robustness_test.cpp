@@ -52,7 +52,8 @@ TEST(Restart, DemIsBitIdentical) {
   expect_exact_restart("restart_dem", kDemCoarse, 1);
 }
 TEST(Restart, DemIsBitIdenticalWithTwoThreads) {
-  expect_exact_restart("restart_dem2", kDemCoarse, 2);
+  // The coarse case has ~700 disks, below dem.parallel_min_particles: force the threads on.
+  expect_exact_restart("restart_dem2", kDemCoarse + " --set dem.parallel_min_particles=0", 2);
 }
 TEST(Restart, SphIsBitIdentical) {
   expect_exact_restart("restart_sph", kSphCoarse, 1);

@@ -59,10 +59,19 @@ ParameterTable dem_parameters() {
                  "Verlet-list skin (0: 0.25 × the smallest scaled diameter)"),
       string_param("dem.neighbor_list", "half", {"half", "full"},
                    "half: each pair once; full: both rows (bit-identical across thread counts)"),
+      int_param("dem.parallel_min_particles", 2000, 0, 1000000000,
+                "Below this many particles the DEM step runs on one thread (0: always threaded)"),
       int_param("dem.reorder_interval", 10, 0, 1000000,
                 "Reorder particles by cell every this many list rebuilds (0: never)"),
       real_param("dem.slab_thickness", 0.0, "m", 0, inf,
-                 "3D: thickness of the walled slab in z (0: 5 × the largest scaled diameter)"),
+                 "3D: thickness of the slab in z (0: 5 × the largest scaled diameter)"),
+      bool_param("dem.periodic_x", false,
+                 "Periodic in x (refused where the case has walls across x: both cases do)"),
+      bool_param("dem.periodic_y", false,
+                 "Periodic in y (refused where the case has walls across y: both cases do)"),
+      bool_param("dem.periodic_z", false,
+                 "3D: periodic across the slab thickness instead of walls at z = 0 and "
+                 "dem.slab_thickness (needs a thickness >= 2 × (largest diameter + skin))"),
       real_param("dem.max_overlap", 0.4, "-", 0, 1,
                  "Health: overlap / smaller diameter beyond which the run has failed", true),
       real_param("dem.packing.settle_gravity", 9.81, "m/s^2", 0, inf,
@@ -73,6 +82,16 @@ ParameterTable dem_parameters() {
                  "Longest settling time before trimming", true),
       real_param("dem.packing.rest_speed", 0.02, "m/s", 0, inf,
                  "Settled when the fastest particle is slower than this", true),
+      bool_param("dem.packing.compress", false,
+                 "Compress the settled bed with a lid before trimming (the paper's step)"),
+      real_param("dem.packing.compress_pressure", 2000.0, "Pa", 0, inf,
+                 "Lid pressure that ends the compression (2000 Pa ≈ the weight of the 0.1 m "
+                 "column per area)",
+                 true),
+      real_param("dem.packing.compress_speed", 0.05, "m/s", 0, inf, "Lid speed while compressing",
+                 true),
+      real_param("dem.packing.compress_hold_time", 0.05, "s", 0, inf,
+                 "Time the lid is held at the target pressure before it is removed"),
       real_param("dem.packing.relax_time", 0.1, "s", 0, inf,
                  "Relaxation under full gravity after trimming (the paper: 0.1 s)"),
       real_param("dem.packing.overfill", 1.3, "-", 1, 10,
@@ -96,7 +115,9 @@ struct DemInputs {
   bool drum = false;
   std::vector<double> diameters, fractions;
   double d_min = 0, d_max = 0;
-  double thickness = 0.0;  // 3D slab
+  double thickness = 0.0;   // 3D slab
+  bool periodic_z = false;  // 3D slab periodic across its thickness
+  double skin = 0.0;
   Material material, wall_material;
   ContactSettings run_pp, run_wall, pack_pp, pack_wall;
   double impact_speed = 0;
@@ -154,12 +175,34 @@ DemInputs read_inputs(const Config& cfg, int dim) {
     if (cfg.real("column.floor_length") <= w)
       cfg.fail("column.floor_length", "must be longer than column.width");
   }
+  in.skin = cfg.real("dem.skin") > 0.0 ? cfg.real("dem.skin") : 0.25 * in.d_min;
+  // Periodic axes: never across a wall of the case.
+  const char* walls_x = in.drum ? "the drum wall" : "back_wall (x = 0), end_wall and gate";
+  const char* walls_y = in.drum ? "the drum wall" : "the floor (y = 0)";
+  if (cfg.boolean("dem.periodic_x"))
+    cfg.fail("dem.periodic_x", fmt::format("the {} case has walls across x ({}); a walled axis "
+                                           "cannot also be periodic; allowed: false",
+                                           cfg.string("case.type"), walls_x));
+  if (cfg.boolean("dem.periodic_y"))
+    cfg.fail("dem.periodic_y", fmt::format("the {} case has walls across y ({}); a walled axis "
+                                           "cannot also be periodic; allowed: false",
+                                           cfg.string("case.type"), walls_y));
+  in.periodic_z = cfg.boolean("dem.periodic_z");
+  if (in.periodic_z && dim != 3)
+    cfg.fail("dem.periodic_z", "a 2D case has no z axis; allowed: false, or case.dimension = 3");
   if (dim == 3) {
     in.thickness = cfg.real("dem.slab_thickness");
     if (in.thickness == 0.0) in.thickness = 5.0 * in.d_max;
     if (in.thickness < 1.2 * in.d_max)
       cfg.fail("dem.slab_thickness",
                fmt::format("is thinner than 1.2 × the largest particle ({:.4g} m)", in.d_max));
+    const double need = 2.0 * (in.d_max + in.skin);
+    if (in.periodic_z && in.thickness < need)
+      cfg.fail("dem.slab_thickness",
+               fmt::format("gives a periodic length of {:.4g} m in z (dem.periodic_z = true), "
+                           "shorter than 2 × (largest diameter {:.4g} m + skin {:.4g} m) = {:.4g} "
+                           "m; allowed: a thickness >= {:.4g} m, or dem.periodic_z = false",
+                           in.thickness, in.d_max, in.skin, need, need));
   }
 
   in.material = {cfg.real("material.youngs_modulus"), cfg.real("material.poisson_ratio"),
@@ -273,6 +316,7 @@ WallSet<D> make_walls(const Config& cfg, const DemInputs& in) {
     y1 = top;
   }
   if constexpr (D == 3) {
+    if (in.periodic_z) return w;  // no side walls: periodic across the thickness
     auto quad = [&](double z) {
       return std::vector<Vec<D>>{vec<D>(x0, y0, z), vec<D>(x1, y0, z), vec<D>(x1, y1, z),
                                  vec<D>(x0, y1, z)};
@@ -291,11 +335,14 @@ DemSystem<D> make_system(const Config& cfg, const DemInputs& in, bool packing) {
   if (packing)
     s.time_step = std::min(s.time_step, std::min(0.2 * in.rayleigh_time, in.contact_time / 20.0));
   s.gravity = vec<D>(0.0, -9.81);
-  s.skin = cfg.real("dem.skin") > 0.0 ? cfg.real("dem.skin") : 0.25 * in.d_min;
+  s.skin = in.skin;
+  if constexpr (D == 3)
+    if (in.periodic_z) s.periodic.set(2, 0.0, in.thickness);
   s.normal = cfg.string("dem.normal_model") == "linear" ? dem::NormalModel::Linear
                                                         : dem::NormalModel::Hertz;
   s.list = cfg.string("dem.neighbor_list") == "full" ? dem::ListMode::Full : dem::ListMode::Half;
   s.reorder_interval = static_cast<int>(cfg.integer("dem.reorder_interval"));
+  s.parallel_min_particles = static_cast<std::size_t>(cfg.integer("dem.parallel_min_particles"));
   s.rod_length = cfg.real("dem.rod_length");
   DemSystem<D> sys(s);
   const int mat = sys.add_material(in.material);
@@ -325,6 +372,10 @@ void pack(const Config& cfg, const DemInputs& in, DemSystem<D>& sys) {
   req.settle.damping = cfg.real("dem.packing.settle_damping");
   req.settle.max_time = cfg.real("dem.packing.settle_time");
   req.settle.rest_speed = cfg.real("dem.packing.rest_speed");
+  req.compress.enabled = cfg.boolean("dem.packing.compress");
+  req.compress.pressure = cfg.real("dem.packing.compress_pressure");
+  req.compress.speed = cfg.real("dem.packing.compress_speed");
+  req.compress.hold_time = cfg.real("dem.packing.compress_hold_time");
   req.relax_time = cfg.real("dem.packing.relax_time");
   req.overfill = cfg.real("dem.packing.overfill");
   try {
@@ -347,10 +398,12 @@ std::uint64_t fnv1a(const std::string& s) {
 /// guards do not: packing uses dem.packing.*).
 std::string packing_key(const Config& cfg) {
   static const std::set<std::string> run_only = {
-      "dem.friction",      "dem.rolling_friction",      "dem.restitution",
-      "dem.wall_friction", "dem.wall_rolling_friction", "dem.accept_time_step",
-      "dem.max_overlap"};
-  std::string key = "granflow-dem-packing-v1\n";
+      "dem.friction", "dem.rolling_friction", "dem.restitution", "dem.wall_friction",
+      "dem.wall_rolling_friction", "dem.accept_time_step", "dem.max_overlap",
+      // Like the thread count (not part of the key either), it changes only the summation order.
+      "dem.parallel_min_particles"};
+  // v2: 3D insertion jitters z (session 2); the new keys change the text anyway.
+  std::string key = "granflow-dem-packing-v2\n";
   for (const char* k :
        {"case.type", "case.dimension", "case.seed", "column.width", "column.height",
         "column.floor_length", "drum.radius", "drum.fill_fraction", "material.solid_density",
@@ -452,7 +505,9 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
                    cfg.string("dem.normal_model") == "linear" ? "linear"
                                                               : cfg.string("dem.damping_mapping"))},
   };
-  if (D == 3) q.push_back({"slab_thickness", in.thickness, "m", "walled in z"});
+  if (D == 3)
+    q.push_back({"slab_thickness", in.thickness, "m",
+                 in.periodic_z ? "periodic in z (dem.periodic_z)" : "walled in z"});
   return std::make_unique<dem::DemSimulation<D>>(std::move(run), lim, std::move(q));
 }
 

@@ -1,6 +1,10 @@
 #include "granflow/dem/dem_system.hpp"
 
+#include <fmt/format.h>
+
 #include <numeric>
+
+#include "granflow/core/error.hpp"
 
 namespace granflow::dem {
 
@@ -76,14 +80,21 @@ void DemSystem<D>::step() {
   const Vec<D> g = s_.gravity;
   const auto n = static_cast<std::int64_t>(p_.size());
   const double half_skin2 = 0.25 * s_.skin * s_.skin;
+  const bool periodic = s_.periodic.any();
   int moved = 0;
-  // Half kick and drift (velocity Verlet, PHYSICS.md §1), and the displacement check.
+  // Half kick and drift (velocity Verlet, PHYSICS.md §1), and the displacement check; on
+  // periodic axes the drift wraps the position and the displacement is the minimum image.
 #pragma omp parallel for num_threads(threads()) reduction(| : moved) schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
     p_.v[i] += (p_.f[i] * p_.inv_m[i] + g - drag * p_.v[i]) * h;
     p_.w[i] += p_.t[i] * (p_.inv_i[i] * h);
-    p_.x[i] += p_.v[i] * dt;
-    if (list_valid_ && norm2(p_.x[i] - x_build_[i]) > half_skin2) moved = 1;
+    if (periodic) {
+      s_.periodic.drift(p_.x[i], p_.v[i] * dt);
+      if (list_valid_ && norm2(separation(p_.x[i], x_build_[i])) > half_skin2) moved = 1;
+    } else {
+      p_.x[i] += p_.v[i] * dt;
+      if (list_valid_ && norm2(p_.x[i] - x_build_[i]) > half_skin2) moved = 1;
+    }
   }
   time_ += dt;
   if (moved || !list_valid_) rebuild();
@@ -109,7 +120,7 @@ void DemSystem<D>::reorder() {
   // Locality: particles sorted by cell (PHYSICS-independent; ids stay stable).
   double rmax = 0.0;
   for (double r : p_.r) rmax = std::max(rmax, r);
-  grid_.build(p_.x, 2.0 * rmax + s_.skin);
+  grid_.build(p_.x, 2.0 * rmax + s_.skin, s_.periodic);
   const auto& order = grid_.points_in_cell_order();
   perm_.assign(order.begin(), order.end());
   permute(p_.x, perm_, scratch_v_);
@@ -140,6 +151,10 @@ void DemSystem<D>::rebuild() {
   std::swap(nbr_id_, old_nbr_id_);
   std::swap(hist_, old_hist_);
   if (!have_old) old_offsets_.clear();
+  if (s_.periodic.any()) {
+    check_periodic_lengths();
+    for (auto& x : p_.x) s_.periodic.wrap(x);  // set-up or loaded positions outside the box
+  }
   const bool do_reorder =
       force_reorder_ || (s_.reorder_interval > 0 && builds_ % s_.reorder_interval == 0);
   force_reorder_ = false;
@@ -151,7 +166,7 @@ void DemSystem<D>::rebuild() {
   }
   double rmax = 0.0;
   for (double r : p_.r) rmax = std::max(rmax, r);
-  grid_.build(p_.x, 2.0 * rmax + s_.skin);
+  grid_.build(p_.x, 2.0 * rmax + s_.skin, s_.periodic);
   const bool half = s_.list == ListMode::Half;
   const double skin = s_.skin;
   const auto ni = static_cast<std::int64_t>(n);
@@ -165,7 +180,7 @@ void DemSystem<D>::rebuild() {
     grid_.for_each_near(xi, [&](std::uint32_t j) {
       if (half ? j <= i : j == i) return;
       const double cut = ri + p_.r[j] + skin;
-      if (norm2(xi - p_.x[j]) < cut * cut) ++c;
+      if (norm2(separation(xi, p_.x[j])) < cut * cut) ++c;
     });
     count_[i] = c;
   }
@@ -186,7 +201,7 @@ void DemSystem<D>::rebuild() {
     grid_.for_each_near(xi, [&](std::uint32_t j) {
       if (half ? j <= i : j == i) return;
       const double cut = ri + p_.r[j] + skin;
-      if (norm2(xi - p_.x[j]) >= cut * cut) return;
+      if (norm2(separation(xi, p_.x[j])) >= cut * cut) return;
       nbr_[k] = j;
       nbr_id_[k] = p_.id[j];
       ContactHistory<D> h{};
@@ -220,12 +235,14 @@ void DemSystem<D>::rebuild() {
 }
 
 template <int D>
-template <class Law>
+template <class Law, bool Periodic>
 GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
                                                   ContactHistory<D>& h, Vec<D>& f, Rot<D>& ti,
                                                   Rot<D>& tj) const {
-  // PHYSICS.md §1 Contact geometry: n from j to i, overlap δ = R_i + R_j − |x_i − x_j|.
-  const Vec<D> d = p_.x[i] - p_.x[j];
+  // PHYSICS.md §1 Contact geometry: n from j to i, overlap δ = R_i + R_j − |x_i − x_j|
+  // (the minimum image of x_i − x_j on periodic axes).
+  Vec<D> d = p_.x[i] - p_.x[j];
+  if constexpr (Periodic) s_.periodic.minimum_image(d);
   const double r2 = norm2(d);
   const double rs = p_.r[i] + p_.r[j];
   if (r2 >= rs * rs) {
@@ -276,15 +293,17 @@ GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot
 
 template <int D>
 void DemSystem<D>::compute_forces() {
+  const bool periodic = s_.periodic.any();
   if (s_.normal == NormalModel::Hertz)
-    compute_forces_with<HertzNormal>();
+    periodic ? compute_forces_with<HertzNormal, true>() : compute_forces_with<HertzNormal, false>();
   else
-    compute_forces_with<LinearNormal>();
+    periodic ? compute_forces_with<LinearNormal, true>()
+             : compute_forces_with<LinearNormal, false>();
   forces_valid_ = true;
 }
 
 template <int D>
-template <class Law>
+template <class Law, bool Periodic>
 void DemSystem<D>::compute_forces_with() {
   const std::size_t n = p_.size();
   const auto ni = static_cast<std::int64_t>(n);
@@ -297,7 +316,7 @@ void DemSystem<D>::compute_forces_with() {
       for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
         Vec<D> f;
         Rot<D> a, b;
-        if (pair_force<Law>(i, nbr_[k], hist_[k], f, a, b)) {
+        if (pair_force<Law, Periodic>(i, nbr_[k], hist_[k], f, a, b)) {
           fi += f;
           ti += a;
         }
@@ -318,7 +337,7 @@ void DemSystem<D>::compute_forces_with() {
         const std::uint32_t j = nbr_[k];
         Vec<D> f;
         Rot<D> a, b;
-        if (pair_force<Law>(i, j, hist_[k], f, a, b)) {
+        if (pair_force<Law, Periodic>(i, j, hist_[k], f, a, b)) {
           fi += f;
           ti += a;
           p_.f[j] -= f;
@@ -349,7 +368,7 @@ void DemSystem<D>::compute_forces_with() {
         const std::uint32_t j = nbr_[k];
         Vec<D> f;
         Rot<D> a, b;
-        if (pair_force<Law>(i, j, hist_[k], f, a, b)) {
+        if (pair_force<Law, Periodic>(i, j, hist_[k], f, a, b)) {
           fi += f;
           ti += a;
           fb[j] -= f;
@@ -371,6 +390,49 @@ void DemSystem<D>::compute_forces_with() {
       p_.f[i] = fs;
       p_.t[i] = ts;
     }
+  }
+}
+
+template <int D>
+void DemSystem<D>::replace_walls(const WallSet<D>& w, const std::vector<int>& from) {
+  const int no = walls_.count(), nn = w.count();
+  std::vector<ContactHistory<D>> h(p_.size() * nn);
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    for (int k = 0; k < nn; ++k)
+      if (from[k] >= 0 && from[k] < no) h[i * nn + k] = wall_hist_[i * no + from[k]];
+  walls_ = w;
+  wall_hist_.swap(h);
+  forces_valid_ = false;
+}
+
+template <int D>
+double DemSystem<D>::wall_normal_force(int w) const {
+  double total = 0.0;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    WallContact<D> c;
+    if (!walls_.query(w, p_.x[i], p_.r[i], time_, c)) continue;
+    const double vn = dot(p_.v[i] - c.velocity, c.normal);  // ω × n has no normal part
+    const PairParams& pp = wall_[p_.mat[i]];
+    const double delta = p_.r[i] - c.distance;
+    total += s_.normal == NormalModel::Hertz
+                 ? HertzNormal::eval(pp.hertz, delta, vn, p_.r[i], p_.m[i]).fn
+                 : LinearNormal::eval(pp.linear, delta, vn, p_.r[i], p_.m[i]).fn;
+  }
+  return total;
+}
+
+template <int D>
+void DemSystem<D>::check_periodic_lengths() const {
+  double rmax = 0.0;
+  for (double r : p_.r) rmax = std::max(rmax, r);
+  for (int k = 0; k < D; ++k) {
+    if (!s_.periodic.periodic[k]) continue;
+    const double need = 2.0 * (2.0 * rmax + s_.skin);
+    if (!(s_.periodic.length(k) >= need))
+      throw RunError(fmt::format(
+          "DEM periodic axis {}: length {:.6g} m is shorter than 2 × (largest diameter {:.6g} m + "
+          "skin {:.6g} m) = {:.6g} m",
+          k, s_.periodic.length(k), 2.0 * rmax, s_.skin, need));
   }
 }
 
@@ -398,7 +460,7 @@ ContactStats DemSystem<D>::contact_stats() const {
   for (std::size_t i = 0; i < p_.size(); ++i) {
     for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
       const std::uint32_t j = nbr_[k];
-      const double delta = p_.r[i] + p_.r[j] - norm(p_.x[i] - p_.x[j]);
+      const double delta = p_.r[i] + p_.r[j] - norm(separation(p_.x[i], p_.x[j]));
       if (delta > 0.0) {
         ++pairs;
         const double ratio = delta / (2.0 * std::min(p_.r[i], p_.r[j]));
@@ -493,6 +555,14 @@ void DemSystem<D>::save_state(BinaryWriter& out) const {
   out.put(hist_);
   out.put(x_build_);
   out.put(wall_hist_);
+  if (s_.periodic.any()) {  // absent without periodic axes: the format stays as it was
+    out.tag("dem_periodic");
+    for (int k = 0; k < D; ++k) {
+      out.put<std::uint8_t>(s_.periodic.periodic[k]);
+      out.put(s_.periodic.lo[k]);
+      out.put(s_.periodic.hi[k]);
+    }
+  }
 }
 
 template <int D>
@@ -528,6 +598,16 @@ void DemSystem<D>::load_state(BinaryReader& in) {
     if (m >= materials_.size()) throw RunError("checkpoint names an unknown DEM material");
   if (wall_hist_.size() != p_.size() * walls_.count())
     throw RunError("checkpoint does not match the case's walls");
+  if (s_.periodic.any()) {
+    in.expect_tag("dem_periodic");
+    for (int k = 0; k < D; ++k) {
+      const bool per = in.get<std::uint8_t>() != 0;
+      const double lo = in.get<double>(), hi = in.get<double>();
+      if (per != s_.periodic.periodic[k] ||
+          (per && (lo != s_.periodic.lo[k] || hi != s_.periodic.hi[k])))
+        throw RunError("checkpoint has other periodic boundaries than the case");
+    }
+  }
 }
 
 template class DemSystem<2>;

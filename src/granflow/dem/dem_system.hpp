@@ -1,7 +1,12 @@
 #pragma once
 // The DEM engine for D = 2 (disks/rods) and 3 (spheres): velocity Verlet (PHYSICS.md §1),
 // a cell grid + Verlet list with a skin in CSR layout, contact history carried across list
-// rebuilds and particle reordering by partner id, walls, OpenMP over particles.
+// rebuilds and particle reordering by partner id, walls, periodic axes, OpenMP over particles.
+//
+// Periodic axes (DemSettings::periodic): positions are wrapped into the box at every drift,
+// the cell grid wraps around, and every pair vector (list building, contact, displacement
+// check) is the minimum image. A pair is still identified by the partners' ids, so its history
+// survives a wrap and any rebuild. Needs a periodic length >= 2 × (largest diameter + skin).
 //
 // Lists: `Half` stores each pair once (row of the lower index) and writes both particles'
 // forces (serial, or per-thread force buffers summed afterwards); `Full` stores each pair in
@@ -23,6 +28,7 @@
 #include "granflow/dem/particles.hpp"
 #include "granflow/geometry/walls.hpp"
 #include "granflow/neighbor/cell_grid.hpp"
+#include "granflow/neighbor/periodic_box.hpp"
 
 namespace granflow::dem {
 
@@ -55,10 +61,15 @@ struct DemSettings {
   double skin = 1e-4;  // Verlet skin, m
   NormalModel normal = NormalModel::Hertz;
   ListMode list = ListMode::Half;
-  int threads = 0;               // 0: OpenMP default
+  int threads = 0;  // 0: OpenMP default
+  // Below this many particles the step runs on one thread: the work per step is too small to
+  // pay for the fork/join, and on a loaded machine OpenMP's spinning barriers make 2 threads
+  // several times slower than 1 (docs/dem.md "Threads"). 0: always use `threads`.
+  std::size_t parallel_min_particles = 2000;
   int reorder_interval = 10;     // reorder particles by cell every this many list rebuilds
   double rod_length = 0.05;      // 2D only: disk = rod of this length
   double viscous_damping = 0.0;  // 1/s; a global drag −c v, used only while packing
+  PeriodicBox<D> periodic;       // periodic axes and their [lo, hi) (none by default)
 };
 
 struct ContactStats {
@@ -91,6 +102,16 @@ class DemSystem {
     walls_ = w;
     wall_hist_.assign(p_.size() * walls_.count(), {});
   }
+  /// Replaces the walls with `w`, keeping contact history: new wall k takes the history of old
+  /// wall from[k] (−1: none). Used to add and remove the packing lid.
+  void replace_walls(const WallSet<D>& w, const std::vector<int>& from);
+  /// Moves plane `w` (see WallSet::move_plane).
+  void move_plane(int w, const Vec<D>& point, const Vec<D>& velocity) {
+    walls_.move_plane(w, point, velocity);
+  }
+  /// Total normal force (N; per rod of length L in 2D) that the particles press on wall `w`
+  /// with, from the normal law at the current state (no history changes).
+  double wall_normal_force(int w) const;
   /// Adds a particle; returns its stable id.
   std::uint32_t add_particle(const Vec<D>& x, double radius, int material, const Vec<D>& v = {},
                              const Rot<D>& w = {}) {
@@ -173,14 +194,24 @@ class DemSystem {
   void rebuild();
   void reorder();
   void compute_forces();
-  template <class Law>
+  template <class Law, bool Periodic>
   void compute_forces_with();
-  template <class Law>
+  template <class Law, bool Periodic>
   bool pair_force(std::size_t i, std::size_t j, ContactHistory<D>& h, Vec<D>& f, Rot<D>& ti,
                   Rot<D>& tj) const;
   template <class Law>
   void wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t);
-  int threads() const { return s_.threads > 0 ? s_.threads : omp_get_max_threads(); }
+  int threads() const {
+    if (p_.size() < s_.parallel_min_particles) return 1;
+    return s_.threads > 0 ? s_.threads : omp_get_max_threads();
+  }
+  /// x_a − x_b, as the minimum image on periodic axes.
+  Vec<D> separation(const Vec<D>& a, const Vec<D>& b) const {
+    Vec<D> d = a - b;
+    s_.periodic.minimum_image(d);  // no-op without periodic axes
+    return d;
+  }
+  void check_periodic_lengths() const;
 
   DemSettings<D> s_;
   std::vector<Material> materials_;

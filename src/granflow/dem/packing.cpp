@@ -85,7 +85,9 @@ std::vector<Vec<D>> shelf_positions(const std::vector<double>& radii, const Pack
         Vec<D> p{};
         p[0] = cx + jitter + r;
         p[1] = y0 + r + 0.5 * gap * rng.uniform();
-        if constexpr (D == 3) p[2] = g.z_lo + gap + row_h * zr + 0.5 * dmax;
+        // 3D: anywhere across its z slot (width d_max), so that the rows are not flat
+        // layers that never touch each other or the side walls (a slab of stacked 2D beds).
+        if constexpr (D == 3) p[2] = g.z_lo + gap + row_h * zr + r + (dmax - 2 * r) * rng.uniform();
         out[i++] = p;
         cx = p[0] + r + gap;
       }
@@ -135,6 +137,66 @@ double circle_fill_level(double r, double area) {
 }
 
 template <int D>
+double compress_bed(DemSystem<D>& sys, const PackingRequest& req) {
+  const CompressSettings& cs = req.compress;
+  auto& set = sys.settings();
+  const Vec<D> g_run = set.gravity;
+  const double c_run = set.viscous_damping;
+  set.gravity = Vec<D>{};
+  set.gravity[1] = -req.settle.gravity;
+  set.viscous_damping = req.settle.damping;
+  const auto& p = sys.particles();
+  double top = -1e300;
+  for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.x[i][1] + p.r[i]);
+  const double d_max = *std::max_element(req.diameters.begin(), req.diameters.end());
+  const double floor_y = req.drum ? -req.radius : 0.0;
+  const double depth = D == 3 ? req.thickness : set.rod_length;
+
+  // The walls with the lid added after the planes (the drum, if any, stays last).
+  const WallSet<D> base = sys.walls();
+  const int np = static_cast<int>(base.planes().size());
+  WallSet<D> with_lid;
+  for (const auto& pl : base.planes()) with_lid.add_plane(pl);
+  PlaneWall<D> lid;
+  lid.name = "packing_lid";
+  lid.point[1] = top;
+  lid.normal[1] = -1.0;
+  with_lid.add_plane(lid);
+  if (base.drum().present) with_lid.set_drum(base.drum());
+  std::vector<int> to_lid(with_lid.count()), back(base.count());
+  for (int k = 0; k < with_lid.count(); ++k) to_lid[k] = k < np ? k : (k == np ? -1 : k - 1);
+  for (int k = 0; k < base.count(); ++k) back[k] = k < np ? k : k + 1;
+  sys.replace_walls(with_lid, to_lid);
+
+  const double dt = set.time_step;
+  const std::int64_t check = std::max<std::int64_t>(1, static_cast<std::int64_t>(0.0005 / dt));
+  double y = top;
+  Vec<D> at{}, vel{};
+  vel[1] = -cs.speed;
+  for (std::int64_t k = 1;; ++k) {
+    y -= cs.speed * dt;
+    at[1] = y;
+    sys.move_plane(np, at, vel);
+    sys.step();
+    if (k % check) continue;
+    const double width =
+        req.drum ? 2.0 * std::sqrt(std::max(0.0, req.radius * req.radius - y * y)) : req.width;
+    if (sys.wall_normal_force(np) >= cs.pressure * width * depth) break;
+    if (y < floor_y + 2.0 * d_max)
+      throw std::runtime_error("the packing lid reached the floor before the pressure " +
+                               std::to_string(cs.pressure) +
+                               " Pa; lower dem.packing.compress_pressure");
+  }
+  sys.move_plane(np, at, Vec<D>{});  // held in place
+  const auto hold = static_cast<std::int64_t>(std::llround(cs.hold_time / dt));
+  for (std::int64_t k = 0; k < hold; ++k) sys.step();
+  sys.replace_walls(base, back);
+  set.gravity = g_run;
+  set.viscous_damping = c_run;
+  return y;
+}
+
+template <int D>
 void pack(DemSystem<D>& sys, const PackingRequest& req) {
   SplitMix64 rng(0x6772616e666c6f77ULL ^ req.seed);
   const double mean_vol = mixture_mean_volume<D>(req.diameters, req.mass_fractions);
@@ -163,6 +225,7 @@ void pack(DemSystem<D>& sys, const PackingRequest& req) {
   for (std::size_t i = 0; i < radii.size(); ++i) sys.add_particle(pos[i], radii[i], req.material);
   sys.set_time(-1000.0);
   settle(sys, req.settle);
+  if (req.compress.enabled) compress_bed(sys, req);
   const auto& p = sys.particles();
   double top = -1e300;
   for (const auto& x : p.x) top = std::max(top, x[1]);
@@ -193,6 +256,8 @@ template std::vector<Vec<2>> shelf_positions<2>(const std::vector<double>&, cons
 template std::vector<Vec<3>> shelf_positions<3>(const std::vector<double>&, const PackingRegion&,
                                                 SplitMix64&);
 template double settle<2>(DemSystem<2>&, const SettleSettings&);
+template double compress_bed<2>(DemSystem<2>&, const PackingRequest&);
+template double compress_bed<3>(DemSystem<3>&, const PackingRequest&);
 template double settle<3>(DemSystem<3>&, const SettleSettings&);
 
 }  // namespace granflow::dem

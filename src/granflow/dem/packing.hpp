@@ -1,8 +1,8 @@
 #pragma once
 // Packing preparation (docs/dem.md "Packing"): a deterministic mixture is inserted without
 // overlap above the container's floor (shelf rows), settled under gravity until it is at rest,
-// trimmed to the target level, and relaxed. Container-agnostic: the caller gives the box or the
-// circle to fill and the level to trim at.
+// optionally compressed by a lid (the paper's step), trimmed to the target level, and relaxed.
+// Container-agnostic: the caller gives the box or the circle to fill and the level to trim at.
 #include <cstdint>
 #include <vector>
 
@@ -60,6 +60,17 @@ struct SettleSettings {
   double rest_speed = 0.02;  // m/s: settled when the fastest particle is slower
 };
 
+/// The compression step of the paper (a wall with its normal along y pressing the settled bed):
+/// a lid plane starts at the top of the bed and moves down at `speed` until the pressure on it
+/// (normal force / (width × depth)) reaches `pressure`, is held there for `hold_time` under the
+/// settling gravity and drag, and is removed.
+struct CompressSettings {
+  bool enabled = false;
+  double pressure = 2000.0;  // Pa
+  double speed = 0.05;       // m/s
+  double hold_time = 0.05;   // s
+};
+
 /// Runs `sys` until at rest (or max_time). Returns the simulated time.
 template <int D>
 double settle(DemSystem<D>& sys, const SettleSettings& s);
@@ -73,17 +84,25 @@ struct PackingRequest {
   std::vector<double> diameters, mass_fractions;  // scaled diameters
   std::uint64_t seed = 1;
   SettleSettings settle;
+  CompressSettings compress;
   double relax_time = 0.1;  // s under the system's own gravity after trimming
   double overfill = 1.3;    // inserted / estimated needed
   int material = 0;
 };
 
-/// Inserts, settles, trims (centres above the column height / the drum's fill level go) and
-/// relaxes, at negative times (the gate stands, the drum is still); returns with the clock at
-/// zero. `sys` holds the walls and materials and no particles. Throws std::runtime_error if
-/// the container cannot be filled.
+/// Inserts, settles, compresses (if req.compress.enabled), trims (centres above the column height /
+/// the drum's fill level go) and relaxes, at negative times (the gate stands, the drum is still);
+/// returns with the clock at zero. `sys` holds the walls and materials and no particles. Throws
+/// std::runtime_error if the container cannot be filled.
 template <int D>
 void pack(DemSystem<D>& sys, const PackingRequest& req);
+
+/// Runs the compression step on a settled bed in `sys` (see CompressSettings); the pressure
+/// is over the width of the container at the lid (`req`: the column's width, the drum's
+/// chord) times the depth (2D: the rod length; 3D: the slab thickness). Returns the lid's
+/// lowest level. Throws std::runtime_error if the lid nears the floor before the target.
+template <int D>
+double compress_bed(DemSystem<D>& sys, const PackingRequest& req);
 
 /// Level y below which the circle of radius r about the origin has area `area`.
 double circle_fill_level(double r, double area);

@@ -35,6 +35,7 @@ struct PlaneWall {
   Vec<D> normal{};
   double removal_time = std::numeric_limits<double>::infinity();
   std::vector<Vec<D>> outline;  // 2 points (2D segment) or 4 (3D quad)
+  Vec<D> velocity{};            // a moving plane (the packing lid); its owner moves `point`
 };
 
 /// The drum: a cylinder of `radius` about the z axis through `centre`, particles inside.
@@ -68,6 +69,11 @@ class WallSet {
     planes_.push_back(std::move(p));
   }
   void set_drum(const DrumWall& d) { drum_ = d; }
+  /// Moves plane w to `point` with `velocity` (the velocity enters the contact velocity).
+  void move_plane(int w, const Vec<D>& point, const Vec<D>& velocity) {
+    planes_[w].point = point;
+    planes_[w].velocity = velocity;
+  }
 
   int count() const { return static_cast<int>(planes_.size()) + (drum_.present ? 1 : 0); }
   const std::vector<PlaneWall<D>>& planes() const { return planes_; }
@@ -82,7 +88,7 @@ class WallSet {
       if (d >= r || d <= -r) return false;
       c.distance = d;
       c.normal = p.normal;
-      c.velocity = Vec<D>{};
+      c.velocity = p.velocity;
       c.omega = Rot<D>{};
       return true;
     }
