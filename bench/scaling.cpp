@@ -7,7 +7,12 @@
 //   scaling dem DIM N THREADS STEPS [half|full]   a bed of N particles, STEPS steps of 1.25e-5 s
 //   scaling sph ACROSS THREADS STEPS              the collapse, ACROSS particles across 0.2 m
 //
-// Settled beds are cached in $GRANFLOW_SCALING_CACHE (default /tmp/granflow_scaling_cache).
+// Beds up to N = 3e4 are settled once and cached in $GRANFLOW_SCALING_CACHE (default
+// /tmp/granflow_scaling_cache). Larger N (a multiple of 1e4) tiles the settled 1e4 bed
+// (bench_bed.hpp tiled_bed: N/1e4 tiles in a row in 2D, a kx × kz patch in 3D), so that the
+// series reaches 1e6 in minutes; the contacts per particle are printed to show the beds are
+// alike. One untimed step (the first list build) precedes the timed steps. Peak memory: the
+// process's getrusage ru_maxrss.
 #include <omp.h>
 #include <sys/resource.h>
 
@@ -42,11 +47,9 @@ double cpu_seconds() {
 }
 
 double peak_rss_bytes() {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) * 1024.0;
-  return 0.0;
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) * 1024.0;  // Linux: kilobytes
 }
 
 struct Timer {
@@ -71,14 +74,67 @@ void print(const char* method, int dim, std::size_t n, int threads, long long st
       peak_rss_bytes() / static_cast<double>(n), settle_s, extra.c_str());
 }
 
+constexpr std::size_t kTile = 10000;        // the settled bed tiled for large N
+constexpr std::size_t kMaxSettled = 30000;  // largest bed settled on its own
+
+/// Tiles of kTile for n particles: kx × kz (kz = 1 in 2D; in 3D the most square factor pair).
+template <int D>
+void tiles(std::size_t n, int& kx, int& kz) {
+  const auto k = static_cast<int>(n / kTile);
+  kx = k;
+  kz = 1;
+  if constexpr (D == 3)
+    for (int a = static_cast<int>(std::sqrt(static_cast<double>(k))); a >= 1; --a)
+      if (k % a == 0) {
+        kz = a;
+        kx = k / a;
+        break;
+      }
+}
+
+template <int D>
+dem::DemSystem<D> settled_bed(std::size_t n, int threads, dem::ListMode list);
+
 template <int D>
 int run_dem(std::size_t n, int threads, long long steps, dem::ListMode list) {
+  const Timer setup;
+  dem::DemSystem<D> sys = [&] {
+    if (n <= kMaxSettled) return settled_bed<D>(n, threads, list);
+    if (n % kTile != 0) {
+      std::fprintf(stderr, "scaling: N above %zu must be a multiple of %zu\n", kMaxSettled, kTile);
+      std::exit(2);
+    }
+    int kx, kz;
+    tiles<D>(n, kx, kz);
+    const auto tile = settled_bed<D>(kTile, threads, list);
+    return bench::tiled_bed<D>(tile, kTile, kx, kz, list, threads);
+  }();
+  sys.step();  // untimed: the first list build (and reorder)
+  const double setup_s = setup.wall_s();
+  const auto builds0 = sys.list_builds();
+  const Timer t;
+  for (long long k = 0; k < steps; ++k) sys.step();
+  const auto stats = sys.contact_stats();
+  char extra[200];
+  std::snprintf(extra, sizeof extra,
+                ",\"list\":\"%s\",\"list_builds\":%lld,\"contacts_per_particle\":%.4g,"
+                "\"tiled\":%s",
+                list == dem::ListMode::Half ? "half" : "full",
+                static_cast<long long>(sys.list_builds() - builds0),
+                2.0 * static_cast<double>(stats.contacts) / static_cast<double>(n),
+                n > kMaxSettled ? "true" : "false");
+  print("dem", D, n, threads, steps, t, setup_s, extra);
+  return 0;
+}
+
+/// The settled bed of n particles, from the cache or settled now (and cached).
+template <int D>
+dem::DemSystem<D> settled_bed(std::size_t n, int threads, dem::ListMode list) {
   auto sys = bench::bed<D>(n, list, threads);
   const char* env = std::getenv("GRANFLOW_SCALING_CACHE");
   const std::filesystem::path dir = env ? env : "/tmp/granflow_scaling_cache";
   std::filesystem::create_directories(dir);
   const auto file = dir / ("bed_" + std::to_string(D) + "d_" + std::to_string(n) + ".bin");
-  const Timer setup;
   if (std::ifstream in{file, std::ios::binary}) {
     BinaryReader r(in);
     sys.load_state(r);
@@ -95,25 +151,14 @@ int run_dem(std::size_t n, int threads, long long steps, dem::ListMode list) {
     sys.save_state(w);
     std::ofstream(file, std::ios::binary) << buf.str();
   }
-  const double setup_s = setup.wall_s();
-  const auto builds0 = sys.list_builds();
-  const Timer t;
-  for (long long k = 0; k < steps; ++k) sys.step();
-  const auto stats = sys.contact_stats();
-  char extra[160];
-  std::snprintf(extra, sizeof extra,
-                ",\"list\":\"%s\",\"list_builds\":%lld,\"contacts_per_particle\":%.4g",
-                list == dem::ListMode::Half ? "half" : "full",
-                static_cast<long long>(sys.list_builds() - builds0),
-                2.0 * static_cast<double>(stats.contacts) / static_cast<double>(n));
-  print("dem", D, n, threads, steps, t, setup_s, extra);
-  return 0;
+  return sys;
 }
 
 int run_sph(int across, int threads, long long steps) {
   using namespace sph;
   const Timer setup;
   SphSolver s = bench::make_sph_collapse(across, threads);
+  s.step();  // untimed: the first pair-list build
   const double setup_s = setup.wall_s();
   const Timer t;
   for (long long k = 0; k < steps; ++k) s.step();
