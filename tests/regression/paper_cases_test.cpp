@@ -92,11 +92,10 @@ TEST(PaperCases, DrumDem) {
   expect_drum_bounds(s);
 }
 
-// Disabled: the SPH drum does not yet pass these bounds. At this resolution (370 particles,
-// 2 s) the measured area is 4x the fill and the angle scatters by 14 degrees: material is thrown
-// about instead of forming a steady surface (see the closing note of issue 5). Kept so that the
-// fix has its test ready: run with --gtest_also_run_disabled_tests.
-TEST(PaperCases, DISABLED_DrumSph) {
+// SPH drum at the paper's speed and psi = 5 deg, 400 particles, 2 s (about 12 s on one core).
+// It passes since the crack closure and the dilatancy cut-off (docs/sph.md "Rotating drum"):
+// measured tilt 32.8 deg, area 118.8 cm² (the coarse DEM drum above: 34.5 deg, 110.8 cm²).
+TEST(PaperCases, DrumSph) {
   const auto s =
       run_case("reg_drum_sph",
                case_file("drum_sph.toml") + " --set sph.drum_particles=400 --set case.end_time=2");

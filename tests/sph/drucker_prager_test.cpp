@@ -150,3 +150,68 @@ TEST(DruckerPrager, EveryReturnedStressIsAdmissible) {
     }
   }
 }
+
+TEST(DruckerPrager, TensionCrackingReportsTheOpening) {
+  // The cracking removes ΔI1 = I1 (c = 0) from the stress; the opening is the volumetric strain
+  // that would carry it, ΔI1/(3K). Tolerance: round-off.
+  const DruckerPrager m = paper_material();
+  PlaneStress s{600.0, 300.0, 150.0, 40.0};
+  const ReturnResult r = return_to_yield(m, s);
+  ASSERT_TRUE(r.cracked);
+  EXPECT_NEAR(r.opening, 1050.0 / (3.0 * m.bulk_modulus), 1e-12 * 1050.0 / m.bulk_modulus);
+  PlaneStress c{-600.0, -300.0, -150.0, 0.0};
+  EXPECT_EQ(return_to_yield(m, c).opening, 0.0);
+}
+
+namespace {
+// The solver's per-step constitutive sequence (sph_solver.cpp) for a homogeneous in-plane
+// areal rate ev: crack closure, explicit stress rate, return, opening bookkeeping.
+struct CycleState {
+  PlaneStress s;
+  double opening = 0.0;
+};
+void cycle_step(const DruckerPrager& m, CycleState& c, double ev, double dt, bool closure) {
+  VelocityGradient l{0.5 * ev, 0.0, 0.0, 0.5 * ev};
+  if (closure) c.opening -= close_cracks(l, c.opening, dt);
+  c.s = add(c.s, stress_rate(m, c.s, l).rate, dt);
+  const ReturnResult r = return_to_yield(m, c.s);
+  if (closure) c.opening += r.opening;
+}
+}  // namespace
+
+TEST(DruckerPrager, CrackClosureCarriesNoStressUntilTheCracksClose) {
+  // Expand a stress-free, cohesionless point by an areal strain of 1e-3 (it cracks every step),
+  // compress it back by the same strain, then 2e-4 further. With crack closure the stress stays
+  // zero until the cracks have closed, and the last 2e-4 gives the elastic I1 = −3K × 2e-4
+  // (in-plane isotropic compression stays inside the cone for φ = 21.9°); without it the
+  // compression back already loads it (I1 = −3K × 1.2e-3). Tolerance: 1e-9 relative.
+  const DruckerPrager m = paper_material(0.0);
+  const double dt = 1e-5, rate = 1.0;  // 1e-5 areal strain per step
+  for (bool closure : {true, false}) {
+    CycleState c;
+    for (int k = 0; k < 100; ++k) cycle_step(m, c, rate, dt, closure);
+    if (closure) EXPECT_NEAR(c.opening, 1e-3, 1e-12);
+    for (int k = 0; k < 100; ++k) cycle_step(m, c, -rate, dt, closure);
+    const double i1_back = c.s.xx + c.s.yy + c.s.zz;
+    for (int k = 0; k < 20; ++k) cycle_step(m, c, -rate, dt, closure);
+    const double i1 = c.s.xx + c.s.yy + c.s.zz;
+    const double k3 = 3.0 * m.bulk_modulus;
+    if (closure) {
+      EXPECT_NEAR(i1_back, 0.0, 1e-9 * k3 * 1e-3);
+      EXPECT_NEAR(c.opening, 0.0, 1e-15);
+      EXPECT_NEAR(i1, -k3 * 2e-4, 1e-9 * k3 * 2e-4);
+    } else {
+      EXPECT_NEAR(i1, -k3 * 1.2e-3, 1e-9 * k3 * 1.2e-3);
+    }
+  }
+}
+
+TEST(DruckerPrager, DilatancyCutOffFadesLinearly) {
+  // ψ fades linearly with the dilation ρ0/ρ − 1 and vanishes at the cut-off (docs/sph.md).
+  EXPECT_DOUBLE_EQ(dilatancy_scale(0.0, 0.1), 1.0);
+  EXPECT_DOUBLE_EQ(dilatancy_scale(-0.01, 0.1), 1.0);  // compressed: full ψ
+  EXPECT_DOUBLE_EQ(dilatancy_scale(0.05, 0.1), 0.5);
+  EXPECT_DOUBLE_EQ(dilatancy_scale(0.1, 0.1), 0.0);
+  EXPECT_DOUBLE_EQ(dilatancy_scale(0.3, 0.1), 0.0);
+  EXPECT_DOUBLE_EQ(dilatancy_scale(0.3, 0.0), 1.0);  // 0: constant ψ
+}

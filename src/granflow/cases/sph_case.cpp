@@ -35,12 +35,24 @@ ParameterTable sph_parameters() {
                  "Exponent n of f = W(r)/W(Δx) in the artificial stress"),
       string_param("sph.k0", "poisson", {"poisson", "jaky"},
                    "Initial K0 = σ_xx/σ_yy: ν/(1−ν) (poisson) or 1 − sin φ (jaky)"),
-      string_param("sph.wall_slip", "no_slip", {"no_slip", "free_slip"},
-                   "Wall, floor and drum boundary particles: no-slip or free-slip"),
+      string_param("sph.wall_slip", "no_slip", {"no_slip", "free_slip", "coulomb"},
+                   "Wall, floor and drum boundary particles: no-slip, free-slip, or Coulomb "
+                   "friction (stick below, slide at |σ_nt| = tan(sph.wall_friction_angle) "
+                   "|σ_nn|)"),
+      real_param("sph.wall_friction_angle", 21.8, "deg", 0, 89.9,
+                 "Wall friction angle φ_w of sph.wall_slip = \"coulomb\" (21.8: μ_w = 0.4, "
+                 "the DEM walls)"),
       int_param("sph.boundary_layers", 3, 1, 20, "Layers of boundary particles (≥ 2h thick)"),
       bool_param("sph.gradient_correction", false,
                  "Renormalise the velocity gradient by B⁻¹ (exact for linear fields, also at "
                  "free surfaces); false: the plain Bui 2008 form"),
+      bool_param("sph.crack_closure", true,
+                 "Tension cracking leaves an opening that compression must close before the "
+                 "particle carries stress again (docs/sph.md); false: the plain Bui 2008 return"),
+      real_param("sph.max_dilation", 0.0, "-", 0, 1,
+                 "Dilatancy cut-off: ψ fades linearly to 0 as the volumetric dilation ρ0/ρ − 1 "
+                 "reaches this critical-state value (0: constant ψ, which dilates without bound "
+                 "under sustained shear; docs/sph.md)"),
       string_param("sph.dilatancy_potential", "matched", {"matched", "paper"},
                    "Plastic potential g = √J2 + α_ψ I1: paper α_ψ = 3 sin ψ (PHYSICS.md §2); "
                    "matched α_ψ = tan ψ/√(9 + 12 tan²ψ) (docs/sph.md)"),
@@ -128,7 +140,10 @@ class SphSimulation final : public Simulation {
     std::vector<Quantity> q = {
         {"particles", static_cast<double>(solver_.size()), "-", case_},
         {"boundary_particles", static_cast<double>(solver_.boundary_count()), "-",
-         fmt::format("{} layers", pr.free_slip ? "free-slip" : "no-slip")},
+         pr.free_slip ? std::string("free-slip")
+         : std::isfinite(pr.wall_friction)
+             ? fmt::format("Coulomb walls, mu_w = {:.4g}", pr.wall_friction)
+             : std::string("no-slip")},
         {"spacing_x", sc.spacing_x, "m", "Δx"},
         {"spacing_y", sc.spacing_y, "m", "Δy (column height / rows)"},
         {"smoothing_length", h, "m", fmt::format("h = {} Δx, support 2h", pr.smoothing_ratio)},
@@ -219,7 +234,11 @@ std::unique_ptr<Simulation> make_sph_simulation(const Config& cfg) {
   p.artificial_stress = cfg.real("sph.artificial_stress");
   p.artificial_stress_exponent = cfg.real("sph.artificial_stress_exponent");
   p.free_slip = cfg.string("sph.wall_slip") == "free_slip";
+  if (cfg.string("sph.wall_slip") == "coulomb")
+    p.wall_friction = std::tan(cfg.real("sph.wall_friction_angle") * kDeg);
   p.gradient_correction = cfg.boolean("sph.gradient_correction");
+  p.crack_closure = cfg.boolean("sph.crack_closure");
+  p.max_dilation = cfg.real("sph.max_dilation");
   const double g = 9.81;
   p.gravity = {{0.0, -g}};
   // PHYSICS.md §2 Initial stress: K0 = ν/(1−ν) or 1 − sin φ.

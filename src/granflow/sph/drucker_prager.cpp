@@ -90,10 +90,14 @@ ReturnResult return_to_yield(const DruckerPrager& m, PlaneStress& s) {
     s.zz -= shift;
     i1 = m.k_c / m.alpha_phi;
     r.cracked = true;
+    // The tensile volumetric strain the stress no longer carries is an opening (docs/sph.md
+    // Crack closure): ΔI1 = 3K Δε_v.
+    r.opening = shift / m.bulk_modulus;
   }
   // (2) Scaling of the deviator onto the yield surface.
   const Invariants v = invariants(s);
   const double limit = std::max(-m.alpha_phi * i1 + m.k_c, 0.0);
+  if (limit * limit >= v.j2) return r;  // inside: no square root needed (both sides ≥ 0)
   const double sqrt_j2 = std::sqrt(v.j2);
   if (limit < sqrt_j2) {
     const double ratio = limit / sqrt_j2;
@@ -107,6 +111,20 @@ ReturnResult return_to_yield(const DruckerPrager& m, PlaneStress& s) {
     r.plastic_strain = (1.0 - ratio) * sqrt_j2 / (std::sqrt(3.0) * m.shear_modulus);
   }
   return r;
+}
+
+double close_cracks(VelocityGradient& l, double opening, double dt) {
+  const double ev = l.xx + l.yy;
+  if (opening <= 0.0 || ev >= 0.0 || dt <= 0.0) return 0.0;
+  const double closed = std::min(opening, -ev * dt);
+  l.xx += 0.5 * closed / dt;
+  l.yy += 0.5 * closed / dt;
+  return closed;
+}
+
+double dilatancy_scale(double dilation, double max_dilation) {
+  if (max_dilation <= 0.0 || dilation <= 0.0) return 1.0;
+  return std::max(0.0, 1.0 - dilation / max_dilation);
 }
 
 }  // namespace granflow::sph

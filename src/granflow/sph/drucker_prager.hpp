@@ -62,11 +62,21 @@ struct ReturnResult {
   bool cracked = false;         // tension cracking shifted the normal stresses
   bool scaled = false;          // the deviator was scaled back to the yield surface
   double plastic_strain = 0.0;  // equivalent deviatoric plastic strain of the scaling
+  double opening = 0.0;  // volumetric strain ΔI1/(3K) released by the cracking (crack opening)
 };
 
 /// Bui (2008) stress return (PHYSICS.md §2): (1) tension cracking if −α_φ I1 + k_c < 0,
 /// (2) deviator scaling by r = (−α_φ I1 + k_c)/√J2 if −α_φ I1 + k_c < √J2. Leaves the stress on
 /// or inside the yield surface.
 ReturnResult return_to_yield(const DruckerPrager& m, PlaneStress& s);
+
+/// Crack closure (docs/sph.md): a compressive in-plane areal rate ε̇_xx + ε̇_yy < 0 first closes
+/// the open-crack strain `opening` (stress-free) over dt; l is reduced isotropically in the plane
+/// by the closed part (ε_zz = 0). Returns the strain closed (0 ≤ closed ≤ opening).
+double close_cracks(VelocityGradient& l, double opening, double dt);
+
+/// Dilatancy cut-off (docs/sph.md): the factor on α_ψ, max(0, 1 − dilation/max_dilation) for a
+/// dilation ρ0/ρ − 1 > 0, 1 otherwise or when max_dilation ≤ 0 (constant ψ).
+double dilatancy_scale(double dilation, double max_dilation);
 
 }  // namespace granflow::sph

@@ -19,10 +19,18 @@ struct SphParams {
   double artificial_stress = 0.5;            // ε of Gray–Monaghan–Swift (0: off)
   double artificial_stress_exponent = 2.55;  // n
   Vec2 gravity{{0.0, -9.81}};
-  bool free_slip = false;            // walls: free-slip (true) or no-slip (false)
+  bool free_slip = false;  // walls: free-slip (true) or no-slip (false)
+  // Coulomb wall (when finite and free_slip is false): the shear traction on the wall is
+  // limited to μ_w |σ_nn|; the wall sticks (no-slip) below the limit and slides above it.
+  double wall_friction = std::numeric_limits<double>::infinity();  // μ_w = tan φ_w
   bool gradient_correction = false;  // renormalise the velocity gradient by B⁻¹ (docs/sph.md)
   bool momentum_correction = false;  // also B⁻ᵀ in the momentum stress term (elastic solids only:
                                      // unstable at free surfaces of granular flows, docs/sph.md)
+  // Crack closure (docs/sph.md): the volumetric strain released by tension cracking is an
+  // opening that later compression must close before the particle carries stress again.
+  bool crack_closure = true;
+  // Dilatancy cut-off (docs/sph.md): α_ψ × max(0, 1 − (ρ0/ρ − 1)/max_dilation); 0: constant ψ.
+  double max_dilation = 0.0;
   double skin_ratio = 0.15;  // neighbour-list skin as a fraction of h
   double gate_removal_time = std::numeric_limits<double>::infinity();
   double angular_velocity = 0.0;       // Ω of rotating boundaries [rad/s]

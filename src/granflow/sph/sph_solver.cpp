@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "granflow/core/error.hpp"
 #include "granflow/sph/artificial_stress.hpp"
@@ -55,6 +56,7 @@ SphSolver::SphSolver(SphScene scene, const SphParams& params)
   }
   mid_.resize(n_);
   eps_p_.assign(n_, 0.0);
+  opening_.assign(n_, 0.0);
   yielding_.assign(n_, 0);
   has_rotating_ = std::any_of(scene_.boundary_motion.begin(), scene_.boundary_motion.end(),
                               [](BoundaryMotion m) { return m == BoundaryMotion::rotating; });
@@ -209,6 +211,8 @@ void SphSolver::boundary_ghosts(const SphState& u, double t) {
                           : 0.0;
   const double gx = params_.gravity[0], gy = params_.gravity[1];
   const double eps = params_.artificial_stress;
+  const double mu_w = params_.wall_friction;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
 #pragma omp for schedule(static)
   for (std::size_t b = 0; b < nb_; ++b) {
     const std::size_t k = n_ + b;
@@ -262,8 +266,33 @@ void SphSolver::boundary_ghosts(const SphState& u, double t) {
         vx = vwx + ux - 2.0 * un * nx;
         vy = vwy + uy - 2.0 * un * ny;
       } else {
-        vx = vwx - ux;  // 2 v_w − ṽ: zero velocity on the wall line
-        vy = vwy - uy;
+        // No-slip: 2 v_w − ṽ, zero velocity on the wall line. Coulomb wall (docs/sph.md): the
+        // wall's shear traction, the mean of the material's σ_nt and the ghost's, is kept
+        // within μ_w |σ_nn|; where the material's σ_nt exceeds it the ghost's shear is set so
+        // that the mean is ±μ_w |σ_nn| and the wall slides (free-slip ghost velocity).
+        bool slide = false;
+        if (mu_w < kInf) {
+          const double tx = -ny, ty = nx;
+          const double snn = nx * nx * bxx + 2.0 * nx * ny * bxy + ny * ny * byy;
+          const double snt = nx * tx * bxx + (nx * ty + ny * tx) * bxy + ny * ty * byy;
+          const double limit = mu_w * std::max(-snn, 0.0);
+          if (std::abs(snt) > limit) {
+            slide = true;
+            const double tau = std::copysign(limit, snt);
+            const double d = 2.0 * (snt - tau);  // ghost σ_nt = 2τ − σ_nt
+            bxx -= d * (2.0 * nx * tx);
+            byy -= d * (2.0 * ny * ty);
+            bxy -= d * (nx * ty + ny * tx);
+          }
+        }
+        if (slide) {
+          const double un = ux * nx + uy * ny;
+          vx = vwx + ux - 2.0 * un * nx;
+          vy = vwy + uy - 2.0 * un * ny;
+        } else {
+          vx = vwx - ux;
+          vy = vwy - uy;
+        }
       }
     }
     pvx_[k] = vx;
@@ -524,6 +553,8 @@ void SphSolver::step() {
   }
   kinematics(mid_, time_ + half);
   const DruckerPrager& mat = params_.material;
+  const bool closure = params_.crack_closure;
+  const double max_dil = params_.max_dilation, rho0 = params_.density;
 #pragma omp parallel for schedule(static) num_threads(threads_) if (threads_ > 1)
   for (std::size_t i = 0; i < n_; ++i) {
     u_.x[i] += dt * mid_.vx[i];
@@ -533,12 +564,19 @@ void SphSolver::step() {
     u_.rho[i] += dt * rate_rho_[i];
     // Stress over Δt at the fixed velocity gradient, midpoint in σ (Jaumann and plastic terms
     // depend on σ), then the return (PHYSICS.md §2 Stress return).
-    const VelocityGradient& l = vel_grad_[i];
+    VelocityGradient l = vel_grad_[i];
+    // Crack closure: compression first closes the open cracks, stress-free (docs/sph.md).
+    if (closure) opening_[i] -= close_cracks(l, opening_[i], dt);
+    // Dilatancy cut-off (docs/sph.md): ψ fades linearly to 0 as the dilation ρ0/ρ − 1 reaches
+    // max_dilation, the critical state (Been & Jefferies 1985 state parameter).
+    DruckerPrager mat_i = mat;
+    if (max_dil > 0.0 && u_.rho[i] < rho0)
+      mat_i.alpha_psi *= dilatancy_scale(rho0 / u_.rho[i] - 1.0, max_dil);
     const PlaneStress s0{u_.sxx[i], u_.syy[i], u_.szz[i], u_.sxy[i]};
-    const StressRateResult r0 = stress_rate(mat, s0, l);
+    const StressRateResult r0 = stress_rate(mat_i, s0, l);
     PlaneStress sh{s0.xx + half * r0.rate.xx, s0.yy + half * r0.rate.yy, s0.zz + half * r0.rate.zz,
                    s0.xy + half * r0.rate.xy};
-    const StressRateResult r1 = stress_rate(mat, sh, l);
+    const StressRateResult r1 = stress_rate(mat_i, sh, l);
     PlaneStress s1{s0.xx + dt * r1.rate.xx, s0.yy + dt * r1.rate.yy, s0.zz + dt * r1.rate.zz,
                    s0.xy + dt * r1.rate.xy};
     const ReturnResult ret = return_to_yield(mat, s1);
@@ -547,6 +585,13 @@ void SphSolver::step() {
     u_.szz[i] = s1.zz;
     u_.sxy[i] = s1.xy;
     eps_p_[i] += dt * r1.plastic_strain_rate + ret.plastic_strain;
+    if (closure && (ret.opening > 0.0 || opening_[i] > 0.0)) {
+      // Open cracks need room: no more opening than the dilation ρ0/ρ − 1 below the packed
+      // density (a particle compressed to ρ0 by its neighbours is in contact, whatever its
+      // history).
+      const double room = std::max(0.0, rho0 / u_.rho[i] - 1.0);
+      opening_[i] = std::min(opening_[i] + ret.opening, room);
+    }
     yielding_[i] = r1.lambda_dot > 0.0 || ret.scaled || ret.cracked;
   }
   time_ += dt;
@@ -630,7 +675,7 @@ std::optional<std::string> SphSolver::health_problem() const {
 }
 
 void SphSolver::save_state(BinaryWriter& out) const {
-  out.tag("sph-solver-v1");
+  out.tag("sph-solver-v2");
   out.put<std::uint64_t>(n_);
   out.put<std::uint64_t>(nb_);
   out.put(time_);
@@ -638,7 +683,7 @@ void SphSolver::save_state(BinaryWriter& out) const {
   out.put(last_dt_);
   out.put<std::uint8_t>(gate_present_);
   for (const auto* v : {&u_.x, &u_.y, &u_.vx, &u_.vy, &u_.rho, &u_.sxx, &u_.syy, &u_.szz, &u_.sxy,
-                        &eps_p_, &x_build_, &y_build_})
+                        &eps_p_, &opening_, &x_build_, &y_build_})
     out.put(*v);
   out.put(yielding_);
   out.put(binv_);
@@ -648,7 +693,7 @@ void SphSolver::save_state(BinaryWriter& out) const {
 }
 
 void SphSolver::load_state(BinaryReader& in) {
-  in.expect_tag("sph-solver-v1");
+  in.expect_tag("sph-solver-v2");
   const auto n = in.get<std::uint64_t>(), nb = in.get<std::uint64_t>();
   if (n != n_ || nb != nb_)
     throw RunError(
@@ -660,7 +705,7 @@ void SphSolver::load_state(BinaryReader& in) {
   in.get(last_dt_);
   gate_present_ = in.get<std::uint8_t>() != 0;
   for (auto* v : {&u_.x, &u_.y, &u_.vx, &u_.vy, &u_.rho, &u_.sxx, &u_.syy, &u_.szz, &u_.sxy,
-                  &eps_p_, &x_build_, &y_build_}) {
+                  &eps_p_, &opening_, &x_build_, &y_build_}) {
     in.get(*v);
     if (v->size() != (v == &x_build_ || v == &y_build_ ? nt_ : n_))
       throw RunError("SPH checkpoint is damaged: an array has the wrong length");

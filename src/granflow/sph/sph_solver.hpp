@@ -53,6 +53,8 @@ class SphSolver {
 
   const SphState& state() const { return u_; }
   const std::vector<double>& plastic_strain() const { return eps_p_; }
+  /// Open crack volumetric strain of each particle (0 unless it cracked and has not closed).
+  const std::vector<double>& opening() const { return opening_; }
   const std::vector<std::uint8_t>& yielding() const { return yielding_; }
   /// The velocity gradient of the last step (at x^{n+½}, v^{n+½}).
   const std::vector<VelocityGradient>& velocity_gradient() const { return vel_grad_; }
@@ -104,6 +106,7 @@ class SphSolver {
   bool gate_present_ = true;
   SphState u_, mid_;
   std::vector<double> eps_p_;
+  std::vector<double> opening_;  // open crack volumetric strain (crack closure), ≥ 0
   std::vector<std::uint8_t> yielding_;
   std::vector<double> x_build_, y_build_;  // positions at the last pair-list build (material
                                            // then boundary)
