@@ -190,7 +190,9 @@ TEST(DruckerPrager, CrackClosureCarriesNoStressUntilTheCracksClose) {
   for (bool closure : {true, false}) {
     CycleState c;
     for (int k = 0; k < 100; ++k) cycle_step(m, c, rate, dt, closure);
-    if (closure) EXPECT_NEAR(c.opening, 1e-3, 1e-12);
+    if (closure) {
+      EXPECT_NEAR(c.opening, 1e-3, 1e-12);
+    }
     for (int k = 0; k < 100; ++k) cycle_step(m, c, -rate, dt, closure);
     const double i1_back = c.s.xx + c.s.yy + c.s.zz;
     for (int k = 0; k < 20; ++k) cycle_step(m, c, -rate, dt, closure);
