@@ -108,15 +108,21 @@ double measured_period(int layers, double smoothing_ratio, double* analytic, dou
 }  // namespace
 
 TEST(SphOscillatingPlate, PeriodConvergesTowardsPlateTheory) {
-  // Measured (docs/sph.md): H/Δx = 4, 8, 12 give periods 16–43 % above the thin-plate value,
-  // decreasing with resolution. Asserted here: the error at H/Δx = 8 is below that at 4, and
-  // below 20 %. (The "within a few percent" is NOT met at affordable resolution: see
-  // the disabled test below and the report.)
+  // Measured (docs/sph.md): H/Δx = 4, 8, 12, 16 give periods 34, 17, 10, 7 % above the
+  // thin-plate value: the error is first order in Δx. Asserted here: the error at H/Δx = 8 is
+  // below that at 4 and below 20 %, and the first-order (Richardson) extrapolation to Δx → 0,
+  // T∞ = 2 T(8) − T(4), lies within 5 % of plate theory (measured: −0.9 %; from H/Δx = 8 and
+  // 16 it is −1.6 %). The "within a few percent" at one affordable resolution is NOT
+  // met: see the disabled test below.
   double analytic = 0.0;
   const double t4 = measured_period(4, 1.2, &analytic);
   const double t8 = measured_period(8, 1.2, &analytic);
   EXPECT_LT(std::abs(t8 - analytic), std::abs(t4 - analytic));
   EXPECT_NEAR(t8, analytic, 0.20 * analytic);
+  const double extrapolated = 2.0 * t8 - t4;
+  std::printf("[oscillating plate] extrapolated period %.5f s (analytic %.5f s, %+.1f %%)\n",
+              extrapolated, analytic, 100.0 * (extrapolated / analytic - 1.0));
+  EXPECT_NEAR(extrapolated, analytic, 0.05 * analytic);
 }
 
 TEST(SphOscillatingPlate, DISABLED_FirstModePeriodWithinFivePercent) {
