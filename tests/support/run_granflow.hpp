@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -26,10 +27,14 @@ inline CommandResult run_command(const std::string& cmd) {
 }
 
 /// Runs granflow with a packing cache shared by all tests, so a case packs once per suite.
+/// OpenMP threads wait passively unless the caller chose otherwise: tests run side by side on
+/// few cores, where spinning threads make a 2-thread run many times slower (README).
 inline CommandResult granflow(const std::string& args) {
   const auto cache = std::filesystem::temp_directory_path() / "granflow_tests" / ".packing-cache";
-  return run_command("GRANFLOW_CACHE_DIR=" + cache.string() + " " + std::string(GRANFLOW_BINARY) +
-                     " " + args);
+  const char* wait = std::getenv("OMP_WAIT_POLICY");
+  return run_command("GRANFLOW_CACHE_DIR=" + cache.string() +
+                     " OMP_WAIT_POLICY=" + std::string(wait != nullptr ? wait : "passive") + " " +
+                     std::string(GRANFLOW_BINARY) + " " + args);
 }
 
 inline std::string case_file(const std::string& name) {
