@@ -105,6 +105,10 @@ RunResult run_case(const Config& cfg, const RunOptions& options, std::ostream& c
   const auto setup_start = std::chrono::steady_clock::now();
   const fs::path cache =
       options.cache_dir.empty() ? dir.parent_path() / ".packing-cache" : options.cache_dir;
+  // A DEM bed is packed on first use (minutes at full resolution), then read from the cache.
+  if (options.show_progress && cfg.string("case.method") == "dem")
+    console << fmt::format(
+        "granflow: setting up; a new DEM packing is made once and cached in {}\n", cache.string());
   std::unique_ptr<Simulation> sim = make_simulation(cfg, cache.string());
   std::unique_ptr<CaseMeasures> measures = make_measures(cfg);
   const fs::path checkpoint = dir / "checkpoint.bin";
@@ -136,6 +140,9 @@ RunResult run_case(const Config& cfg, const RunOptions& options, std::ostream& c
   }
   const double setup_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count();
+  log.line(fmt::format("setup {:.3f} s", setup_seconds));
+  if (options.show_progress && setup_seconds > 5.0)
+    console << fmt::format("granflow: set up in {:.0f} s\n", setup_seconds);
 
   for (const auto& q : sim->derived_quantities())
     log.line(fmt::format("derived {} = {:.6g} {} {}", q.name, q.value, q.unit, q.note));
