@@ -73,11 +73,9 @@ template <int D>
 void DemSystem<D>::step() {
   if (!forces_valid_) {
     rebuild();
-    compute_forces();
+    compute_forces(false);
   }
-  const double dt = s_.time_step, h = 0.5 * dt;
-  const double drag = s_.viscous_damping;
-  const Vec<D> g = s_.gravity;
+  const double dt = s_.time_step;
   const auto n = static_cast<std::int64_t>(p_.size());
   const double half_skin2 = 0.25 * s_.skin * s_.skin;
   const bool periodic = s_.periodic.any();
@@ -86,8 +84,7 @@ void DemSystem<D>::step() {
   // periodic axes the drift wraps the position and the displacement is the minimum image.
 #pragma omp parallel for num_threads(threads()) reduction(| : moved) schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
-    p_.v[i] += (p_.f[i] * p_.inv_m[i] + g - drag * p_.v[i]) * h;
-    p_.w[i] += p_.t[i] * (p_.inv_i[i] * h);
+    half_kick(i);
     if (periodic) {
       s_.periodic.drift(p_.x[i], p_.v[i] * dt);
       if (list_valid_ && norm2(separation(p_.x[i], x_build_[i])) > half_skin2) moved = 1;
@@ -98,11 +95,11 @@ void DemSystem<D>::step() {
   }
   time_ += dt;
   if (moved || !list_valid_) rebuild();
-  compute_forces();
+  // The second half kick; the threaded force loops do it themselves, particle by particle as
+  // each force is complete (one parallel region less per step, the same arithmetic).
+  if (!compute_forces(true)) {
 #pragma omp parallel for num_threads(threads()) schedule(static)
-  for (std::int64_t i = 0; i < n; ++i) {
-    p_.v[i] += (p_.f[i] * p_.inv_m[i] + g - drag * p_.v[i]) * h;
-    p_.w[i] += p_.t[i] * (p_.inv_i[i] * h);
+    for (std::int64_t i = 0; i < n; ++i) half_kick(i);
   }
   ++step_;
 }
@@ -171,71 +168,137 @@ void DemSystem<D>::rebuild() {
   const double skin = s_.skin;
   const auto ni = static_cast<std::int64_t>(n);
   count_.resize(n + 1);
-  // Pass 1: count neighbours within R_i + R_j + skin.
-#pragma omp parallel for num_threads(threads()) schedule(static)
-  for (std::int64_t i = 0; i < ni; ++i) {
-    std::uint32_t c = 0;
-    const Vec<D> xi = p_.x[i];
-    const double ri = p_.r[i];
-    grid_.for_each_near(xi, [&](std::uint32_t j) {
-      if (half ? j <= i : j == i) return;
-      const double cut = ri + p_.r[j] + skin;
-      if (norm2(separation(xi, p_.x[j])) < cut * cut) ++c;
-    });
-    count_[i] = c;
-  }
+  const bool carry = !old_offsets_.empty();
+  // The history of pair (i, j) from the previous list, found by partner id.
+  auto carried = [&](std::uint32_t i, std::uint32_t j) GRANFLOW_DEM_INLINE_LAMBDA {
+    ContactHistory<D> h{};
+    if (!carry) return h;
+    const std::uint32_t oi = prev_index_[i];
+    for (std::uint32_t q = old_offsets_[oi]; q < old_offsets_[oi + 1]; ++q)
+      if (old_nbr_id_[q] == p_.id[j]) return old_hist_[q];
+    if (half) {
+      // In a half list the pair may have been stored in j's row, seen from j: negate.
+      const std::uint32_t oj = prev_index_[j];
+      for (std::uint32_t q = old_offsets_[oj]; q < old_offsets_[oj + 1]; ++q)
+        if (old_nbr_id_[q] == p_.id[i]) {
+          h.xi = -old_hist_[q].xi;
+          h.mk = -old_hist_[q].mk;
+          break;
+        }
+    }
+    return h;
+  };
   offsets_.resize(n + 1);
   offsets_[0] = 0;
-  for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] = offsets_[i] + count_[i];
-  const std::size_t total = offsets_[n];
-  nbr_.resize(total);
-  nbr_id_.resize(total);
-  hist_.resize(total);
-  const bool carry = !old_offsets_.empty();
-  // Pass 2: fill, carrying each contact's history over by partner id.
+  if (threads() == 1) {
+    // One thread: a single pass appends the rows in order (the same list as the two passes).
+    nbr_.clear();
+    nbr_id_.clear();
+    hist_.clear();
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const Vec<D> xi = p_.x[i];
+      const double ri = p_.r[i];
+      grid_.for_each_near(xi, [&](std::uint32_t j) {
+        if (half ? j <= i : j == i) return;
+        const double cut = ri + p_.r[j] + skin;
+        if (norm2(separation(xi, p_.x[j])) >= cut * cut) return;
+        nbr_.push_back(j);
+        nbr_id_.push_back(p_.id[j]);
+        hist_.push_back(carried(i, j));
+      });
+      offsets_[i + 1] = static_cast<std::uint32_t>(nbr_.size());
+    }
+  } else {
+    // Pass 1: count neighbours within R_i + R_j + skin.
 #pragma omp parallel for num_threads(threads()) schedule(static)
-  for (std::int64_t i = 0; i < ni; ++i) {
-    std::uint32_t k = offsets_[i];
-    const Vec<D> xi = p_.x[i];
-    const double ri = p_.r[i];
-    grid_.for_each_near(xi, [&](std::uint32_t j) {
-      if (half ? j <= i : j == i) return;
-      const double cut = ri + p_.r[j] + skin;
-      if (norm2(separation(xi, p_.x[j])) >= cut * cut) return;
-      nbr_[k] = j;
-      nbr_id_[k] = p_.id[j];
-      ContactHistory<D> h{};
-      if (carry) {
-        bool found = false;
-        const std::uint32_t oi = prev_index_[i];
-        for (std::uint32_t q = old_offsets_[oi]; q < old_offsets_[oi + 1]; ++q)
-          if (old_nbr_id_[q] == p_.id[j]) {
-            h = old_hist_[q];
-            found = true;
-            break;
-          }
-        if (!found && half) {
-          // In a half list the pair may have been stored in j's row, seen from j: negate.
-          const std::uint32_t oj = prev_index_[j];
-          for (std::uint32_t q = old_offsets_[oj]; q < old_offsets_[oj + 1]; ++q)
-            if (old_nbr_id_[q] == p_.id[i]) {
-              h.xi = -old_hist_[q].xi;
-              h.mk = -old_hist_[q].mk;
-              break;
-            }
-        }
-      }
-      hist_[k] = h;
-      ++k;
-    });
+    for (std::int64_t i = 0; i < ni; ++i) {
+      std::uint32_t c = 0;
+      const Vec<D> xi = p_.x[i];
+      const double ri = p_.r[i];
+      grid_.for_each_near(xi, [&](std::uint32_t j) {
+        if (half ? j <= i : j == i) return;
+        const double cut = ri + p_.r[j] + skin;
+        if (norm2(separation(xi, p_.x[j])) < cut * cut) ++c;
+      });
+      count_[i] = c;
+    }
+    for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] = offsets_[i] + count_[i];
+    const std::size_t total = offsets_[n];
+    nbr_.resize(total);
+    nbr_id_.resize(total);
+    hist_.resize(total);
+    // Pass 2: fill, carrying each contact's history over by partner id.
+#pragma omp parallel for num_threads(threads()) schedule(static)
+    for (std::int64_t i = 0; i < ni; ++i) {
+      std::uint32_t k = offsets_[i];
+      const Vec<D> xi = p_.x[i];
+      const double ri = p_.r[i];
+      grid_.for_each_near(xi, [&](std::uint32_t j) {
+        if (half ? j <= i : j == i) return;
+        const double cut = ri + p_.r[j] + skin;
+        if (norm2(separation(xi, p_.x[j])) >= cut * cut) return;
+        nbr_[k] = j;
+        nbr_id_[k] = p_.id[j];
+        hist_[k] = carried(static_cast<std::uint32_t>(i), j);
+        ++k;
+      });
+    }
   }
   x_build_.assign(p_.x.begin(), p_.x.end());
   list_valid_ = true;
   ++builds_;
+  update_wall_mask();
+  update_species();
 }
 
 template <int D>
-template <class Law, bool Periodic>
+void DemSystem<D>::update_wall_mask() {
+  // Between two list builds no particle moves more than skin/2 from its build position (the
+  // displacement check), so a static wall farther than R_i + skin from it there cannot touch
+  // it before the next build: its query would fail and zero the history, which is done here.
+  // The margin of skin/2 beyond what is needed covers round-off in the distance. Walls that
+  // move (move_plane) or whose distance changes at a periodic wrap are always asked.
+  const std::size_t n = p_.size();
+  const int nw = walls_.count();
+  const auto& planes = walls_.planes();
+  wall_mask_.assign(n, ~std::uint32_t{0});
+  if (nw > 32 || x_build_.size() != n) {
+    always_walls_ = ~std::uint32_t{0};
+    return;
+  }
+  always_walls_ = moved_walls_;
+  for (int w = 0; w < nw; ++w) {
+    bool crosses = false;
+    for (int k = 0; k < D; ++k)
+      if (s_.periodic.periodic[k])
+        crosses =
+            crosses || (w < static_cast<int>(planes.size()) ? planes[w].normal[k] != 0.0 : k < 2);
+    if (crosses) always_walls_ |= std::uint32_t{1} << w;
+  }
+  const double skin = s_.skin;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec<D>& xb = x_build_[i];
+    const double reach = p_.r[i] + skin;
+    std::uint32_t m = 0;
+    for (int w = 0; w < nw; ++w) {
+      bool near = true;
+      if (w < static_cast<int>(planes.size())) {
+        near = std::abs(dot(xb - planes[w].point, planes[w].normal)) < reach;
+      } else {
+        const double lim = walls_.drum().radius - reach;
+        near = !(lim > 0.0 && xb[0] * xb[0] + xb[1] * xb[1] < lim * lim);
+      }
+      if (near)
+        m |= std::uint32_t{1} << w;
+      else if (!((always_walls_ >> w) & 1u))
+        wall_hist_[i * nw + w] = ContactHistory<D>{};
+    }
+    wall_mask_[i] = m;
+  }
+}
+
+template <int D>
+template <class Law, bool Periodic, bool Species>
 GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
                                                   ContactHistory<D>& h, Vec<D>& f, Rot<D>& ti,
                                                   Rot<D>& tj) const {
@@ -244,20 +307,37 @@ GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
   Vec<D> d = p_.x[i] - p_.x[j];
   if constexpr (Periodic) s_.periodic.minimum_image(d);
   const double r2 = norm2(d);
-  const double rs = p_.r[i] + p_.r[j];
+  // The pair's constants: from the species table (the same expressions of the same values,
+  // evaluated once per species pair: bit-identical), or per contact.
+  const SpeciesPair* sp = nullptr;
+  double rs;
+  if constexpr (Species) {
+    sp = &species_pairs_[species_[i] * n_species_ + species_[j]];
+    rs = sp->rs;
+  } else {
+    rs = p_.r[i] + p_.r[j];
+  }
   if (r2 >= rs * rs) {
     h = ContactHistory<D>{};  // contact open: history zeroed
     return false;
   }
-  const double dist = std::sqrt(r2);
+  const double dist = sqrt_ieee(r2);
   const Vec<D> n = d * (1.0 / dist);
   const double ri = p_.r[i], rj = p_.r[j];
   const Vec<D> vrel = p_.v[i] - p_.v[j] - cross(ri * p_.w[i] + rj * p_.w[j], n);
   const Rot<D> wrel = p_.w[i] - p_.w[j];
-  const double r_eff = ri * rj / rs;
-  const double m_eff = p_.m[i] * p_.m[j] / (p_.m[i] + p_.m[j]);
-  const double i_r = 1.0 / (p_.inv_roll[i] + p_.inv_roll[j]);
-  const PairParams& pp = pair_[p_.mat[i] * materials_.size() + p_.mat[j]];
+  double r_eff, m_eff, i_r;
+  std::size_t pair_index;
+  if constexpr (Species) {
+    r_eff = sp->r_eff;
+    m_eff = sp->m_eff;
+    i_r = sp->i_r;
+    pair_index = sp->pair_index;
+  } else {
+    pair_constants(i, j, r_eff, m_eff, i_r);
+    pair_index = p_.mat[i] * materials_.size() + p_.mat[j];
+  }
+  const PairParams& pp = pair_[pair_index];
   const ContactForce<D> c =
       resolve_contact<Law, D>(pp, n, rs - dist, vrel, wrel, r_eff, m_eff, i_r, s_.time_step, h);
   f = c.force;
@@ -269,15 +349,50 @@ GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
 }
 
 template <int D>
+void DemSystem<D>::update_species() {
+  // Particles with the same radius, mass, rolling inertia and material are one species (a
+  // mixture of a few diameters has a few); beyond kMaxSpecies the kernel computes per contact.
+  const std::size_t n = p_.size();
+  species_.resize(n);
+  std::vector<std::size_t>& rep = species_rep_;
+  rep.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    std::size_t s = 0;
+    while (s < rep.size() &&
+           !(p_.r[rep[s]] == p_.r[i] && p_.m[rep[s]] == p_.m[i] &&
+             p_.inv_roll[rep[s]] == p_.inv_roll[i] && p_.mat[rep[s]] == p_.mat[i]))
+      ++s;
+    if (s == rep.size()) {
+      if (rep.size() == kMaxSpecies) {
+        n_species_ = 0;
+        return;
+      }
+      rep.push_back(i);
+    }
+    species_[i] = static_cast<std::uint8_t>(s);
+  }
+  n_species_ = rep.size();
+  species_pairs_.resize(n_species_ * n_species_);
+  for (std::size_t a = 0; a < n_species_; ++a)
+    for (std::size_t b = 0; b < n_species_; ++b) {
+      SpeciesPair& sp = species_pairs_[a * n_species_ + b];
+      const std::size_t i = rep[a], j = rep[b];
+      sp.rs = p_.r[i] + p_.r[j];
+      pair_constants(i, j, sp.r_eff, sp.m_eff, sp.i_r);
+      sp.pair_index = p_.mat[i] * materials_.size() + p_.mat[j];
+    }
+}
+
+template <int D>
 template <class Law>
 GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t) {
   const int nw = walls_.count();
-  for (int w = 0; w < nw; ++w) {
+  auto one = [&](int w) GRANFLOW_DEM_INLINE_LAMBDA {
     ContactHistory<D>& h = wall_hist_[i * nw + w];
     WallContact<D> c;
     if (!walls_.query(w, p_.x[i], p_.r[i], time_, c)) {
       h = ContactHistory<D>{};
-      continue;
+      return;
     }
     const double ri = p_.r[i];
     // The wall's velocity at the contact point enters v_rel (R_j ω_j of a particle).
@@ -288,23 +403,44 @@ GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot
                                 p_.m[i], 1.0 / p_.inv_roll[i], s_.time_step, h);
     f += cf.force;
     t += -ri * cross(c.normal, cf.ft) + cf.roll;
+  };
+  if (nw > 32) {
+    for (int w = 0; w < nw; ++w) one(w);
+    return;
   }
+  // Only the walls near the particle at the last list build (update_wall_mask), in order.
+  const std::uint32_t all = nw == 32 ? ~std::uint32_t{0} : (std::uint32_t{1} << nw) - 1;
+  for (std::uint32_t todo = (wall_mask_[i] | always_walls_) & all; todo != 0; todo &= todo - 1)
+    one(__builtin_ctz(todo));
 }
 
 template <int D>
-void DemSystem<D>::compute_forces() {
+bool DemSystem<D>::compute_forces(bool kick) {
   const bool periodic = s_.periodic.any();
-  if (s_.normal == NormalModel::Hertz)
-    periodic ? compute_forces_with<HertzNormal, true>() : compute_forces_with<HertzNormal, false>();
-  else
-    periodic ? compute_forces_with<LinearNormal, true>()
-             : compute_forces_with<LinearNormal, false>();
+  const bool species = n_species_ > 0 && species_.size() == p_.size();
+  bool kicked;
+  if (s_.normal == NormalModel::Hertz) {
+    if (species)
+      kicked = periodic ? compute_forces_with<HertzNormal, true, true>(kick)
+                        : compute_forces_with<HertzNormal, false, true>(kick);
+    else
+      kicked = periodic ? compute_forces_with<HertzNormal, true, false>(kick)
+                        : compute_forces_with<HertzNormal, false, false>(kick);
+  } else {
+    if (species)
+      kicked = periodic ? compute_forces_with<LinearNormal, true, true>(kick)
+                        : compute_forces_with<LinearNormal, false, true>(kick);
+    else
+      kicked = periodic ? compute_forces_with<LinearNormal, true, false>(kick)
+                        : compute_forces_with<LinearNormal, false, false>(kick);
+  }
   forces_valid_ = true;
+  return kicked;
 }
 
 template <int D>
-template <class Law, bool Periodic>
-void DemSystem<D>::compute_forces_with() {
+template <class Law, bool Periodic, bool Species>
+bool DemSystem<D>::compute_forces_with(bool kick) {
   const std::size_t n = p_.size();
   const auto ni = static_cast<std::int64_t>(n);
   const int nt = threads();
@@ -316,7 +452,7 @@ void DemSystem<D>::compute_forces_with() {
       for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
         Vec<D> f;
         Rot<D> a, b;
-        if (pair_force<Law, Periodic>(i, nbr_[k], hist_[k], f, a, b)) {
+        if (pair_force<Law, Periodic, Species>(i, nbr_[k], hist_[k], f, a, b)) {
           fi += f;
           ti += a;
         }
@@ -325,7 +461,7 @@ void DemSystem<D>::compute_forces_with() {
       p_.f[i] = fi;
       p_.t[i] = ti;
     }
-    return;
+    return false;  // other rows still read v_i and ω_i: kick afterwards
   }
   if (nt == 1) {
     std::fill(p_.f.begin(), p_.f.end(), Vec<D>{});
@@ -337,7 +473,7 @@ void DemSystem<D>::compute_forces_with() {
         const std::uint32_t j = nbr_[k];
         Vec<D> f;
         Rot<D> a, b;
-        if (pair_force<Law, Periodic>(i, j, hist_[k], f, a, b)) {
+        if (pair_force<Law, Periodic, Species>(i, j, hist_[k], f, a, b)) {
           fi += f;
           ti += a;
           p_.f[j] -= f;
@@ -348,7 +484,7 @@ void DemSystem<D>::compute_forces_with() {
       p_.f[i] += fi;
       p_.t[i] += ti;
     }
-    return;
+    return false;  // p_.f[j] of a later row j may still change: kick afterwards
   }
   // Half list on several threads: each thread accumulates into its own buffer.
   f_tl_.resize(n * nt);
@@ -368,7 +504,7 @@ void DemSystem<D>::compute_forces_with() {
         const std::uint32_t j = nbr_[k];
         Vec<D> f;
         Rot<D> a, b;
-        if (pair_force<Law, Periodic>(i, j, hist_[k], f, a, b)) {
+        if (pair_force<Law, Periodic, Species>(i, j, hist_[k], f, a, b)) {
           fi += f;
           ti += a;
           fb[j] -= f;
@@ -389,8 +525,10 @@ void DemSystem<D>::compute_forces_with() {
       }
       p_.f[i] = fs;
       p_.t[i] = ts;
+      if (kick) half_kick(i);
     }
   }
+  return kick;
 }
 
 template <int D>
@@ -402,6 +540,8 @@ void DemSystem<D>::replace_walls(const WallSet<D>& w, const std::vector<int>& fr
       if (from[k] >= 0 && from[k] < no) h[i * nn + k] = wall_hist_[i * no + from[k]];
   walls_ = w;
   wall_hist_.swap(h);
+  moved_walls_ = 0;
+  update_wall_mask();
   forces_valid_ = false;
 }
 
@@ -522,7 +662,8 @@ std::size_t DemSystem<D>::memory_bytes() const {
   s += b(offsets_) + b(nbr_) + b(nbr_id_) + b(old_offsets_) + b(old_nbr_id_) + b(hist_) +
        b(old_hist_) + b(prev_index_) + b(perm_) + b(count_) + b(x_build_) + b(wall_hist_) +
        b(f_tl_) + b(t_tl_) + b(scratch_v_) + b(scratch_r_) + b(scratch_d_) + b(scratch_u_) +
-       b(scratch_m_) + b(scratch_h_);
+       b(scratch_m_) + b(scratch_h_) + b(wall_mask_) + b(species_) + b(species_pairs_) +
+       b(species_rep_);
   return s;
 }
 
@@ -598,6 +739,8 @@ void DemSystem<D>::load_state(BinaryReader& in) {
     if (m >= materials_.size()) throw RunError("checkpoint names an unknown DEM material");
   if (wall_hist_.size() != p_.size() * walls_.count())
     throw RunError("checkpoint does not match the case's walls");
+  update_wall_mask();  // a function of the build positions: the same as before the save
+  update_species();
   if (s_.periodic.any()) {
     in.expect_tag("dem_periodic");
     for (int k = 0; k < D; ++k) {

@@ -101,6 +101,7 @@ class DemSystem {
   void set_walls(const WallSet<D>& w) {
     walls_ = w;
     wall_hist_.assign(p_.size() * walls_.count(), {});
+    update_wall_mask();
   }
   /// Replaces the walls with `w`, keeping contact history: new wall k takes the history of old
   /// wall from[k] (−1: none). Used to add and remove the packing lid.
@@ -108,6 +109,10 @@ class DemSystem {
   /// Moves plane `w` (see WallSet::move_plane).
   void move_plane(int w, const Vec<D>& point, const Vec<D>& velocity) {
     walls_.move_plane(w, point, velocity);
+    if (w < 32) {  // a wall that moves is never culled
+      moved_walls_ |= std::uint32_t{1} << w;
+      always_walls_ |= std::uint32_t{1} << w;
+    }
   }
   /// Total normal force (N; per rod of length L in 2D) that the particles press on wall `w`
   /// with, from the normal law at the current state (no history changes).
@@ -193,10 +198,18 @@ class DemSystem {
   }
   void rebuild();
   void reorder();
-  void compute_forces();
-  template <class Law, bool Periodic>
-  void compute_forces_with();
-  template <class Law, bool Periodic>
+  /// Forces and torques at the current positions; with `kick`, may also do the second half
+  /// kick (returns whether it did).
+  bool compute_forces(bool kick);
+  template <class Law, bool Periodic, bool Species>
+  bool compute_forces_with(bool kick);
+  /// Half kick of velocity Verlet (PHYSICS.md §1) with the current force, gravity and drag.
+  GRANFLOW_DEM_INLINE void half_kick(std::size_t i) {
+    const double h = 0.5 * s_.time_step;
+    p_.v[i] += (p_.f[i] * p_.inv_m[i] + s_.gravity - s_.viscous_damping * p_.v[i]) * h;
+    p_.w[i] += p_.t[i] * (p_.inv_i[i] * h);
+  }
+  template <class Law, bool Periodic, bool Species>
   bool pair_force(std::size_t i, std::size_t j, ContactHistory<D>& h, Vec<D>& f, Rot<D>& ti,
                   Rot<D>& tj) const;
   template <class Law>
@@ -212,6 +225,17 @@ class DemSystem {
     return d;
   }
   void check_periodic_lengths() const;
+  /// The species table (species_, species_pairs_), rebuilt with the list.
+  void update_species();
+  /// R*, m* and the rolling inertia I_r of the pair (i, j) (PHYSICS.md §1 Effective properties).
+  GRANFLOW_DEM_INLINE void pair_constants(std::size_t i, std::size_t j, double& r_eff,
+                                          double& m_eff, double& i_r) const {
+    r_eff = p_.r[i] * p_.r[j] / (p_.r[i] + p_.r[j]);
+    m_eff = p_.m[i] * p_.m[j] / (p_.m[i] + p_.m[j]);
+    i_r = 1.0 / (p_.inv_roll[i] + p_.inv_roll[j]);
+  }
+  /// Wall culling: which walls each particle must be asked about until the next list build.
+  void update_wall_mask();
 
   DemSettings<D> s_;
   std::vector<Material> materials_;
@@ -232,6 +256,22 @@ class DemSystem {
   std::vector<std::uint32_t> prev_index_, perm_, count_;
   std::vector<Vec<D>> x_build_;
   std::vector<ContactHistory<D>> wall_hist_;  // particle-major, walls_.count() per particle
+  // Per particle, bit w: wall w was within R_i + skin of the build position (see
+  // update_wall_mask); walls in always_walls_ (moved, or across a periodic axis) are always
+  // asked. Used only with at most 32 walls.
+  std::vector<std::uint32_t> wall_mask_;
+  std::uint32_t always_walls_ = ~std::uint32_t{0}, moved_walls_ = 0;
+  // Species (update_species): per particle an index into a small table of pair constants, so
+  // the kernel reads them instead of dividing per contact. n_species_ = 0: not used.
+  struct SpeciesPair {
+    double rs = 0.0, r_eff = 0.0, m_eff = 0.0, i_r = 0.0;
+    std::size_t pair_index = 0;  // into pair_
+  };
+  static constexpr std::size_t kMaxSpecies = 64;
+  std::vector<std::uint8_t> species_;
+  std::vector<SpeciesPair> species_pairs_;
+  std::vector<std::size_t> species_rep_;
+  std::size_t n_species_ = 0;
 
   // Per-thread force buffers (Half list, several threads) and permutation scratch.
   std::vector<Vec<D>> f_tl_;

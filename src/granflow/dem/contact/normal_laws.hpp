@@ -31,10 +31,10 @@ struct HertzNormal {
   /// F_n = k_n δ − γ_n v_n, clamped at zero; S_t = k_t = 8G*√(R*δ), γ_t = −2√(5/6)β√(S_t m*).
   GRANFLOW_DEM_INLINE static NormalResult eval(const Params& p, double delta, double vn,
                                                double r_eff, double m_eff) {
-    const double root = std::sqrt(r_eff * delta);
+    const double root = sqrt_ieee(r_eff * delta);
     const double kn = (4.0 / 3.0) * p.e_star * root;
     const double kt = 8.0 * p.g_star * root;
-    const double q = std::sqrt(m_eff * root);  // √(S_n m*) = √(2E*) q, √(S_t m*) = √(8G*) q
+    const double q = sqrt_ieee(m_eff * root);  // √(S_n m*) = √(2E*) q, √(S_t m*) = √(8G*) q
     const double f = kn * delta - p.damp_n * q * vn;
     return {p.clamp ? std::max(f, 0.0) : f, kn, kt, p.damp_t * q};
   }
@@ -51,8 +51,8 @@ struct LinearNormal {
   GRANFLOW_DEM_INLINE static NormalResult eval(const Params& p, double delta, double vn,
                                                double /*r_eff*/, double m_eff) {
     const double kt = p.kt_ratio * p.kn;
-    const double f = p.kn * delta - p.damping * std::sqrt(p.kn * m_eff) * vn;
-    return {p.clamp ? std::max(f, 0.0) : f, p.kn, kt, p.damping * std::sqrt(kt * m_eff)};
+    const double f = p.kn * delta - p.damping * sqrt_ieee(p.kn * m_eff) * vn;
+    return {p.clamp ? std::max(f, 0.0) : f, p.kn, kt, p.damping * sqrt_ieee(kt * m_eff)};
   }
 };
 

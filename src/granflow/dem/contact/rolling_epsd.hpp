@@ -32,7 +32,7 @@ struct EpsdRolling {
       mk = mag > 0.0 ? mk * (cap / mag) : R{};
       return mk;
     }
-    return mk - (2.0 * p.eta_r * std::sqrt(i_r * kr)) * wr;
+    return mk - (2.0 * p.eta_r * sqrt_ieee(i_r * kr)) * wr;
   }
 };
 

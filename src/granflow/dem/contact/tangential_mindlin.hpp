@@ -23,7 +23,7 @@ struct MindlinTangential {
     if (len2 > 0.0) {
       xi -= dot(xi, n) * n;
       const double now2 = norm2(xi);
-      if (now2 > 0.0) xi *= std::sqrt(len2 / now2);
+      if (now2 > 0.0) xi *= sqrt_ieee(len2 / now2);
     }
     xi += vt * dt;
     const Vec<D> fs = xi * (-kt);
@@ -31,7 +31,7 @@ struct MindlinTangential {
     const double limit = p.mu * std::abs(fn);  // μ_s |F_n|
     if (fs2 > limit * limit || limit <= 0.0) {
       // Sliding: force at the Coulomb limit, spring cut back to it, no damping term.
-      const Vec<D> ft = fs2 > 0.0 ? fs * (limit / std::sqrt(fs2)) : Vec<D>{};
+      const Vec<D> ft = fs2 > 0.0 ? fs * (limit / sqrt_ieee(fs2)) : Vec<D>{};
       xi = kt > 0.0 ? ft * (-1.0 / kt) : Vec<D>{};
       return ft;
     }
