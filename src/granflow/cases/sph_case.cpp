@@ -35,12 +35,21 @@ ParameterTable sph_parameters() {
                  "Exponent n of f = W(r)/W(Δx) in the artificial stress"),
       string_param("sph.k0", "poisson", {"poisson", "jaky"},
                    "Initial K0 = σ_xx/σ_yy: ν/(1−ν) (poisson) or 1 − sin φ (jaky)"),
-      string_param("sph.wall_slip", "no_slip", {"no_slip", "free_slip", "coulomb"},
-                   "Wall, floor and drum boundary particles: no-slip, free-slip, or Coulomb "
-                   "friction (stick below, slide at |σ_nt| = tan(sph.wall_friction_angle) "
-                   "|σ_nn|)"),
+      string_param("sph.wall_slip", "no_slip", {"no_slip", "free_slip", "coulomb", "friction"},
+                   "Wall, floor and drum boundary particles: no-slip, free-slip, Coulomb "
+                   "(stick below, slide at |σ_nt| = tan(sph.wall_friction_angle) |σ_nn|), or "
+                   "friction (Coulomb, and the slip meets the traction tan φ_w |σ_nn| even "
+                   "where the material carries no shear; docs/sph.md)"),
+      real_param("sph.wall_slip_speed", 0.005, "m/s", 1e-9, inf,
+                 "sph.wall_slip = \"friction\": slip speed at which the wall traction reaches "
+                 "tan φ_w |σ_nn| (linear below)"),
+      string_param("sph.wall_viscosity", "full", {"full", "normal"},
+                   "Artificial viscosity between material and boundary particles: full "
+                   "(Monaghan on v_ij·x_ij with the wall velocity, also a tangential drag "
+                   "∝ α_Π c) or normal (wall-normal approach only; docs/sph.md)"),
       real_param("sph.wall_friction_angle", 21.8, "deg", 0, 89.9,
-                 "Wall friction angle φ_w of sph.wall_slip = \"coulomb\" (21.8: μ_w = 0.4, "
+                 "Wall friction angle φ_w of sph.wall_slip = \"coulomb\" or \"friction\" (21.8: "
+                 "μ_w = 0.4, "
                  "the DEM walls)"),
       int_param("sph.boundary_layers", 3, 1, 20, "Layers of boundary particles (≥ 2h thick)"),
       bool_param("sph.gradient_correction", false,
@@ -142,7 +151,8 @@ class SphSimulation final : public Simulation {
         {"boundary_particles", static_cast<double>(solver_.boundary_count()), "-",
          pr.free_slip ? std::string("free-slip")
          : std::isfinite(pr.wall_friction)
-             ? fmt::format("Coulomb walls, mu_w = {:.4g}", pr.wall_friction)
+             ? fmt::format("{} walls, mu_w = {:.4g}", pr.wall_traction ? "friction" : "Coulomb",
+                           pr.wall_friction)
              : std::string("no-slip")},
         {"spacing_x", sc.spacing_x, "m", "Δx"},
         {"spacing_y", sc.spacing_y, "m", "Δy (column height / rows)"},
@@ -234,8 +244,11 @@ std::unique_ptr<Simulation> make_sph_simulation(const Config& cfg) {
   p.artificial_stress = cfg.real("sph.artificial_stress");
   p.artificial_stress_exponent = cfg.real("sph.artificial_stress_exponent");
   p.free_slip = cfg.string("sph.wall_slip") == "free_slip";
-  if (cfg.string("sph.wall_slip") == "coulomb")
+  if (cfg.string("sph.wall_slip") == "coulomb" || cfg.string("sph.wall_slip") == "friction")
     p.wall_friction = std::tan(cfg.real("sph.wall_friction_angle") * kDeg);
+  p.wall_traction = cfg.string("sph.wall_slip") == "friction";
+  p.wall_slip_speed = cfg.real("sph.wall_slip_speed");
+  p.wall_viscosity_normal = cfg.string("sph.wall_viscosity") == "normal";
   p.gradient_correction = cfg.boolean("sph.gradient_correction");
   p.crack_closure = cfg.boolean("sph.crack_closure");
   p.max_dilation = cfg.real("sph.max_dilation");

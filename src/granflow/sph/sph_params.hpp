@@ -23,6 +23,15 @@ struct SphParams {
   // Coulomb wall (when finite and free_slip is false): the shear traction on the wall is
   // limited to μ_w |σ_nn|; the wall sticks (no-slip) below the limit and slides above it.
   double wall_friction = std::numeric_limits<double>::infinity();  // μ_w = tan φ_w
+  // Friction wall (with a finite wall_friction): the wall also resists the slip of the material
+  // next to it with the Coulomb traction μ_w |σ_nn| (regularised below wall_slip_speed), not
+  // only up to the material's own shear stress, which is zero in a stress-free toe (docs/sph.md
+  // Run-out sensitivity).
+  bool wall_traction = false;
+  double wall_slip_speed = 0.005;  // [m/s] slip speed of the full Coulomb traction
+  // Artificial viscosity with boundary particles on the wall-normal relative velocity only
+  // (false: the full v_ij·x_ij with the wall velocity, a tangential drag ∝ α_Π c; docs/sph.md).
+  bool wall_viscosity_normal = false;
   bool gradient_correction = false;  // renormalise the velocity gradient by B⁻¹ (docs/sph.md)
   bool momentum_correction = false;  // also B⁻ᵀ in the momentum stress term (elastic solids only:
                                      // unstable at free surfaces of granular flows, docs/sph.md)

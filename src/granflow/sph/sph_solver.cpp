@@ -64,8 +64,8 @@ SphSolver::SphSolver(SphScene scene, const SphParams& params)
                                     [](BoundaryMotion m) { return m == BoundaryMotion::gate; });
   gate_present_ = has_gate && params_.gate_removal_time > 0.0;
 
-  for (auto* v : {&px_, &py_, &pvx_, &pvy_, &cvx_, &cvy_, &prho_, &pvol_, &mxx_, &mxy_, &myx_,
-                  &myy_, &rxx_, &ryy_, &rxy_})
+  for (auto* v : {&px_, &py_, &pvx_, &pvy_, &cvx_, &cvy_, &avx_, &avy_, &prho_, &pvol_, &mxx_,
+                  &mxy_, &myx_, &myy_, &rxx_, &ryy_, &rxy_})
     v->assign(nt_, 0.0);
   has_r_.assign(nt_, 0);
   bnx_.assign(nb_, 0.0);
@@ -212,6 +212,9 @@ void SphSolver::boundary_ghosts(const SphState& u, double t) {
   const double gx = params_.gravity[0], gy = params_.gravity[1];
   const double eps = params_.artificial_stress;
   const double mu_w = params_.wall_friction;
+  const bool traction = params_.wall_traction;
+  const bool visc_normal = params_.wall_viscosity_normal;
+  const double inv_slip = 1.0 / std::max(params_.wall_slip_speed, 1e-12);
   constexpr double kInf = std::numeric_limits<double>::infinity();
 #pragma omp for schedule(static)
   for (std::size_t b = 0; b < nb_; ++b) {
@@ -244,8 +247,13 @@ void SphSolver::boundary_ghosts(const SphState& u, double t) {
     }
     double rho = params_.density, bxx = 0.0, byy = 0.0, bxy = 0.0;
     double vx = vwx, vy = vwy;
+    double avt = 0.0;  // tangential velocity of the wall particle in the artificial viscosity
     if (sw > 0.0) {
       const double inv = 1.0 / sw;
+      // Viscosity on the wall-normal approach only: the wall particle moves with the material
+      // along the wall, so the Monaghan term damps impacts but is no tangential drag ∝ α_Π c
+      // (the wall friction is the ghost stress's job; docs/sph.md Run-out sensitivity).
+      if (visc_normal) avt = (svx * inv - vwx) * (-bny_[b]) + (svy * inv - vwy) * bnx_[b];
       rho = srho * inv;
       // Stress extrapolated from the material with the body force (g − a_w), so that the
       // wall carries the weight above it (PHYSICS.md §2 Boundaries; docs/sph.md).
@@ -275,10 +283,22 @@ void SphSolver::boundary_ghosts(const SphState& u, double t) {
           const double tx = -ny, ty = nx;
           const double snn = nx * nx * bxx + 2.0 * nx * ny * bxy + ny * ny * byy;
           const double snt = nx * tx * bxx + (nx * ty + ny * tx) * bxy + ny * ty * byy;
-          const double limit = mu_w * std::max(-snn, 0.0);
-          if (std::abs(snt) > limit) {
+          // The friction wall's normal traction is the mean of material and ghost (the wall
+          // line), not the ghost's, which is deeper by the body-force extrapolation.
+          const double limit = mu_w * std::max(-(traction ? snn + 0.5 * corr : snn), 0.0);
+          double tau = snt;
+          if (traction) {
+            // Friction wall: the slip u_t of the material next to the wall meets the Coulomb
+            // traction, σ_nt of the wall with the sign of u_t (resisting), on top of the
+            // material's own shear; a stress-free (cracked) toe particle has none of its own.
+            const double ut = ux * tx + uy * ty;
+            tau += limit * std::clamp(ut * inv_slip, -1.0, 1.0);
+          }
+          if (std::abs(tau) > limit) {
             slide = true;
-            const double tau = std::copysign(limit, snt);
+            tau = std::copysign(limit, tau);
+          }
+          if (tau != snt) {
             const double d = 2.0 * (snt - tau);  // ghost σ_nt = 2τ − σ_nt
             bxx -= d * (2.0 * nx * tx);
             byy -= d * (2.0 * ny * ty);
@@ -297,8 +317,10 @@ void SphSolver::boundary_ghosts(const SphState& u, double t) {
     }
     pvx_[k] = vx;
     pvy_[k] = vy;
-    cvx_[k] = vwx;  // continuity and artificial viscosity see the wall's own velocity
+    cvx_[k] = vwx;  // continuity sees the wall's own velocity (the viscosity too, unless normal)
     cvy_[k] = vwy;
+    avx_[k] = vwx + avt * (-bny_[b]);  // + the material's slip along the wall if only the
+    avy_[k] = vwy + avt * bnx_[b];     // normal approach is damped (wall_viscosity_normal)
     prho_[k] = rho;
     pvol_[k] = mass_ / rho;
     const double ir2 = 1.0 / (rho * rho);
@@ -319,8 +341,8 @@ void SphSolver::prepare_material(const SphState& u, bool with_stress) {
   for (std::size_t i = 0; i < n_; ++i) {
     px_[i] = u.x[i];
     py_[i] = u.y[i];
-    pvx_[i] = cvx_[i] = u.vx[i];
-    pvy_[i] = cvy_[i] = u.vy[i];
+    pvx_[i] = cvx_[i] = avx_[i] = u.vx[i];
+    pvy_[i] = cvy_[i] = avy_[i] = u.vy[i];
     const double rho = u.rho[i];
     prho_[i] = rho;
     pvol_[i] = m / rho;
@@ -429,7 +451,7 @@ void SphSolver::momentum_pairs(int thread, int threads) {
   const double m = mass_;
   const std::uint32_t* pi = pair_i_.data();
   const std::uint32_t* pj = pair_j_.data();
-  const double *x = px_.data(), *y = py_.data(), *vx = cvx_.data(), *vy = cvy_.data();
+  const double *x = px_.data(), *y = py_.data(), *vx = avx_.data(), *vy = avy_.data();
   const double* rho = prho_.data();
   const double *mxx = mxx_.data(), *mxy = mxy_.data(), *myx = myx_.data(), *myy = myy_.data();
   const std::uint8_t* hr = has_r_.data();

@@ -125,8 +125,8 @@ class SphSolver {
   // m = (σ/ρ²) B⁻ᵀ (4 components), r = artificial stress.
   // pv: velocity in the velocity gradient (ghost velocity for walls); cv: in continuity and
   // artificial viscosity (the wall's own velocity).
-  std::vector<double> px_, py_, pvx_, pvy_, cvx_, cvy_, prho_, pvol_, mxx_, mxy_, myx_, myy_, rxx_,
-      ryy_, rxy_;
+  std::vector<double> px_, py_, pvx_, pvy_, cvx_, cvy_, avx_, avy_, prho_, pvol_, mxx_, mxy_, myx_,
+      myy_, rxx_, ryy_, rxy_;
   std::vector<std::uint8_t> has_r_;
   std::vector<double> bnx_, bny_;  // current boundary normals
   // Accumulators per thread: 9 fields × nt (kinematic pass: drho, L, B; momentum: ax, ay).
