@@ -188,6 +188,17 @@ void DemSystem<D>::rebuild() {
     }
     return h;
   };
+  // Calls f(j) for each list partner j of i: within R_i + R_j + skin, each pair once (half) or
+  // in both rows (full).
+  auto for_each_partner = [&](std::uint32_t i, auto&& f) GRANFLOW_DEM_INLINE_LAMBDA {
+    const Vec<D> xi = p_.x[i];
+    const double ri = p_.r[i];
+    grid_.for_each_near(xi, [&](std::uint32_t j) {
+      if (half ? j <= i : j == i) return;
+      const double cut = ri + p_.r[j] + skin;
+      if (norm2(separation(xi, p_.x[j])) < cut * cut) f(j);
+    });
+  };
   offsets_.resize(n + 1);
   offsets_[0] = 0;
   if (threads() == 1) {
@@ -196,12 +207,7 @@ void DemSystem<D>::rebuild() {
     nbr_id_.clear();
     hist_.clear();
     for (std::uint32_t i = 0; i < n; ++i) {
-      const Vec<D> xi = p_.x[i];
-      const double ri = p_.r[i];
-      grid_.for_each_near(xi, [&](std::uint32_t j) {
-        if (half ? j <= i : j == i) return;
-        const double cut = ri + p_.r[j] + skin;
-        if (norm2(separation(xi, p_.x[j])) >= cut * cut) return;
+      for_each_partner(i, [&](std::uint32_t j) {
         nbr_.push_back(j);
         nbr_id_.push_back(p_.id[j]);
         hist_.push_back(carried(i, j));
@@ -213,13 +219,7 @@ void DemSystem<D>::rebuild() {
 #pragma omp parallel for num_threads(threads()) schedule(static)
     for (std::int64_t i = 0; i < ni; ++i) {
       std::uint32_t c = 0;
-      const Vec<D> xi = p_.x[i];
-      const double ri = p_.r[i];
-      grid_.for_each_near(xi, [&](std::uint32_t j) {
-        if (half ? j <= i : j == i) return;
-        const double cut = ri + p_.r[j] + skin;
-        if (norm2(separation(xi, p_.x[j])) < cut * cut) ++c;
-      });
+      for_each_partner(static_cast<std::uint32_t>(i), [&](std::uint32_t) { ++c; });
       count_[i] = c;
     }
     for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] = offsets_[i] + count_[i];
@@ -230,16 +230,12 @@ void DemSystem<D>::rebuild() {
     // Pass 2: fill, carrying each contact's history over by partner id.
 #pragma omp parallel for num_threads(threads()) schedule(static)
     for (std::int64_t i = 0; i < ni; ++i) {
+      const auto row = static_cast<std::uint32_t>(i);
       std::uint32_t k = offsets_[i];
-      const Vec<D> xi = p_.x[i];
-      const double ri = p_.r[i];
-      grid_.for_each_near(xi, [&](std::uint32_t j) {
-        if (half ? j <= i : j == i) return;
-        const double cut = ri + p_.r[j] + skin;
-        if (norm2(separation(xi, p_.x[j])) >= cut * cut) return;
+      for_each_partner(row, [&](std::uint32_t j) {
         nbr_[k] = j;
         nbr_id_[k] = p_.id[j];
-        hist_[k] = carried(static_cast<std::uint32_t>(i), j);
+        hist_[k] = carried(row, j);
         ++k;
       });
     }
