@@ -63,21 +63,48 @@ Prefix read_prefix(const std::string& bytes) {
   return p;
 }
 
+// The bytes `save` writes (none without it).
+std::string serialised(const SaveExtra& save, const std::filesystem::path& path) {
+  std::ostringstream buf(std::ios::binary);
+  {
+    BinaryWriter w(buf);
+    if (save) save(w);
+  }
+  if (!buf) throw RunError("cannot serialise the state for checkpoint " + path.string());
+  return std::move(buf).str();
+}
+
+// A section: tag, byte count, bytes.
+void put_section(std::ostream& buf, BinaryWriter& w, const char* tag, const std::string& bytes) {
+  w.tag(tag);
+  w.put<std::uint64_t>(bytes.size());
+  buf.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+// Reads a section written by put_section through `load`, or skips it without one. A load that
+// reads another number of bytes than were written means `what` changed its layout.
+void read_section(std::istream& in, BinaryReader& r, const char* tag, const LoadExtra& load,
+                  const std::string& what, const std::string& differs) {
+  r.expect_tag(tag);
+  const auto size = r.get<std::uint64_t>();
+  const auto begin = static_cast<std::uint64_t>(in.tellg());
+  if (!load) {
+    in.seekg(static_cast<std::streamoff>(begin + size));
+    return;
+  }
+  load(r);
+  const auto read = static_cast<std::uint64_t>(in.tellg()) - begin;
+  if (!in || read != size)
+    throw RunError(fmt::format("{} holds {} bytes but {} were read: {} from the one that wrote it",
+                               what, size, read, differs));
+}
+
 }  // namespace
 
 void write_checkpoint(const std::filesystem::path& path, const Simulation& sim,
                       const CheckpointInfo& info, const SaveExtra& save_extra) {
-  std::ostringstream state_buf(std::ios::binary), extra_buf(std::ios::binary);
-  {
-    BinaryWriter state(state_buf);
-    sim.save_state(state);
-    BinaryWriter extra(extra_buf);
-    if (save_extra) save_extra(extra);
-  }
-  if (!state_buf || !extra_buf)
-    throw RunError("cannot serialise the state for checkpoint " + path.string());
-  const std::string state = std::move(state_buf).str();
-  const std::string extra = std::move(extra_buf).str();
+  const std::string state = serialised([&](BinaryWriter& out) { sim.save_state(out); }, path);
+  const std::string extra = serialised(save_extra, path);
 
   std::ostringstream buf(std::ios::binary);
   buf.write(kMagic, kMagicSize);
@@ -89,12 +116,8 @@ void write_checkpoint(const std::filesystem::path& path, const Simulation& sim,
   w.put(info.case_digest);
   w.put(info.time);
   w.put(info.step);
-  w.tag("state");
-  w.put<std::uint64_t>(state.size());
-  buf.write(state.data(), static_cast<std::streamsize>(state.size()));
-  w.tag("extra");
-  w.put<std::uint64_t>(extra.size());
-  buf.write(extra.data(), static_cast<std::streamsize>(extra.size()));
+  put_section(buf, w, "state", state);
+  put_section(buf, w, "extra", extra);
   w.tag("end");
   std::string bytes = std::move(buf).str();
   const std::uint64_t sum = fnv1a64(bytes);
@@ -177,30 +200,10 @@ CheckpointInfo read_checkpoint(const std::filesystem::path& path, Simulation& si
         name, info.case_digest, expected.case_digest));
 
   try {
-    r.expect_tag("state");
-    const auto state_size = r.get<std::uint64_t>();
-    const auto state_begin = static_cast<std::uint64_t>(in.tellg());
-    sim.load_state(r);
-    const auto consumed = static_cast<std::uint64_t>(in.tellg()) - state_begin;
-    if (!in || consumed != state_size)
-      throw RunError(fmt::format(
-          "the {} state holds {} bytes but {} were read: the method's state layout differs "
-          "from the one that wrote it",
-          info.method, state_size, consumed));
-    r.expect_tag("extra");
-    const auto extra_size = r.get<std::uint64_t>();
-    const auto extra_begin = static_cast<std::uint64_t>(in.tellg());
-    if (load_extra) {
-      load_extra(r);
-      const auto read = static_cast<std::uint64_t>(in.tellg()) - extra_begin;
-      if (!in || read != extra_size)
-        throw RunError(fmt::format(
-            "the run's measures state holds {} bytes but {} were read: its layout differs "
-            "from the one that wrote it",
-            extra_size, read));
-    } else {
-      in.seekg(static_cast<std::streamoff>(extra_begin + extra_size));
-    }
+    read_section(
+        in, r, "state", [&](BinaryReader& rd) { sim.load_state(rd); },
+        fmt::format("the {} state", info.method), "the method's state layout differs");
+    read_section(in, r, "extra", load_extra, "the run's measures state", "its layout differs");
     r.expect_tag("end");
   } catch (const RunError& e) {
     throw RunError("checkpoint " + name + ": " + e.what());
