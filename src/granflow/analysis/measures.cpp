@@ -68,34 +68,6 @@ std::optional<std::vector<Quantity>> get_quantities(BinaryReader& in) {
   return q;
 }
 
-void put_grid(BinaryWriter& out, const VelocityGrid& g) {
-  out.put(g.x_min);
-  out.put(g.y_min);
-  out.put(g.cell);
-  out.put(g.nx);
-  out.put(g.ny);
-  out.put(g.sum_vx);
-  out.put(g.sum_vy);
-  out.put(g.sum_speed);
-  out.put(g.count);
-}
-
-void get_grid(BinaryReader& in, VelocityGrid& g) {
-  in.get(g.x_min);
-  in.get(g.y_min);
-  in.get(g.cell);
-  in.get(g.nx);
-  in.get(g.ny);
-  in.get(g.sum_vx);
-  in.get(g.sum_vy);
-  in.get(g.sum_speed);
-  in.get(g.count);
-  const auto cells = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny);
-  if (g.nx < 0 || g.ny < 0 || g.sum_vx.size() != cells || g.sum_vy.size() != cells ||
-      g.sum_speed.size() != cells || g.count.size() != cells)
-    throw RunError("checkpoint is damaged: velocity grid");
-}
-
 double value_of(const std::vector<Quantity>& q, const std::string& name) {
   for (const auto& x : q)
     if (x.name == name) return x.value;
@@ -289,7 +261,7 @@ class DrumMeasures final : public CaseMeasures {
       out.put(smp.tilt);
       out.put(smp.area);
       out.put(smp.surface);
-      put_grid(out, smp.grid);
+      smp.grid.save_state(out);
     }
   }
 
@@ -307,7 +279,7 @@ class DrumMeasures final : public CaseMeasures {
       in.get(smp.area);
       in.get(smp.surface);
       if (smp.surface.size() != bins_) throw RunError("checkpoint is damaged: drum surface");
-      get_grid(in, smp.grid);
+      smp.grid.load_state(in);
     }
   }
 

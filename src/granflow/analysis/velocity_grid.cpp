@@ -70,4 +70,32 @@ std::string velocity_grid_csv(const VelocityGrid& g) {
   return out;
 }
 
+void VelocityGrid::save_state(BinaryWriter& out) const {
+  out.put(x_min);
+  out.put(y_min);
+  out.put(cell);
+  out.put(nx);
+  out.put(ny);
+  out.put(sum_vx);
+  out.put(sum_vy);
+  out.put(sum_speed);
+  out.put(count);
+}
+
+void VelocityGrid::load_state(BinaryReader& in) {
+  in.get(x_min);
+  in.get(y_min);
+  in.get(cell);
+  in.get(nx);
+  in.get(ny);
+  in.get(sum_vx);
+  in.get(sum_vy);
+  in.get(sum_speed);
+  in.get(count);
+  const auto cells = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+  if (nx < 0 || ny < 0 || sum_vx.size() != cells || sum_vy.size() != cells ||
+      sum_speed.size() != cells || count.size() != cells)
+    throw RunError("checkpoint is damaged: velocity grid");
+}
+
 }  // namespace granflow

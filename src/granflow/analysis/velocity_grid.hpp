@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "granflow/core/binary_io.hpp"
 #include "granflow/core/frame.hpp"
 
 namespace granflow {
@@ -21,6 +22,9 @@ struct VelocityGrid {
   /// Adds the frame's particles (needs the "velocity" field; a frame without it adds nothing).
   void add(const ParticleFrame& frame);
   void add(const VelocityGrid& other);  // same layout required
+  /// Layout and sums, for the run's checkpoint; load throws RunError on inconsistent sizes.
+  void save_state(BinaryWriter& out) const;
+  void load_state(BinaryReader& in);
 };
 
 /// CSV: x_m,y_m (cell centre),count,vx_m_s,vy_m_s,speed_m_s (mean of |v|), for cells with
