@@ -263,56 +263,48 @@ void SphSolver::boundary_ghosts(const SphState& u, double t) {
       bxy = sxy * inv;
       const double nx = bnx_[b], ny = bny_[b];
       const double ux = svx * inv - vwx, uy = svy * inv - vwy;  // material velocity rel. wall
-      if (params_.free_slip) {
-        // Mirror the shear traction (σ_nt → −σ_nt) and the normal velocity only.
-        const double tx = -ny, ty = nx;
-        const double snt = nx * tx * bxx + (nx * ty + ny * tx) * bxy + ny * ty * byy;
-        bxx -= 2.0 * snt * (2.0 * nx * tx);
-        byy -= 2.0 * snt * (2.0 * ny * ty);
-        bxy -= 2.0 * snt * (nx * ty + ny * tx);
+      // The wall's shear traction τ, the mean of the material's σ_nt and the ghost's (ghost
+      // σ_nt = 2τ − σ_nt), and whether the material slides along the wall (free-slip ghost
+      // velocity: only the normal relative velocity mirrored) or sticks (no-slip 2 v_w − ṽ,
+      // zero velocity on the wall line). Free-slip: τ = 0, slides. No-slip: τ = σ_nt, sticks.
+      // Coulomb wall (docs/sph.md): τ kept within μ_w |σ_nn|; where the material's σ_nt
+      // exceeds it, τ = ±μ_w |σ_nn| and the wall slides.
+      const double tx = -ny, ty = nx;
+      const double snt = nx * tx * bxx + (nx * ty + ny * tx) * bxy + ny * ty * byy;
+      double tau = snt;
+      bool slide = params_.free_slip;
+      if (slide) {
+        tau = 0.0;
+      } else if (mu_w < kInf) {
+        const double snn = nx * nx * bxx + 2.0 * nx * ny * bxy + ny * ny * byy;
+        // The friction wall's normal traction is the mean of material and ghost (the wall
+        // line), not the ghost's, which is deeper by the body-force extrapolation.
+        const double limit = mu_w * std::max(-(traction ? snn + 0.5 * corr : snn), 0.0);
+        if (traction) {
+          // Friction wall: the slip u_t of the material next to the wall meets the Coulomb
+          // traction, σ_nt of the wall with the sign of u_t (resisting), on top of the
+          // material's own shear; a stress-free (cracked) toe particle has none of its own.
+          const double ut = ux * tx + uy * ty;
+          tau += limit * std::clamp(ut * inv_slip, -1.0, 1.0);
+        }
+        if (std::abs(tau) > limit) {
+          slide = true;
+          tau = std::copysign(limit, tau);
+        }
+      }
+      if (tau != snt) {
+        const double d = 2.0 * (snt - tau);
+        bxx -= d * (2.0 * nx * tx);
+        byy -= d * (2.0 * ny * ty);
+        bxy -= d * (nx * ty + ny * tx);
+      }
+      if (slide) {
         const double un = ux * nx + uy * ny;
         vx = vwx + ux - 2.0 * un * nx;
         vy = vwy + uy - 2.0 * un * ny;
       } else {
-        // No-slip: 2 v_w − ṽ, zero velocity on the wall line. Coulomb wall (docs/sph.md): the
-        // wall's shear traction, the mean of the material's σ_nt and the ghost's, is kept
-        // within μ_w |σ_nn|; where the material's σ_nt exceeds it the ghost's shear is set so
-        // that the mean is ±μ_w |σ_nn| and the wall slides (free-slip ghost velocity).
-        bool slide = false;
-        if (mu_w < kInf) {
-          const double tx = -ny, ty = nx;
-          const double snn = nx * nx * bxx + 2.0 * nx * ny * bxy + ny * ny * byy;
-          const double snt = nx * tx * bxx + (nx * ty + ny * tx) * bxy + ny * ty * byy;
-          // The friction wall's normal traction is the mean of material and ghost (the wall
-          // line), not the ghost's, which is deeper by the body-force extrapolation.
-          const double limit = mu_w * std::max(-(traction ? snn + 0.5 * corr : snn), 0.0);
-          double tau = snt;
-          if (traction) {
-            // Friction wall: the slip u_t of the material next to the wall meets the Coulomb
-            // traction, σ_nt of the wall with the sign of u_t (resisting), on top of the
-            // material's own shear; a stress-free (cracked) toe particle has none of its own.
-            const double ut = ux * tx + uy * ty;
-            tau += limit * std::clamp(ut * inv_slip, -1.0, 1.0);
-          }
-          if (std::abs(tau) > limit) {
-            slide = true;
-            tau = std::copysign(limit, tau);
-          }
-          if (tau != snt) {
-            const double d = 2.0 * (snt - tau);  // ghost σ_nt = 2τ − σ_nt
-            bxx -= d * (2.0 * nx * tx);
-            byy -= d * (2.0 * ny * ty);
-            bxy -= d * (nx * ty + ny * tx);
-          }
-        }
-        if (slide) {
-          const double un = ux * nx + uy * ny;
-          vx = vwx + ux - 2.0 * un * nx;
-          vy = vwy + uy - 2.0 * un * ny;
-        } else {
-          vx = vwx - ux;
-          vy = vwy - uy;
-        }
+        vx = vwx - ux;
+        vy = vwy - uy;
       }
     }
     pvx_[k] = vx;
