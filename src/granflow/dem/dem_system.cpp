@@ -414,22 +414,17 @@ template <int D>
 bool DemSystem<D>::compute_forces(bool kick) {
   const bool periodic = s_.periodic.any();
   const bool species = n_species_ > 0 && species_.size() == p_.size();
-  bool kicked;
-  if (s_.normal == NormalModel::Hertz) {
-    if (species)
-      kicked = periodic ? compute_forces_with<HertzNormal, true, true>(kick)
-                        : compute_forces_with<HertzNormal, false, true>(kick);
-    else
-      kicked = periodic ? compute_forces_with<HertzNormal, true, false>(kick)
-                        : compute_forces_with<HertzNormal, false, false>(kick);
-  } else {
-    if (species)
-      kicked = periodic ? compute_forces_with<LinearNormal, true, true>(kick)
-                        : compute_forces_with<LinearNormal, false, true>(kick);
-    else
-      kicked = periodic ? compute_forces_with<LinearNormal, true, false>(kick)
-                        : compute_forces_with<LinearNormal, false, false>(kick);
-  }
+  // The force loop instantiated for this run: normal law, periodic axes, species table.
+  const auto with_law = [&]<class Law>() {
+    if (periodic)
+      return species ? compute_forces_with<Law, true, true>(kick)
+                     : compute_forces_with<Law, true, false>(kick);
+    return species ? compute_forces_with<Law, false, true>(kick)
+                   : compute_forces_with<Law, false, false>(kick);
+  };
+  const bool kicked = s_.normal == NormalModel::Hertz
+                          ? with_law.template operator()<HertzNormal>()
+                          : with_law.template operator()<LinearNormal>();
   forces_valid_ = true;
   return kicked;
 }
