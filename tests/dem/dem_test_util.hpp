@@ -1,5 +1,7 @@
 #pragma once
 // Helpers for the DEM verification tests: small systems built directly on DemSystem.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -13,6 +15,22 @@
 namespace granflow::dem::test {
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Asserts that two systems hold bit-identical positions (and velocities, unless
+/// positions_only), particle by particle in storage order. Call through
+/// ASSERT_NO_FATAL_FAILURE to stop the test at the first difference.
+template <int D>
+void expect_identical_state(const DemSystem<D>& a, const DemSystem<D>& b,
+                            bool positions_only = false) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (int k = 0; k < D; ++k) {
+      ASSERT_EQ(a.particles().x[i][k], b.particles().x[i][k]) << "particle " << i;
+      if (!positions_only) {
+        ASSERT_EQ(a.particles().v[i][k], b.particles().v[i][k]) << "particle " << i;
+      }
+    }
+}
 
 template <int D>
 inline Vec<D> v(double x, double y, double z = 0.0) {

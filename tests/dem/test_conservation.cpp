@@ -195,8 +195,7 @@ TEST(Threads, OneAndTwoAgree) {
     auto a = settle_bed<2>(ListMode::Full, 1, 1500);
     auto b = settle_bed<2>(ListMode::Full, 2, 1500);
     EXPECT_GT(a.contact_stats().contacts, 20u) << "the test needs contacts";
-    for (std::size_t i = 0; i < a.size(); ++i)
-      for (int k = 0; k < 2; ++k) ASSERT_EQ(a.particles().x[i][k], b.particles().x[i][k]);
+    ASSERT_NO_FATAL_FAILURE(expect_identical_state(a, b, true));
   }
   for (int dim : {2, 3}) {
     double worst = 0;
@@ -232,9 +231,5 @@ TEST(Checkpoint, RestartIsBitIdentical) {
     b.step();
   }
   EXPECT_EQ(a.time(), b.time());
-  for (std::size_t i = 0; i < a.size(); ++i)
-    for (int k = 0; k < 2; ++k) {
-      ASSERT_EQ(a.particles().x[i][k], b.particles().x[i][k]);
-      ASSERT_EQ(a.particles().v[i][k], b.particles().v[i][k]);
-    }
+  ASSERT_NO_FATAL_FAILURE(expect_identical_state(a, b));
 }

@@ -197,8 +197,7 @@ TEST(Periodic, OneAndTwoThreadsAgree) {
     c.step();
     d.step();
   }
-  for (std::size_t i = 0; i < a.size(); ++i)
-    for (int k = 0; k < 3; ++k) ASSERT_EQ(a.particles().x[i][k], b.particles().x[i][k]);
+  ASSERT_NO_FATAL_FAILURE(expect_identical_state(a, b, true));
   double worst = 0.0;
   for (std::size_t i = 0; i < c.size(); ++i) {
     Vec<3> e = c.particles().x[i] - d.particles().x[d.index_of(c.particles().id[i])];
@@ -229,11 +228,7 @@ TEST(Periodic, RestartIsBitIdentical) {
     b.step();
   }
   EXPECT_EQ(a.time(), b.time());
-  for (std::size_t i = 0; i < a.size(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      ASSERT_EQ(a.particles().x[i][k], b.particles().x[i][k]);
-      ASSERT_EQ(a.particles().v[i][k], b.particles().v[i][k]);
-    }
+  ASSERT_NO_FATAL_FAILURE(expect_identical_state(a, b));
   auto other = slab_bed(ListMode::Half, 1);
   other.settings().periodic.set(2, 0.0, 0.011);
   std::istringstream in(bytes);
