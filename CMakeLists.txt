@@ -37,12 +37,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark QUIET)
 
-# Version and git commit, baked into the binary for summary.json and --version.
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE GRANFLOW_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT GRANFLOW_GIT_COMMIT)
-  set(GRANFLOW_GIT_COMMIT "unknown")
-endif()
+# The version, baked into the binary for summary.json and --version; the git commit is
+# written at build time (below), so an incremental build after a pull names the new one.
 configure_file(src/granflow/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/granflow/core/version.hpp)
 
 # One static library per area, so that an area builds and tests on its own.
@@ -66,6 +62,14 @@ function(granflow_area name)
 endfunction()
 
 granflow_area(core DEPS OpenMP::OpenMP_CXX fmt::fmt)
+set(GRANFLOW_GIT_COMMIT_CPP ${CMAKE_BINARY_DIR}/generated/granflow/core/git_commit.cpp)
+add_custom_target(granflow_git_commit
+                  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${GRANFLOW_GIT_COMMIT_CPP}
+                          -P ${CMAKE_SOURCE_DIR}/cmake/git_commit.cmake
+                  BYPRODUCTS ${GRANFLOW_GIT_COMMIT_CPP}
+                  COMMENT "" VERBATIM)
+target_sources(granflow_core PRIVATE ${GRANFLOW_GIT_COMMIT_CPP})
+add_dependencies(granflow_core granflow_git_commit)
 granflow_area(neighbor DEPS granflow_core)
 granflow_area(geometry DEPS granflow_core)
 granflow_area(config DEPS granflow_core tomlplusplus::tomlplusplus)
