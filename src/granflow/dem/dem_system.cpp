@@ -2,9 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <bit>
 #include <numeric>
 
 #include "granflow/core/error.hpp"
+#include "granflow/dem/contact/contact_lanes.hpp"
 
 namespace granflow::dem {
 
@@ -410,6 +412,159 @@ GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot
     one(__builtin_ctz(todo));
 }
 
+/// Whether any bit of the history is set (−0.0 included, so that skipping the zeroing of
+/// an all-zero history changes nothing).
+template <int D>
+GRANFLOW_DEM_INLINE bool has_bits(const ContactHistory<D>& h) {
+  std::uint64_t any = 0;
+  for (int k = 0; k < D; ++k) any |= std::bit_cast<std::uint64_t>(h.xi[k]);
+  if constexpr (D == 2)
+    any |= std::bit_cast<std::uint64_t>(h.mk);
+  else
+    for (int k = 0; k < 3; ++k) any |= std::bit_cast<std::uint64_t>(h.mk[k]);
+  return any != 0;
+}
+
+template <int D>
+bool DemSystem<D>::uses_lane_contacts() const {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2 && s_.lane_contacts && s_.normal == NormalModel::Hertz && !s_.periodic.any() &&
+         s_.list == ListMode::Half && n_species_ > 0 && species_.size() == p_.size();
+}
+
+template <int D>
+[[gnu::target("avx2")]] void DemSystem<D>::lane_rows(std::int64_t lo, std::int64_t hi, Vec<D>* F,
+                                                     Rot<D>* T) {
+  using lanes::gather;
+  constexpr int W = lanes::kWidth;
+  constexpr int R = lanes::kRotComponents<D>;
+  constexpr std::uint32_t kBlock = 256;  // list entries (and rows) per block
+  LaneScratch& s = lane_scratch_[omp_get_thread_num()];
+  auto rot = [](Rot<D>& a, int c) -> double& {
+    if constexpr (D == 2)
+      return a;
+    else
+      return a[c];
+  };
+  const bool one_material = pair_.size() == 1;  // the parameters are the same in every lane
+  std::int64_t i = lo;
+  while (i < hi) {
+    // 1. The block's touching entries in list order, found without a branch per entry (half
+    //    the list is within the skin but not touching: a coin toss for a branch); the history
+    //    of the others zeroed, as pair_force does.
+    const std::int64_t first = i;
+    std::uint32_t c = 0;
+    do {
+      const std::uint32_t b = offsets_[i], e = offsets_[i + 1];
+      if (s.k.size() < c + (e - b)) {
+        s.k.resize(c + (e - b) + kBlock);
+        s.row.resize(s.k.size());
+      }
+      if (s.row_end.size() < static_cast<std::size_t>(i - first) + 1)
+        s.row_end.resize(i - first + kBlock);
+      const Vec<D> xi = p_.x[i];
+      const std::size_t si = species_[i] * n_species_;
+      for (std::uint32_t k = b; k < e; ++k) {
+        const std::uint32_t j = nbr_[k];
+        const double rs = species_pairs_[si + species_[j]].rs;
+        const bool touch = !(norm2(xi - p_.x[j]) >= rs * rs);
+        s.k[c] = k;
+        s.row[c] = static_cast<std::uint32_t>(i);
+        c += touch;
+        // Zeroed only where not already all zero bits: a store per entry costs more than
+        // reading it, and an open contact with history is rare (a predictable branch).
+        if (static_cast<unsigned>(!touch) & static_cast<unsigned>(has_bits(hist_[k])))
+          hist_[k] = ContactHistory<D>{};
+      }
+      s.row_end[i - first] = c;
+      ++i;
+    } while (i < hi && offsets_[i + 1] - offsets_[first] <= kBlock && i - first < kBlock);
+    if (s.f.size() < c) {
+      s.f.resize(c + kBlock);
+      s.ti.resize(c + kBlock);
+      s.tj.resize(c + kBlock);
+    }
+    // 2. Four at a time; the last group repeats its last contact in the spare lanes and keeps
+    //    only its own results.
+    for (std::uint32_t g = 0; g < c; g += W) {
+      std::uint32_t row_of[W];
+      std::uint32_t kk[W], jj[W];
+      const SpeciesPair* sp[W];
+      const PairParams* pp[W];
+      for (int l = 0; l < W; ++l) {
+        const std::uint32_t q = std::min(g + l, c - 1);
+        row_of[l] = s.row[q];
+        kk[l] = s.k[q];
+        jj[l] = nbr_[kk[l]];
+        sp[l] = &species_pairs_[species_[row_of[l]] * n_species_ + species_[jj[l]]];
+        pp[l] = one_material ? &pair_[0] : &pair_[sp[l]->pair_index];
+      }
+      lanes::PairInput<D> in;
+      for (int a = 0; a < D; ++a) {
+        in.d[a] = gather([&](int l) { return p_.x[row_of[l]][a] - p_.x[jj[l]][a]; });
+        in.vi[a] = gather([&](int l) { return p_.v[row_of[l]][a]; });
+        in.vj[a] = gather([&](int l) { return p_.v[jj[l]][a]; });
+        in.xi[a] = gather([&](int l) { return hist_[kk[l]].xi[a]; });
+      }
+      for (int a = 0; a < R; ++a) {
+        in.wi[a] = gather([&](int l) { return rot(p_.w[row_of[l]], a); });
+        in.wj[a] = gather([&](int l) { return rot(p_.w[jj[l]], a); });
+        in.mk[a] = gather([&](int l) { return rot(hist_[kk[l]].mk, a); });
+      }
+      in.ri = gather([&](int l) { return p_.r[row_of[l]]; });
+      in.rj = gather([&](int l) { return p_.r[jj[l]]; });
+      in.rs = gather([&](int l) { return sp[l]->rs; });
+      in.r_eff = gather([&](int l) { return sp[l]->r_eff; });
+      in.m_eff = gather([&](int l) { return sp[l]->m_eff; });
+      in.i_r = gather([&](int l) { return sp[l]->i_r; });
+      if (one_material) {
+        in.set_params(pair_[0]);
+      } else {
+        in.e_star = gather([&](int l) { return pp[l]->hertz.e_star; });
+        in.g_star = gather([&](int l) { return pp[l]->hertz.g_star; });
+        in.damp_n = gather([&](int l) { return pp[l]->hertz.damp_n; });
+        in.damp_t = gather([&](int l) { return pp[l]->hertz.damp_t; });
+        in.mu = gather([&](int l) { return pp[l]->tangential.mu; });
+        in.mu_r = gather([&](int l) { return pp[l]->rolling.mu_r; });
+        in.eta_r = gather([&](int l) { return pp[l]->rolling.eta_r; });
+        in.clamp = lanes::Mask{pp[0]->hertz.clamp ? -1LL : 0LL, pp[1]->hertz.clamp ? -1LL : 0LL,
+                               pp[2]->hertz.clamp ? -1LL : 0LL, pp[3]->hertz.clamp ? -1LL : 0LL};
+      }
+      lanes::PairOutput<D> out;
+      lanes::hertz_pair<D>(in, s_.time_step, out);
+      const int valid = static_cast<int>(std::min<std::uint32_t>(W, c - g));
+      for (int l = 0; l < valid; ++l) {
+        ContactHistory<D>& h = hist_[kk[l]];
+        for (int a = 0; a < D; ++a) {
+          h.xi[a] = in.xi[a][l];
+          s.f[g + l][a] = out.f[a][l];
+        }
+        for (int a = 0; a < R; ++a) {
+          rot(h.mk, a) = in.mk[a][l];
+          rot(s.ti[g + l], a) = out.ti[a][l];
+          rot(s.tj[g + l], a) = out.tj[a][l];
+        }
+      }
+    }
+    // 3. Summed row by row in list order, as the scalar loop does.
+    std::uint32_t q = 0;
+    for (std::int64_t r = first; r < i; ++r) {
+      Vec<D> fi{};
+      Rot<D> ti{};
+      for (; q < s.row_end[r - first]; ++q) {
+        const std::uint32_t j = nbr_[s.k[q]];
+        fi += s.f[q];
+        ti += s.ti[q];
+        F[j] -= s.f[q];
+        T[j] += s.tj[q];
+      }
+      wall_forces<HertzNormal>(r, fi, ti);
+      F[r] += fi;
+      T[r] += ti;
+    }
+  }
+}
+
 template <int D>
 bool DemSystem<D>::compute_forces(bool kick) {
   const bool periodic = s_.periodic.any();
@@ -454,9 +609,16 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
     }
     return false;  // other rows still read v_i and ω_i: kick afterwards
   }
+  constexpr bool kLaneLaw = std::is_same_v<Law, HertzNormal> && !Periodic && Species;
+  const bool lanes = kLaneLaw && uses_lane_contacts();
+  if (lanes) lane_scratch_.resize(nt);
   if (nt == 1) {
     std::fill(p_.f.begin(), p_.f.end(), Vec<D>{});
     std::fill(p_.t.begin(), p_.t.end(), Rot<D>{});
+    if (lanes) {
+      lane_rows(0, ni, p_.f.data(), p_.t.data());
+      return false;
+    }
     for (std::size_t i = 0; i < n; ++i) {
       Vec<D> fi{};
       Rot<D> ti{};
@@ -487,24 +649,32 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
     Rot<D>* tb = t_tl_.data() + n * tid;
     std::fill(fb, fb + n, Vec<D>{});
     std::fill(tb, tb + n, Rot<D>{});
+    if (lanes) {
+      // The rows of schedule(static): contiguous, the first ni % nt threads one row more.
+      const std::int64_t q = ni / nt, rem = ni % nt;
+      const std::int64_t lo = tid * q + std::min<std::int64_t>(tid, rem);
+      lane_rows(lo, lo + q + (tid < rem ? 1 : 0), fb, tb);
+#pragma omp barrier
+    } else {
 #pragma omp for schedule(static)
-    for (std::int64_t i = 0; i < ni; ++i) {
-      Vec<D> fi{};
-      Rot<D> ti{};
-      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
-        const std::uint32_t j = nbr_[k];
-        Vec<D> f;
-        Rot<D> a, b;
-        if (pair_force<Law, Periodic, Species>(i, j, hist_[k], f, a, b)) {
-          fi += f;
-          ti += a;
-          fb[j] -= f;
-          tb[j] += b;
+      for (std::int64_t i = 0; i < ni; ++i) {
+        Vec<D> fi{};
+        Rot<D> ti{};
+        for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+          const std::uint32_t j = nbr_[k];
+          Vec<D> f;
+          Rot<D> a, b;
+          if (pair_force<Law, Periodic, Species>(i, j, hist_[k], f, a, b)) {
+            fi += f;
+            ti += a;
+            fb[j] -= f;
+            tb[j] += b;
+          }
         }
+        wall_forces<Law>(i, fi, ti);
+        fb[i] += fi;
+        tb[i] += ti;
       }
-      wall_forces<Law>(i, fi, ti);
-      fb[i] += fi;
-      tb[i] += ti;
     }
 #pragma omp for schedule(static)
     for (std::int64_t i = 0; i < ni; ++i) {

@@ -70,6 +70,9 @@ struct DemSettings {
   double rod_length = 0.05;      // 2D only: disk = rod of this length
   double viscous_damping = 0.0;  // 1/s; a global drag −c v, used only while packing
   PeriodicBox<D> periodic;       // periodic axes and their [lo, hi) (none by default)
+  // Hertz contacts four at a time with AVX2 where the CPU has it (contact/contact_lanes.hpp);
+  // bit-identical to one at a time, so this only exists to compare the two.
+  bool lane_contacts = true;
 };
 
 struct ContactStats {
@@ -177,6 +180,10 @@ class DemSystem {
     return wall_hist_[i * walls_.count() + w];
   }
   ContactStats contact_stats() const;
+  /// Whether the force loop computes four contacts at a time (contact/contact_lanes.hpp): an
+  /// AVX2 CPU, settings().lane_contacts, Hertz, a half list, no periodic axis, and the species
+  /// table (at most 64 kinds of particle).
+  bool uses_lane_contacts() const;
   double kinetic_energy() const;
   double rotational_energy() const;
   double potential_energy() const;  // −Σ m g·x
@@ -214,6 +221,9 @@ class DemSystem {
                   Rot<D>& tj) const;
   template <class Law>
   void wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t);
+  /// Rows [lo, hi) of the half-list Hertz loop with the species table, four touching contacts
+  /// at a time, their forces added to F and T in the scalar loop's order (walls included).
+  [[gnu::target("avx2")]] void lane_rows(std::int64_t lo, std::int64_t hi, Vec<D>* F, Rot<D>* T);
   int threads() const {
     if (p_.size() < s_.parallel_min_particles) return 1;
     return s_.threads > 0 ? s_.threads : omp_get_max_threads();
@@ -273,6 +283,13 @@ class DemSystem {
   std::vector<std::size_t> species_rep_;
   std::size_t n_species_ = 0;
 
+  // Per-thread scratch of lane_rows: a block's touching entries, row ends and results.
+  struct LaneScratch {
+    std::vector<std::uint32_t> k, row, row_end;  // touching entries, their rows, row ends
+    std::vector<Vec<D>> f;
+    std::vector<Rot<D>> ti, tj;
+  };
+  std::vector<LaneScratch> lane_scratch_;
   // Per-thread force buffers (Half list, several threads) and permutation scratch.
   std::vector<Vec<D>> f_tl_;
   std::vector<Rot<D>> t_tl_;
