@@ -429,22 +429,24 @@ template <int D>
 bool DemSystem<D>::uses_lane_contacts() const {
   static const bool avx2 = __builtin_cpu_supports("avx2");
   return avx2 && s_.lane_contacts && s_.normal == NormalModel::Hertz && !s_.periodic.any() &&
-         s_.list == ListMode::Half && n_species_ > 0 && species_.size() == p_.size();
+         s_.list == ListMode::Half && n_species_ > 0 && species_.size() == p_.size() &&
+         walls_.count() <= 32;
 }
 
 template <int D>
 [[gnu::target("avx2")]] void DemSystem<D>::lane_rows(std::int64_t lo, std::int64_t hi, Vec<D>* F,
                                                      Rot<D>* T) {
   using lanes::gather;
+  using lanes::Real;
   constexpr int W = lanes::kWidth;
   constexpr int R = lanes::kRotComponents<D>;
   constexpr std::uint32_t kBlock = 256;  // list entries (and rows) per block
   LaneScratch& s = lane_scratch_[omp_get_thread_num()];
-  auto rot = [](Rot<D>& a, int c) -> double& {
+  auto rot = [](auto& a, int c) -> decltype(auto) {  // component c of a rotation
     if constexpr (D == 2)
-      return a;
+      return (a);
     else
-      return a[c];
+      return (a[c]);
   };
   const bool one_material = pair_.size() == 1;  // the parameters are the same in every lane
   std::int64_t i = lo;
@@ -517,19 +519,10 @@ template <int D>
       in.r_eff = gather([&](int l) { return sp[l]->r_eff; });
       in.m_eff = gather([&](int l) { return sp[l]->m_eff; });
       in.i_r = gather([&](int l) { return sp[l]->i_r; });
-      if (one_material) {
+      if (one_material)
         in.set_params(pair_[0]);
-      } else {
-        in.e_star = gather([&](int l) { return pp[l]->hertz.e_star; });
-        in.g_star = gather([&](int l) { return pp[l]->hertz.g_star; });
-        in.damp_n = gather([&](int l) { return pp[l]->hertz.damp_n; });
-        in.damp_t = gather([&](int l) { return pp[l]->hertz.damp_t; });
-        in.mu = gather([&](int l) { return pp[l]->tangential.mu; });
-        in.mu_r = gather([&](int l) { return pp[l]->rolling.mu_r; });
-        in.eta_r = gather([&](int l) { return pp[l]->rolling.eta_r; });
-        in.clamp = lanes::Mask{pp[0]->hertz.clamp ? -1LL : 0LL, pp[1]->hertz.clamp ? -1LL : 0LL,
-                               pp[2]->hertz.clamp ? -1LL : 0LL, pp[3]->hertz.clamp ? -1LL : 0LL};
-      }
+      else
+        in.set_params(pp);
       lanes::PairOutput<D> out;
       lanes::hertz_pair<D>(in, s_.time_step, out);
       const int valid = static_cast<int>(std::min<std::uint32_t>(W, c - g));
@@ -546,8 +539,87 @@ template <int D>
         }
       }
     }
-    // 3. Summed row by row in list order, as the scalar loop does.
-    std::uint32_t q = 0;
+    // 3. The walls of the block's rows: the touching ones listed in wall_forces' order (the
+    //    history of the others zeroed), then four at a time.
+    const int nw = walls_.count();
+    const std::uint32_t all = nw == 32 ? ~std::uint32_t{0} : (std::uint32_t{1} << nw) - 1;
+    const std::size_t most = static_cast<std::size_t>(i - first) * nw;
+    if (s.wall_row.size() < most) {
+      s.wall_row.resize(most);
+      s.wall_id.resize(most);
+      s.wall_contact.resize(most);
+      s.wall_f.resize(most);
+      s.wall_t.resize(most);
+    }
+    if (s.wall_end.size() < static_cast<std::size_t>(i - first)) s.wall_end.resize(i - first);
+    std::uint32_t cw = 0;
+    for (std::int64_t r = first; r < i; ++r) {
+      for (std::uint32_t todo = (wall_mask_[r] | always_walls_) & all; todo != 0;
+           todo &= todo - 1) {
+        const int w = __builtin_ctz(todo);
+        if (!walls_.query(w, p_.x[r], p_.r[r], time_, s.wall_contact[cw])) {
+          wall_hist_[r * nw + w] = ContactHistory<D>{};
+          continue;
+        }
+        s.wall_row[cw] = static_cast<std::uint32_t>(r);
+        s.wall_id[cw] = static_cast<std::uint32_t>(w);
+        ++cw;
+      }
+      s.wall_end[r - first] = cw;
+    }
+    const bool one_wall_material = wall_.size() == 1;
+    for (std::uint32_t g = 0; g < cw; g += W) {
+      std::uint32_t rr[W];
+      const WallContact<D>* wc[W];
+      ContactHistory<D>* hh[W];
+      for (int l = 0; l < W; ++l) {
+        const std::uint32_t q = std::min(g + l, cw - 1);
+        rr[l] = s.wall_row[q];
+        wc[l] = &s.wall_contact[q];
+        hh[l] = &wall_hist_[rr[l] * nw + s.wall_id[q]];
+      }
+      lanes::PairInput<D> in;
+      Real n[D];
+      for (int a = 0; a < D; ++a) {
+        n[a] = gather([&](int l) { return wc[l]->normal[a]; });
+        in.vi[a] = gather([&](int l) { return p_.v[rr[l]][a]; });
+        in.vj[a] = gather([&](int l) { return wc[l]->velocity[a]; });
+        in.xi[a] = gather([&](int l) { return hh[l]->xi[a]; });
+      }
+      for (int a = 0; a < R; ++a) {
+        in.wi[a] = gather([&](int l) { return rot(p_.w[rr[l]], a); });
+        in.wj[a] = gather([&](int l) { return rot(wc[l]->omega, a); });
+        in.mk[a] = gather([&](int l) { return rot(hh[l]->mk, a); });
+      }
+      const Real distance = gather([&](int l) { return wc[l]->distance; });
+      in.ri = gather([&](int l) { return p_.r[rr[l]]; });
+      in.rj = lanes::splat(0.0);
+      in.r_eff = in.ri;
+      in.m_eff = gather([&](int l) { return p_.m[rr[l]]; });
+      in.i_r = gather([&](int l) { return 1.0 / p_.inv_roll[rr[l]]; });
+      if (one_wall_material) {
+        in.set_params(wall_[0]);
+      } else {
+        const PairParams* pp[W];
+        for (int l = 0; l < W; ++l) pp[l] = &wall_[p_.mat[rr[l]]];
+        in.set_params(pp);
+      }
+      lanes::PairOutput<D> out;
+      lanes::hertz_wall<D>(in, n, distance, s_.time_step, out);
+      const int valid = static_cast<int>(std::min<std::uint32_t>(W, cw - g));
+      for (int l = 0; l < valid; ++l) {
+        for (int a = 0; a < D; ++a) {
+          hh[l]->xi[a] = in.xi[a][l];
+          s.wall_f[g + l][a] = out.f[a][l];
+        }
+        for (int a = 0; a < R; ++a) {
+          rot(hh[l]->mk, a) = in.mk[a][l];
+          rot(s.wall_t[g + l], a) = out.ti[a][l];
+        }
+      }
+    }
+    // 4. Summed row by row in list order, then the walls in order, as the scalar loop does.
+    std::uint32_t q = 0, qw = 0;
     for (std::int64_t r = first; r < i; ++r) {
       Vec<D> fi{};
       Rot<D> ti{};
@@ -558,7 +630,10 @@ template <int D>
         F[j] -= s.f[q];
         T[j] += s.tj[q];
       }
-      wall_forces<HertzNormal>(r, fi, ti);
+      for (; qw < s.wall_end[r - first]; ++qw) {
+        fi += s.wall_f[qw];
+        ti += s.wall_t[qw];
+      }
       F[r] += fi;
       T[r] += ti;
     }

@@ -288,6 +288,11 @@ class DemSystem {
     std::vector<std::uint32_t> k, row, row_end;  // touching entries, their rows, row ends
     std::vector<Vec<D>> f;
     std::vector<Rot<D>> ti, tj;
+    // The block's touching walls, in wall_forces' order: row, wall, geometry, results.
+    std::vector<std::uint32_t> wall_row, wall_id, wall_end;
+    std::vector<WallContact<D>> wall_contact;
+    std::vector<Vec<D>> wall_f;
+    std::vector<Rot<D>> wall_t;
   };
   std::vector<LaneScratch> lane_scratch_;
   // Per-thread force buffers (Half list, several threads) and permutation scratch.

@@ -67,6 +67,18 @@ struct PairInput {
     const long long c = p.hertz.clamp ? -1LL : 0LL;
     clamp = Mask{c, c, c, c};
   }
+  /// Lane l's PairParams from p[l].
+  GRANFLOW_LANES void set_params(const PairParams* const (&p)[kWidth]) {
+    e_star = gather([&](int l) { return p[l]->hertz.e_star; });
+    g_star = gather([&](int l) { return p[l]->hertz.g_star; });
+    damp_n = gather([&](int l) { return p[l]->hertz.damp_n; });
+    damp_t = gather([&](int l) { return p[l]->hertz.damp_t; });
+    mu = gather([&](int l) { return p[l]->tangential.mu; });
+    mu_r = gather([&](int l) { return p[l]->rolling.mu_r; });
+    eta_r = gather([&](int l) { return p[l]->rolling.eta_r; });
+    auto c = [&](int l) { return p[l]->hertz.clamp ? -1LL : 0LL; };
+    clamp = Mask{c(0), c(1), c(2), c(3)};
+  }
 };
 
 template <int D>
@@ -83,13 +95,29 @@ GRANFLOW_LANES Real dot(const Real (&a)[D], const Real (&b)[D]) {
   return s;
 }
 
-/// Four touching contacts (δ > 0 in every lane): the forces and torques, and the updated
-/// history. Mirrors pair_force + resolve_contact<HertzNormal> + MindlinTangential +
-/// EpsdRolling line by line.
+/// arm × n for a spin-like arm (ω ẑ × n in 2D), as core/vec.hpp's cross.
+template <int D>
+GRANFLOW_LANES void spin_cross(const Real (&arm)[kRotComponents<D>], const Real (&n)[D],
+                               Real (&out)[D]) {
+  if constexpr (D == 2) {
+    out[0] = -arm[0] * n[1];
+    out[1] = arm[0] * n[0];
+  } else {
+    out[0] = arm[1] * n[2] - arm[2] * n[1];
+    out[1] = arm[2] * n[0] - arm[0] * n[2];
+    out[2] = arm[0] * n[1] - arm[1] * n[0];
+  }
+}
+
+template <int D>
+GRANFLOW_LANES void resolve(PairInput<D>& in, const Real (&n)[D], Real delta, const Real (&vrel)[D],
+                            const Real (&wrel)[kRotComponents<D>], double dt, PairOutput<D>& out);
+
+/// Four touching particle pairs (δ > 0 in every lane): the forces and torques, and the updated
+/// history. Mirrors DemSystem::pair_force line by line.
 template <int D>
 GRANFLOW_LANES void hertz_pair(PairInput<D>& in, double dt, PairOutput<D>& out) {
   constexpr int R = kRotComponents<D>;
-  const Real zero = splat(0.0);
   const Real dist = sqrt(dot<D>(in.d, in.d));
   const Real inv = 1.0 / dist;
   Real n[D];
@@ -97,20 +125,37 @@ GRANFLOW_LANES void hertz_pair(PairInput<D>& in, double dt, PairOutput<D>& out) 
   // v_rel = v_i − v_j − (R_i ω_i + R_j ω_j) × n
   Real arm[R], vrel[D];
   for (int k = 0; k < R; ++k) arm[k] = in.wi[k] * in.ri + in.wj[k] * in.rj;
-  Real rot_n[D];  // arm × n
-  if constexpr (D == 2) {
-    rot_n[0] = -arm[0] * n[1];
-    rot_n[1] = arm[0] * n[0];
-  } else {
-    rot_n[0] = arm[1] * n[2] - arm[2] * n[1];
-    rot_n[1] = arm[2] * n[0] - arm[0] * n[2];
-    rot_n[2] = arm[0] * n[1] - arm[1] * n[0];
-  }
+  Real rot_n[D];
+  spin_cross<D>(arm, n, rot_n);
   for (int k = 0; k < D; ++k) vrel[k] = in.vi[k] - in.vj[k] - rot_n[k];
   Real wrel[R];
   for (int k = 0; k < R; ++k) wrel[k] = in.wi[k] - in.wj[k];
   const Real delta = in.rs - dist;
+  resolve<D>(in, n, delta, vrel, wrel, dt, out);
+}
 
+/// Four touching particle–wall contacts: the wall's normal n, its distance from the centre
+/// and its velocity and spin at the contact in place of particle j. Mirrors
+/// DemSystem::wall_forces (R* = R_i, m* = m_i).
+template <int D>
+GRANFLOW_LANES void hertz_wall(PairInput<D>& in, const Real (&n)[D], Real distance, double dt,
+                               PairOutput<D>& out) {
+  constexpr int R = kRotComponents<D>;
+  Real arm[R], rot_n[D], vrel[D], wrel[R];
+  for (int k = 0; k < R; ++k) arm[k] = in.wi[k] * in.ri;
+  spin_cross<D>(arm, n, rot_n);
+  for (int k = 0; k < D; ++k) vrel[k] = in.vi[k] - in.vj[k] - rot_n[k];
+  for (int k = 0; k < R; ++k) wrel[k] = in.wi[k] - in.wj[k];
+  resolve<D>(in, n, in.ri - distance, vrel, wrel, dt, out);
+}
+
+/// resolve_contact<HertzNormal> + MindlinTangential + EpsdRolling, and the torques on i and
+/// j with each particle's own lever arm (PHYSICS.md §1 erratum).
+template <int D>
+GRANFLOW_LANES void resolve(PairInput<D>& in, const Real (&n)[D], Real delta, const Real (&vrel)[D],
+                            const Real (&wrel)[kRotComponents<D>], double dt, PairOutput<D>& out) {
+  constexpr int R = kRotComponents<D>;
+  const Real zero = splat(0.0);
   // resolve_contact: normal and tangential relative velocity.
   const Real vn = dot<D>(vrel, n);
   Real vt[D];
