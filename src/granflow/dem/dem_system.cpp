@@ -382,8 +382,8 @@ void DemSystem<D>::update_species() {
 }
 
 template <int D>
-template <class Law>
-GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t) {
+template <class F>
+GRANFLOW_DEM_INLINE void DemSystem<D>::for_each_touching_wall(std::size_t i, F&& f) {
   const int nw = walls_.count();
   auto one = [&](int w) GRANFLOW_DEM_INLINE_LAMBDA {
     ContactHistory<D>& h = wall_hist_[i * nw + w];
@@ -392,15 +392,7 @@ GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot
       h = ContactHistory<D>{};
       return;
     }
-    const double ri = p_.r[i];
-    // The wall's velocity at the contact point enters v_rel (R_j ω_j of a particle).
-    const Vec<D> vrel = p_.v[i] - c.velocity - cross(ri * p_.w[i], c.normal);
-    const Rot<D> wrel = p_.w[i] - c.omega;
-    const ContactForce<D> cf =
-        resolve_contact<Law, D>(wall_[p_.mat[i]], c.normal, ri - c.distance, vrel, wrel, ri,
-                                p_.m[i], 1.0 / p_.inv_roll[i], s_.time_step, h);
-    f += cf.force;
-    t += -ri * cross(c.normal, cf.ft) + cf.roll;
+    f(w, c, h);
   };
   if (nw > 32) {
     for (int w = 0; w < nw; ++w) one(w);
@@ -410,6 +402,45 @@ GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot
   const std::uint32_t all = nw == 32 ? ~std::uint32_t{0} : (std::uint32_t{1} << nw) - 1;
   for (std::uint32_t todo = (wall_mask_[i] | always_walls_) & all; todo != 0; todo &= todo - 1)
     one(__builtin_ctz(todo));
+}
+
+template <int D>
+template <class Law>
+GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t) {
+  for_each_touching_wall(i, [&](int, const WallContact<D>& c, ContactHistory<D>& h) {
+    const double ri = p_.r[i];
+    // The wall's velocity at the contact point enters v_rel (R_j ω_j of a particle).
+    const Vec<D> vrel = p_.v[i] - c.velocity - cross(ri * p_.w[i], c.normal);
+    const Rot<D> wrel = p_.w[i] - c.omega;
+    const ContactForce<D> cf =
+        resolve_contact<Law, D>(wall_[p_.mat[i]], c.normal, ri - c.distance, vrel, wrel, ri,
+                                p_.m[i], 1.0 / p_.inv_roll[i], s_.time_step, h);
+    f += cf.force;
+    t += -ri * cross(c.normal, cf.ft) + cf.roll;
+  });
+}
+
+template <int D>
+template <class Law, bool Periodic, bool Species>
+void DemSystem<D>::scalar_rows(std::int64_t lo, std::int64_t hi, Vec<D>* F, Rot<D>* T) {
+  for (std::int64_t i = lo; i < hi; ++i) {
+    Vec<D> fi{};
+    Rot<D> ti{};
+    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+      const std::uint32_t j = nbr_[k];
+      Vec<D> f;
+      Rot<D> a, b;
+      if (pair_force<Law, Periodic, Species>(i, j, hist_[k], f, a, b)) {
+        fi += f;
+        ti += a;
+        F[j] -= f;
+        T[j] += b;
+      }
+    }
+    wall_forces<Law>(i, fi, ti);
+    F[i] += fi;
+    T[i] += ti;
+  }
 }
 
 /// Whether any bit of the history is set (−0.0 included, so that skipping the zeroing of
@@ -542,7 +573,6 @@ template <int D>
     // 3. The walls of the block's rows: the touching ones listed in wall_forces' order (the
     //    history of the others zeroed), then four at a time.
     const int nw = walls_.count();
-    const std::uint32_t all = nw == 32 ? ~std::uint32_t{0} : (std::uint32_t{1} << nw) - 1;
     const std::size_t most = static_cast<std::size_t>(i - first) * nw;
     if (s.wall_row.size() < most) {
       s.wall_row.resize(most);
@@ -554,17 +584,12 @@ template <int D>
     if (s.wall_end.size() < static_cast<std::size_t>(i - first)) s.wall_end.resize(i - first);
     std::uint32_t cw = 0;
     for (std::int64_t r = first; r < i; ++r) {
-      for (std::uint32_t todo = (wall_mask_[r] | always_walls_) & all; todo != 0;
-           todo &= todo - 1) {
-        const int w = __builtin_ctz(todo);
-        if (!walls_.query(w, p_.x[r], p_.r[r], time_, s.wall_contact[cw])) {
-          wall_hist_[r * nw + w] = ContactHistory<D>{};
-          continue;
-        }
+      for_each_touching_wall(r, [&](int w, const WallContact<D>& c, ContactHistory<D>&) {
         s.wall_row[cw] = static_cast<std::uint32_t>(r);
         s.wall_id[cw] = static_cast<std::uint32_t>(w);
+        s.wall_contact[cw] = c;
         ++cw;
-      }
+      });
       s.wall_end[r - first] = cw;
     }
     const bool one_wall_material = wall_.size() == 1;
@@ -687,31 +712,17 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
   constexpr bool kLaneLaw = std::is_same_v<Law, HertzNormal> && !Periodic && Species;
   const bool lanes = kLaneLaw && uses_lane_contacts();
   if (lanes) lane_scratch_.resize(nt);
+  // Rows [lo, hi) of the half list, their forces added to F and T.
+  auto rows = [&](std::int64_t lo, std::int64_t hi, Vec<D>* F, Rot<D>* T) {
+    if (lanes)
+      lane_rows(lo, hi, F, T);
+    else
+      scalar_rows<Law, Periodic, Species>(lo, hi, F, T);
+  };
   if (nt == 1) {
     std::fill(p_.f.begin(), p_.f.end(), Vec<D>{});
     std::fill(p_.t.begin(), p_.t.end(), Rot<D>{});
-    if (lanes) {
-      lane_rows(0, ni, p_.f.data(), p_.t.data());
-      return false;
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      Vec<D> fi{};
-      Rot<D> ti{};
-      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
-        const std::uint32_t j = nbr_[k];
-        Vec<D> f;
-        Rot<D> a, b;
-        if (pair_force<Law, Periodic, Species>(i, j, hist_[k], f, a, b)) {
-          fi += f;
-          ti += a;
-          p_.f[j] -= f;
-          p_.t[j] += b;
-        }
-      }
-      wall_forces<Law>(i, fi, ti);
-      p_.f[i] += fi;
-      p_.t[i] += ti;
-    }
+    rows(0, ni, p_.f.data(), p_.t.data());
     return false;  // p_.f[j] of a later row j may still change: kick afterwards
   }
   // Half list on several threads: each thread accumulates into its own buffer.
@@ -724,33 +735,11 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
     Rot<D>* tb = t_tl_.data() + n * tid;
     std::fill(fb, fb + n, Vec<D>{});
     std::fill(tb, tb + n, Rot<D>{});
-    if (lanes) {
-      // The rows of schedule(static): contiguous, the first ni % nt threads one row more.
-      const std::int64_t q = ni / nt, rem = ni % nt;
-      const std::int64_t lo = tid * q + std::min<std::int64_t>(tid, rem);
-      lane_rows(lo, lo + q + (tid < rem ? 1 : 0), fb, tb);
+    // The rows of schedule(static): contiguous, the first ni % nt threads one row more.
+    const std::int64_t q = ni / nt, rem = ni % nt;
+    const std::int64_t lo = tid * q + std::min<std::int64_t>(tid, rem);
+    rows(lo, lo + q + (tid < rem ? 1 : 0), fb, tb);
 #pragma omp barrier
-    } else {
-#pragma omp for schedule(static)
-      for (std::int64_t i = 0; i < ni; ++i) {
-        Vec<D> fi{};
-        Rot<D> ti{};
-        for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
-          const std::uint32_t j = nbr_[k];
-          Vec<D> f;
-          Rot<D> a, b;
-          if (pair_force<Law, Periodic, Species>(i, j, hist_[k], f, a, b)) {
-            fi += f;
-            ti += a;
-            fb[j] -= f;
-            tb[j] += b;
-          }
-        }
-        wall_forces<Law>(i, fi, ti);
-        fb[i] += fi;
-        tb[i] += ti;
-      }
-    }
 #pragma omp for schedule(static)
     for (std::int64_t i = 0; i < ni; ++i) {
       Vec<D> fs{};

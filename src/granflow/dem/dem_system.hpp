@@ -219,8 +219,15 @@ class DemSystem {
   template <class Law, bool Periodic, bool Species>
   bool pair_force(std::size_t i, std::size_t j, ContactHistory<D>& h, Vec<D>& f, Rot<D>& ti,
                   Rot<D>& tj) const;
+  /// Calls f(w, contact, history) for each wall w touching particle i, in wall order (the
+  /// culled ones only); zeroes the history of the walls asked that do not touch.
+  template <class F>
+  void for_each_touching_wall(std::size_t i, F&& f);
   template <class Law>
   void wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t);
+  /// Rows [lo, hi) of the half-list loop one contact at a time, forces added to F and T.
+  template <class Law, bool Periodic, bool Species>
+  void scalar_rows(std::int64_t lo, std::int64_t hi, Vec<D>* F, Rot<D>* T);
   /// Rows [lo, hi) of the half-list Hertz loop with the species table, four touching contacts
   /// at a time, their forces added to F and T in the scalar loop's order (walls included).
   [[gnu::target("avx2")]] void lane_rows(std::int64_t lo, std::int64_t hi, Vec<D>* F, Rot<D>* T);
