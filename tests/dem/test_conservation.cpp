@@ -187,9 +187,9 @@ DemSystem<D> settle_bed(ListMode list, int threads, int steps) {
 }  // namespace
 
 // Threads: with the full list, 1 and 2 threads give bit-identical states (each particle sums its
-// own row in the same order); with the half list and per-thread buffers, the summation order
-// differs, so positions agree to 1e-10 m after 1500 steps (round-off only: over this short
-// run it has not been amplified).
+// own row in the same order); with the half list, several threads sum by chunks of rows with
+// halos (test_threads.cpp), in another order than one thread, so positions agree to 1e-10 m
+// after 1500 steps (round-off only: over this short run it has not been amplified).
 TEST(Threads, OneAndTwoAgree) {
   {
     auto a = settle_bed<2>(ListMode::Full, 1, 1500);

@@ -120,8 +120,16 @@ void DemSystem<D>::reorder() {
   double rmax = 0.0;
   for (double r : p_.r) rmax = std::max(rmax, r);
   grid_.build(p_.x, 2.0 * rmax + s_.skin, s_.periodic);
-  const auto& order = grid_.points_in_cell_order();
-  perm_.assign(order.begin(), order.end());
+  // For the half list on several threads, layers across the longest axis: a row's partners
+  // then lie within about one layer of later rows, which keeps the chunks' halos small
+  // (update_chunks). Otherwise the grid's order, a little faster on one thread (and the full
+  // list then sums in the same order on any number of threads).
+  if (threads() > 1 && s_.list == ListMode::Half) {
+    grid_.points_in_layer_order(perm_);
+  } else {
+    const auto& order = grid_.points_in_cell_order();
+    perm_.assign(order.begin(), order.end());
+  }
   permute(p_.x, perm_, scratch_v_);
   permute(p_.v, perm_, scratch_v_);
   permute(p_.f, perm_, scratch_v_);
@@ -169,7 +177,6 @@ void DemSystem<D>::rebuild() {
   const bool half = s_.list == ListMode::Half;
   const double skin = s_.skin;
   const auto ni = static_cast<std::int64_t>(n);
-  count_.resize(n + 1);
   const bool carry = !old_offsets_.empty();
   // The history of pair (i, j) from the previous list, found by partner id.
   auto carried = [&](std::uint32_t i, std::uint32_t j) GRANFLOW_DEM_INLINE_LAMBDA {
@@ -217,33 +224,58 @@ void DemSystem<D>::rebuild() {
       offsets_[i + 1] = static_cast<std::uint32_t>(nbr_.size());
     }
   } else {
-    // Pass 1: count neighbours within R_i + R_j + skin.
-#pragma omp parallel for num_threads(threads()) schedule(static)
-    for (std::int64_t i = 0; i < ni; ++i) {
-      std::uint32_t c = 0;
-      for_each_partner(static_cast<std::uint32_t>(i), [&](std::uint32_t) { ++c; });
-      count_[i] = c;
-    }
-    for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] = offsets_[i] + count_[i];
-    const std::size_t total = offsets_[n];
-    nbr_.resize(total);
-    nbr_id_.resize(total);
-    hist_.resize(total);
-    // Pass 2: fill, carrying each contact's history over by partner id.
-#pragma omp parallel for num_threads(threads()) schedule(static)
-    for (std::int64_t i = 0; i < ni; ++i) {
-      const auto row = static_cast<std::uint32_t>(i);
-      std::uint32_t k = offsets_[i];
-      for_each_partner(row, [&](std::uint32_t j) {
-        nbr_[k] = j;
-        nbr_id_[k] = p_.id[j];
-        hist_[k] = carried(row, j);
-        ++k;
-      });
+    // Several threads: the chunks of rows (chunk_rows) shared out by the queue, each appended
+    // to its own part in one pass; then the parts copied into place in order (the same list as
+    // one thread builds).
+    const int nt = threads();
+    const std::int64_t nc = chunk_count(ni);
+    list_parts_.resize(nc);
+    chunk_queue_.reset(static_cast<int>(nc), nt);
+#pragma omp parallel num_threads(nt)
+    {
+      const int tid = omp_get_thread_num();
+      for (int c = chunk_queue_.next(tid); c >= 0; c = chunk_queue_.next(tid)) {
+        ListPart& part = list_parts_[c];
+        part.nbr.clear();
+        part.nbr_id.clear();
+        part.hist.clear();
+        for (std::int64_t i = chunk_row(ni, nc, c); i < chunk_row(ni, nc, c + 1); ++i) {
+          const auto row = static_cast<std::uint32_t>(i);
+          for_each_partner(row, [&](std::uint32_t j) {
+            part.nbr.push_back(j);
+            part.nbr_id.push_back(p_.id[j]);
+            part.hist.push_back(carried(row, j));
+          });
+          offsets_[i + 1] = static_cast<std::uint32_t>(part.nbr.size());  // within the part
+        }
+      }
+#pragma omp barrier
+#pragma omp single
+      {
+        std::size_t total = 0;
+        for (ListPart& q : list_parts_) {
+          q.start = total;
+          total += q.nbr.size();
+        }
+        nbr_.resize(total);
+        nbr_id_.resize(total);
+        hist_.resize(total);
+      }
+#pragma omp for schedule(static)
+      for (std::int64_t c = 0; c < nc; ++c) {
+        const ListPart& part = list_parts_[c];
+        const auto start = static_cast<std::uint32_t>(part.start);
+        for (std::int64_t i = chunk_row(ni, nc, c); i < chunk_row(ni, nc, c + 1); ++i)
+          offsets_[i + 1] += start;
+        std::copy(part.nbr.begin(), part.nbr.end(), nbr_.begin() + start);
+        std::copy(part.nbr_id.begin(), part.nbr_id.end(), nbr_id_.begin() + start);
+        std::copy(part.hist.begin(), part.hist.end(), hist_.begin() + start);
+      }
     }
   }
   x_build_.assign(p_.x.begin(), p_.x.end());
   list_valid_ = true;
+  chunks_valid_ = false;
   ++builds_;
   update_wall_mask();
   update_species();
@@ -421,8 +453,8 @@ GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot
 }
 
 template <int D>
-template <class Law, bool Periodic, bool Species>
-void DemSystem<D>::scalar_rows(std::int64_t lo, std::int64_t hi, Vec<D>* F, Rot<D>* T) {
+template <class Law, bool Periodic, bool Species, bool Halo>
+void DemSystem<D>::scalar_rows(std::int64_t lo, std::int64_t hi, const ForceSink& sink) {
   for (std::int64_t i = lo; i < hi; ++i) {
     Vec<D> fi{};
     Rot<D> ti{};
@@ -433,13 +465,12 @@ void DemSystem<D>::scalar_rows(std::int64_t lo, std::int64_t hi, Vec<D>* F, Rot<
       if (pair_force<Law, Periodic, Species>(i, j, hist_[k], f, a, b)) {
         fi += f;
         ti += a;
-        F[j] -= f;
-        T[j] += b;
+        sink.template partner<Halo>(j, f, b);
       }
     }
     wall_forces<Law>(i, fi, ti);
-    F[i] += fi;
-    T[i] += ti;
+    sink.f[i] += fi;
+    sink.t[i] += ti;
   }
 }
 
@@ -465,8 +496,9 @@ bool DemSystem<D>::uses_lane_contacts() const {
 }
 
 template <int D>
-[[gnu::target("avx2")]] void DemSystem<D>::lane_rows(std::int64_t lo, std::int64_t hi, Vec<D>* F,
-                                                     Rot<D>* T) {
+template <bool Halo>
+[[gnu::target("avx2")]] void DemSystem<D>::lane_rows(std::int64_t lo, std::int64_t hi,
+                                                     const ForceSink& sink) {
   using lanes::gather;
   using lanes::Real;
   constexpr int W = lanes::kWidth;
@@ -652,15 +684,14 @@ template <int D>
         const std::uint32_t j = nbr_[s.k[q]];
         fi += s.f[q];
         ti += s.ti[q];
-        F[j] -= s.f[q];
-        T[j] += s.tj[q];
+        sink.template partner<Halo>(j, s.f[q], s.tj[q]);
       }
       for (; qw < s.wall_end[r - first]; ++qw) {
         fi += s.wall_f[qw];
         ti += s.wall_t[qw];
       }
-      F[r] += fi;
-      T[r] += ti;
+      sink.f[r] += fi;
+      sink.t[r] += ti;
     }
   }
 }
@@ -712,48 +743,89 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
   constexpr bool kLaneLaw = std::is_same_v<Law, HertzNormal> && !Periodic && Species;
   const bool lanes = kLaneLaw && uses_lane_contacts();
   if (lanes) lane_scratch_.resize(nt);
-  // Rows [lo, hi) of the half list, their forces added to F and T.
-  auto rows = [&](std::int64_t lo, std::int64_t hi, Vec<D>* F, Rot<D>* T) {
+  // Rows [lo, hi) of the half list, their forces added to `sink`.
+  auto rows = [&]<bool Halo>(std::int64_t lo, std::int64_t hi, const ForceSink& sink) {
     if (lanes)
-      lane_rows(lo, hi, F, T);
+      lane_rows<Halo>(lo, hi, sink);
     else
-      scalar_rows<Law, Periodic, Species>(lo, hi, F, T);
+      scalar_rows<Law, Periodic, Species, Halo>(lo, hi, sink);
   };
   if (nt == 1) {
     std::fill(p_.f.begin(), p_.f.end(), Vec<D>{});
     std::fill(p_.t.begin(), p_.t.end(), Rot<D>{});
-    rows(0, ni, p_.f.data(), p_.t.data());
+    rows.template operator()<false>(0, ni,
+                                    ForceSink{p_.f.data(), p_.t.data(), ni, nullptr, nullptr});
     return false;  // p_.f[j] of a later row j may still change: kick afterwards
   }
-  // Half list on several threads: each thread accumulates into its own buffer.
-  f_tl_.resize(n * nt);
-  t_tl_.resize(n * nt);
+  // Several threads: chunks of rows, each writing its own rows' forces and its reactions on
+  // later rows to its halo; after the barrier each row adds the halos that reach it, in chunk
+  // order. Chunks go to threads by ChunkQueue (a slower core does fewer).
+  if (!chunks_valid_) update_chunks();
+  const int nc = static_cast<int>(chunk_row_.size()) - 1;
+  chunk_queue_.reset(nc, nt);
 #pragma omp parallel num_threads(nt)
   {
     const int tid = omp_get_thread_num();
-    Vec<D>* fb = f_tl_.data() + n * tid;
-    Rot<D>* tb = t_tl_.data() + n * tid;
-    std::fill(fb, fb + n, Vec<D>{});
-    std::fill(tb, tb + n, Rot<D>{});
-    // The rows of schedule(static): contiguous, the first ni % nt threads one row more.
-    const std::int64_t q = ni / nt, rem = ni % nt;
-    const std::int64_t lo = tid * q + std::min<std::int64_t>(tid, rem);
-    rows(lo, lo + q + (tid < rem ? 1 : 0), fb, tb);
+    for (int c = chunk_queue_.next(tid); c >= 0; c = chunk_queue_.next(tid)) {
+      const std::int64_t lo = chunk_row_[c], hi = chunk_row_[c + 1];
+      std::fill(p_.f.begin() + lo, p_.f.begin() + hi, Vec<D>{});
+      std::fill(p_.t.begin() + lo, p_.t.begin() + hi, Rot<D>{});
+      Vec<D>* hf = halo_f_.data() + halo_at_[c];
+      Rot<D>* ht = halo_t_.data() + halo_at_[c];
+      std::fill(hf, halo_f_.data() + halo_at_[c + 1], Vec<D>{});
+      std::fill(ht, halo_t_.data() + halo_at_[c + 1], Rot<D>{});
+      rows.template operator()<true>(lo, hi, ForceSink{p_.f.data(), p_.t.data(), hi, hf, ht});
+    }
 #pragma omp barrier
 #pragma omp for schedule(static)
-    for (std::int64_t i = 0; i < ni; ++i) {
-      Vec<D> fs{};
-      Rot<D> ts{};
-      for (int t = 0; t < nt; ++t) {
-        fs += f_tl_[n * t + i];
-        ts += t_tl_[n * t + i];
+    for (int c = 0; c < nc; ++c) {
+      const std::int64_t lo = chunk_row_[c], hi = chunk_row_[c + 1];
+      for (int u = first_source_[c]; u < c; ++u) {
+        const std::int64_t base = chunk_row_[u + 1] - halo_at_[u];  // row of halo entry 0
+        for (std::int64_t i = lo; i < std::min(hi, chunk_halo_end_[u]); ++i) {
+          p_.f[i] += halo_f_[i - base];
+          p_.t[i] += halo_t_[i - base];
+        }
       }
-      p_.f[i] = fs;
-      p_.t[i] = ts;
-      if (kick) half_kick(i);
+      if (kick)
+        for (std::int64_t i = lo; i < hi; ++i) half_kick(i);
     }
   }
   return kick;
+}
+
+template <int D>
+void DemSystem<D>::update_chunks() {
+  // Chunks of equal rows, small enough for the queue to even out the threads' work, large
+  // enough that a halo (about one layer of cells beyond the chunk) stays a fraction of it.
+  const auto n = static_cast<std::int64_t>(p_.size());
+  const std::int64_t nc = chunk_count(n);
+  chunk_row_.resize(nc + 1);
+  for (std::int64_t c = 0; c <= nc; ++c) chunk_row_[c] = chunk_row(n, nc, c);
+  chunk_halo_end_.resize(nc);
+  for (std::int64_t c = 0; c < nc; ++c) {
+    std::int64_t end = chunk_row_[c + 1];
+    for (std::uint32_t k = offsets_[chunk_row_[c]]; k < offsets_[chunk_row_[c + 1]]; ++k)
+      end = std::max<std::int64_t>(end, std::int64_t{nbr_[k]} + 1);
+    chunk_halo_end_[c] = end;
+  }
+  halo_at_.resize(nc + 1);
+  halo_at_[0] = 0;
+  for (std::int64_t c = 0; c < nc; ++c)
+    halo_at_[c + 1] = halo_at_[c] + (chunk_halo_end_[c] - chunk_row_[c + 1]);
+  halo_f_.resize(halo_at_[nc]);
+  halo_t_.resize(halo_at_[nc]);
+  // The first chunk whose halo reaches chunk c: a binary search in the running maximum of
+  // the halo ends (chunks in between that do not reach it add nothing).
+  std::vector<std::int64_t>& reach = chunk_reach_;
+  reach.resize(nc);
+  for (std::int64_t c = 0; c < nc; ++c)
+    reach[c] = std::max(chunk_halo_end_[c], c > 0 ? reach[c - 1] : std::int64_t{0});
+  first_source_.resize(nc);
+  for (std::int64_t c = 0; c < nc; ++c)
+    first_source_[c] = static_cast<int>(
+        std::upper_bound(reach.begin(), reach.begin() + c, chunk_row_[c]) - reach.begin());
+  chunks_valid_ = true;
 }
 
 template <int D>
@@ -885,10 +957,10 @@ std::size_t DemSystem<D>::memory_bytes() const {
   std::size_t s = b(p_.x) + b(p_.v) + b(p_.f) + b(p_.w) + b(p_.t) + b(p_.r) + b(p_.m) +
                   b(p_.inv_m) + b(p_.inv_i) + b(p_.inv_roll) + b(p_.id) + b(p_.mat);
   s += b(offsets_) + b(nbr_) + b(nbr_id_) + b(old_offsets_) + b(old_nbr_id_) + b(hist_) +
-       b(old_hist_) + b(prev_index_) + b(perm_) + b(count_) + b(x_build_) + b(wall_hist_) +
-       b(f_tl_) + b(t_tl_) + b(scratch_v_) + b(scratch_r_) + b(scratch_d_) + b(scratch_u_) +
-       b(scratch_m_) + b(scratch_h_) + b(wall_mask_) + b(species_) + b(species_pairs_) +
-       b(species_rep_);
+       b(old_hist_) + b(prev_index_) + b(perm_) + b(x_build_) + b(wall_hist_) + b(halo_f_) +
+       b(halo_t_) + b(scratch_v_) + b(scratch_r_) + b(scratch_d_) + b(scratch_u_) + b(scratch_m_) +
+       b(scratch_h_) + b(wall_mask_) + b(species_) + b(species_pairs_) + b(species_rep_);
+  for (const ListPart& q : list_parts_) s += b(q.nbr) + b(q.nbr_id) + b(q.hist);
   return s;
 }
 
@@ -966,6 +1038,7 @@ void DemSystem<D>::load_state(BinaryReader& in) {
     throw RunError("checkpoint does not match the case's walls");
   update_wall_mask();  // a function of the build positions: the same as before the save
   update_species();
+  chunks_valid_ = false;  // remade from the list, as before the save
   if (s_.periodic.any()) {
     in.expect_tag("dem_periodic");
     for (int k = 0; k < D; ++k) {

@@ -9,7 +9,9 @@
 // survives a wrap and any rebuild. Needs a periodic length >= 2 × (largest diameter + skin).
 //
 // Lists: `Half` stores each pair once (row of the lower index) and writes both particles'
-// forces (serial, or per-thread force buffers summed afterwards); `Full` stores each pair in
+// forces (serial, or on several threads by chunks of rows, each with a halo for its reactions
+// on later rows, added in chunk order: the same bits on any number of threads above one);
+// `Full` stores each pair in
 // both rows and each particle sums its own row only. The contact kernel is exactly
 // antisymmetric in (i, j), so the two copies of a contact's history stay exact opposites and
 // a Full-list run is bit-identical for any thread count.
@@ -23,6 +25,7 @@
 #include <vector>
 
 #include "granflow/core/binary_io.hpp"
+#include "granflow/core/chunk_queue.hpp"
 #include "granflow/core/vec.hpp"
 #include "granflow/dem/contact/contact.hpp"
 #include "granflow/dem/particles.hpp"
@@ -225,12 +228,50 @@ class DemSystem {
   void for_each_touching_wall(std::size_t i, F&& f);
   template <class Law>
   void wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t);
-  /// Rows [lo, hi) of the half-list loop one contact at a time, forces added to F and T.
-  template <class Law, bool Periodic, bool Species>
-  void scalar_rows(std::int64_t lo, std::int64_t hi, Vec<D>* F, Rot<D>* T);
+  /// Where a half-list row loop adds forces and torques: rows below `split` (the thread's
+  /// own, and earlier ones on one thread) in f and t, a later thread's rows in its halo, at
+  /// index j − split (update_chunks).
+  struct ForceSink {
+    Vec<D>* f;
+    Rot<D>* t;
+    std::int64_t split;
+    Vec<D>* halo_f;
+    Rot<D>* halo_t;
+    /// The reaction of a pair force on partner j (j > the row): −f and its own torque.
+    /// Without `Halo` (one thread) every row is below `split`.
+    template <bool Halo>
+    GRANFLOW_DEM_INLINE void partner(std::size_t j, const Vec<D>& df, const Rot<D>& dt) const {
+      const auto jj = static_cast<std::int64_t>(j);
+      if (!Halo || jj < split) {
+        f[j] -= df;
+        t[j] += dt;
+      } else {
+        halo_f[jj - split] -= df;
+        halo_t[jj - split] += dt;
+      }
+    }
+  };
+  /// Rows [lo, hi) of the half-list loop one contact at a time, forces added to `sink`.
+  template <class Law, bool Periodic, bool Species, bool Halo>
+  void scalar_rows(std::int64_t lo, std::int64_t hi, const ForceSink& sink);
   /// Rows [lo, hi) of the half-list Hertz loop with the species table, four touching contacts
-  /// at a time, their forces added to F and T in the scalar loop's order (walls included).
-  [[gnu::target("avx2")]] void lane_rows(std::int64_t lo, std::int64_t hi, Vec<D>* F, Rot<D>* T);
+  /// at a time, their forces added to `sink` in the scalar loop's order (walls included).
+  template <bool Halo>
+  [[gnu::target("avx2")]] void lane_rows(std::int64_t lo, std::int64_t hi, const ForceSink& sink);
+  /// The chunks of rows of the half list on several threads and their halos; a function of
+  /// the list alone, so the same after a restart.
+  void update_chunks();
+  /// Threaded loops over rows go by chunks of about kChunkRows rows: small enough for the
+  /// queue to even out the threads' work, large enough that a halo (about one layer of cells,
+  /// reorder) stays a fraction of the chunk.
+  static std::int64_t chunk_count(std::int64_t rows) {
+    constexpr std::int64_t kChunkRows = 512;
+    return std::max<std::int64_t>(1, (rows + kChunkRows / 2) / kChunkRows);
+  }
+  /// The first row of chunk c of `chunks` (c = chunks: one past the last row).
+  static std::int64_t chunk_row(std::int64_t rows, std::int64_t chunks, std::int64_t c) {
+    return rows * c / chunks;
+  }
   int threads() const {
     if (p_.size() < s_.parallel_min_particles) return 1;
     return s_.threads > 0 ? s_.threads : omp_get_max_threads();
@@ -270,7 +311,14 @@ class DemSystem {
   CellGrid<D> grid_;
   std::vector<std::uint32_t> offsets_, nbr_, nbr_id_, old_offsets_, old_nbr_id_;
   std::vector<ContactHistory<D>> hist_, old_hist_;
-  std::vector<std::uint32_t> prev_index_, perm_, count_;
+  std::vector<std::uint32_t> prev_index_, perm_;
+  // The rows of one thread in a threaded list build, before they are copied into place.
+  struct ListPart {
+    std::vector<std::uint32_t> nbr, nbr_id;
+    std::vector<ContactHistory<D>> hist;
+    std::size_t start = 0;
+  };
+  std::vector<ListPart> list_parts_;
   std::vector<Vec<D>> x_build_;
   std::vector<ContactHistory<D>> wall_hist_;  // particle-major, walls_.count() per particle
   // Per particle, bit w: wall w was within R_i + skin of the build position (see
@@ -302,9 +350,18 @@ class DemSystem {
     std::vector<Rot<D>> wall_t;
   };
   std::vector<LaneScratch> lane_scratch_;
-  // Per-thread force buffers (Half list, several threads) and permutation scratch.
-  std::vector<Vec<D>> f_tl_;
-  std::vector<Rot<D>> t_tl_;
+  // Half list on several threads (update_chunks): chunk c is rows [chunk_row_[c],
+  // chunk_row_[c + 1]); it writes their forces itself, and its reactions on later rows, up to
+  // chunk_halo_end_[c], go to its halo (halo_f_ and halo_t_ from halo_at_[c]), added to them
+  // after a barrier in chunk order, from chunk first_source_[c] on. So the sums do not depend on
+  // which thread ran which chunk. chunks_valid_: made for the current list.
+  std::vector<std::int64_t> chunk_row_, chunk_halo_end_, chunk_reach_, halo_at_;
+  std::vector<int> first_source_;
+  std::vector<Vec<D>> halo_f_;
+  std::vector<Rot<D>> halo_t_;
+  bool chunks_valid_ = false;
+  ChunkQueue chunk_queue_;
+  // Permutation scratch.
   std::vector<Vec<D>> scratch_v_;
   std::vector<Rot<D>> scratch_r_;
   std::vector<double> scratch_d_;

@@ -115,6 +115,31 @@ class CellGrid {
 
   /// Point indices in cell order: a locality-preserving permutation for reordering.
   const std::vector<std::uint32_t>& points_in_cell_order() const { return items_; }
+  /// Point indices in cell order with the axes reordered: the axis of fewest cells fastest, that
+  /// of most cells slowest (ties by axis). Neighbours then lie within about one layer of cells
+  /// across the longest axis in this order, fewer points than a layer across another axis.
+  void points_in_layer_order(std::vector<std::uint32_t>& order) const {
+    std::array<int, D> axis;  // fastest first
+    for (int k = 0; k < D; ++k) axis[k] = k;
+    std::stable_sort(axis.begin(), axis.end(), [&](int a, int b) { return dims_[a] < dims_[b]; });
+    auto layered = [&](std::size_t cell) {
+      std::array<std::size_t, D> c;
+      for (int k = 0; k < D; ++k) {
+        c[k] = cell % static_cast<std::size_t>(dims_[k]);
+        cell /= static_cast<std::size_t>(dims_[k]);
+      }
+      std::size_t idx = c[axis[D - 1]];
+      for (int k = D - 2; k >= 0; --k) idx = idx * dims_[axis[k]] + c[axis[k]];
+      return idx;
+    };
+    const std::size_t n = cell_of_.size(), total = cell_count();
+    std::vector<std::uint32_t> start(total + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) ++start[layered(cell_of_[i]) + 1];
+    for (std::size_t c = 0; c < total; ++c) start[c + 1] += start[c];
+    order.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      order[start[layered(cell_of_[i])]++] = static_cast<std::uint32_t>(i);
+  }
   double cell_edge() const { return edge_; }
   std::size_t cell_count() const { return cell_start_.empty() ? 0 : cell_start_.size() - 1; }
 
