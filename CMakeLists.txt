@@ -9,6 +9,9 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 add_compile_options(-Wall -Wextra -Wpedantic)
+# No fused multiply-add contraction where a target attribute makes FMA available (the lane
+# kernels): their results must be the scalar kernel's, bit for bit.
+add_compile_options(-ffp-contract=off)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # GCC 12 reports false -Wrestrict positives inside libstdc++'s std::string concatenation at
   # -O2/-O3 (GCC bug 105651, fixed in GCC 13); our code is not involved.

@@ -13,14 +13,14 @@ const Material kGrain{5.84e6, 0.3, 2700};
 /// A dense bed of two radii (a species table of 2) falling and settling in a box, with a second
 /// material on every third particle when `two_materials` (the per-lane parameter gather).
 template <int D>
-DemSystem<D> bed(bool lanes, int threads, bool two_materials) {
+DemSystem<D> bed(int lane_width, int threads, bool two_materials) {
   ContactSettings c;
   c.friction = 0.4;
   c.rolling_friction = 0.05;
   c.rolling_damping = 0.3;
   c.beta = beta_from_restitution(0.3, "exact");
   auto sys = make_system<D>(kGrain, c, 1e-5, kGrain, NormalModel::Hertz, ListMode::Half, threads);
-  sys.settings().lane_contacts = lanes;
+  sys.settings().lane_width = lane_width;
   sys.settings().gravity = v<D>(0.5, -9.81, 0.2);
   if (two_materials) {
     sys.add_material({2e7, 0.25, 2500});
@@ -63,15 +63,15 @@ DemSystem<D> bed(bool lanes, int threads, bool two_materials) {
 }
 
 template <int D>
-void expect_same_bits(bool two_materials, int threads) {
-  auto a = bed<D>(false, threads, two_materials);
-  auto b = bed<D>(true, threads, two_materials);
+void expect_same_bits(int lane_width, bool two_materials, int threads) {
+  auto a = bed<D>(0, threads, two_materials);
+  auto b = bed<D>(lane_width, threads, two_materials);
   for (int k = 0; k < 1500; ++k) {
     a.step();
     b.step();
   }
-  EXPECT_FALSE(a.uses_lane_contacts());
-  ASSERT_TRUE(b.uses_lane_contacts()) << "the lane kernel should run here";
+  EXPECT_EQ(a.lane_width(), 0);
+  ASSERT_EQ(b.lane_width(), lane_width) << "the lane kernel should run here";
   EXPECT_GT(a.contact_stats().contacts, a.size() / 4) << "the test needs contacts";
   ASSERT_NO_FATAL_FAILURE(expect_identical_state(a, b));
   const auto& pa = a.particles();
@@ -100,16 +100,27 @@ void expect_same_bits(bool two_materials, int threads) {
 }  // namespace
 
 // 1500 steps of a settling bed: positions, velocities, spins and every tangential and rolling
-// spring (pairs and walls) are bit-identical with and without the lane kernel, in 2D and 3D,
-// on 1 and 2 threads, with one material (parameters broadcast) and two (gathered per lane).
-TEST(ContactLanes, BitIdenticalToScalarKernel) {
-  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2: the scalar kernel always runs";
+// spring (pairs and walls) are bit-identical with and without the lane kernel (four lanes with
+// AVX2, eight with AVX-512), in 2D and 3D, on 1 and 2 threads, with one material (parameters
+// broadcast) and two (gathered per lane).
+static void check_width(int lane_width) {
   for (bool two : {false, true})
     for (int threads : {1, 2}) {
       SCOPED_TRACE(testing::Message() << "two materials " << two << ", threads " << threads);
-      ASSERT_NO_FATAL_FAILURE(expect_same_bits<2>(two, threads));
-      ASSERT_NO_FATAL_FAILURE(expect_same_bits<3>(two, threads));
+      ASSERT_NO_FATAL_FAILURE(expect_same_bits<2>(lane_width, two, threads));
+      ASSERT_NO_FATAL_FAILURE(expect_same_bits<3>(lane_width, two, threads));
     }
+}
+
+TEST(ContactLanes, FourLanesBitIdenticalToScalarKernel) {
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2: the scalar kernel always runs";
+  check_width(4);
+}
+
+TEST(ContactLanes, EightLanesBitIdenticalToScalarKernel) {
+  if (!__builtin_cpu_supports("avx512f") || !__builtin_cpu_supports("avx512dq"))
+    GTEST_SKIP() << "no AVX-512: at most four lanes run";
+  check_width(8);
 }
 
 }  // namespace granflow::dem::test

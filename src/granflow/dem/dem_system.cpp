@@ -488,213 +488,37 @@ GRANFLOW_DEM_INLINE bool has_bits(const ContactHistory<D>& h) {
 }
 
 template <int D>
-bool DemSystem<D>::uses_lane_contacts() const {
+int DemSystem<D>::lane_width() const {
   static const bool avx2 = __builtin_cpu_supports("avx2");
-  return avx2 && s_.lane_contacts && s_.normal == NormalModel::Hertz && !s_.periodic.any() &&
-         s_.list == ListMode::Half && n_species_ > 0 && species_.size() == p_.size() &&
-         walls_.count() <= 32;
+  static const bool avx512 =
+      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+  const bool fits = s_.normal == NormalModel::Hertz && !s_.periodic.any() &&
+                    s_.list == ListMode::Half && n_species_ > 0 && species_.size() == p_.size() &&
+                    walls_.count() <= 32;
+  if (!fits) return 0;
+  if (s_.lane_width >= 8 && avx512) return 8;
+  if (s_.lane_width >= 4 && avx2) return 4;
+  return 0;
 }
 
-template <int D>
-template <bool Halo>
-[[gnu::target("avx2")]] void DemSystem<D>::lane_rows(std::int64_t lo, std::int64_t hi,
-                                                     const ForceSink& sink) {
-  using lanes::gather;
-  using lanes::Real;
-  constexpr int W = lanes::kWidth;
-  constexpr int R = lanes::kRotComponents<D>;
-  constexpr std::uint32_t kBlock = 256;  // list entries (and rows) per block
-  LaneScratch& s = lane_scratch_[omp_get_thread_num()];
-  auto rot = [](auto& a, int c) -> decltype(auto) {  // component c of a rotation
-    if constexpr (D == 2)
-      return (a);
-    else
-      return (a[c]);
-  };
-  const bool one_material = pair_.size() == 1;  // the parameters are the same in every lane
-  std::int64_t i = lo;
-  while (i < hi) {
-    // 1. The block's touching entries in list order, found without a branch per entry (half
-    //    the list is within the skin but not touching: a coin toss for a branch); the history
-    //    of the others zeroed, as pair_force does.
-    const std::int64_t first = i;
-    std::uint32_t c = 0;
-    do {
-      const std::uint32_t b = offsets_[i], e = offsets_[i + 1];
-      if (s.k.size() < c + (e - b)) {
-        s.k.resize(c + (e - b) + kBlock);
-        s.row.resize(s.k.size());
-      }
-      if (s.row_end.size() < static_cast<std::size_t>(i - first) + 1)
-        s.row_end.resize(i - first + kBlock);
-      const Vec<D> xi = p_.x[i];
-      const std::size_t si = species_[i] * n_species_;
-      for (std::uint32_t k = b; k < e; ++k) {
-        const std::uint32_t j = nbr_[k];
-        const double rs = species_pairs_[si + species_[j]].rs;
-        const bool touch = !(norm2(xi - p_.x[j]) >= rs * rs);
-        s.k[c] = k;
-        s.row[c] = static_cast<std::uint32_t>(i);
-        c += touch;
-        // Zeroed only where not already all zero bits: a store per entry costs more than
-        // reading it, and an open contact with history is rare (a predictable branch).
-        if (static_cast<unsigned>(!touch) & static_cast<unsigned>(has_bits(hist_[k])))
-          hist_[k] = ContactHistory<D>{};
-      }
-      s.row_end[i - first] = c;
-      ++i;
-    } while (i < hi && offsets_[i + 1] - offsets_[first] <= kBlock && i - first < kBlock);
-    if (s.f.size() < c) {
-      s.f.resize(c + kBlock);
-      s.ti.resize(c + kBlock);
-      s.tj.resize(c + kBlock);
-    }
-    // 2. Four at a time; the last group repeats its last contact in the spare lanes and keeps
-    //    only its own results.
-    for (std::uint32_t g = 0; g < c; g += W) {
-      std::uint32_t row_of[W];
-      std::uint32_t kk[W], jj[W];
-      const SpeciesPair* sp[W];
-      const PairParams* pp[W];
-      for (int l = 0; l < W; ++l) {
-        const std::uint32_t q = std::min(g + l, c - 1);
-        row_of[l] = s.row[q];
-        kk[l] = s.k[q];
-        jj[l] = nbr_[kk[l]];
-        sp[l] = &species_pairs_[species_[row_of[l]] * n_species_ + species_[jj[l]]];
-        pp[l] = one_material ? &pair_[0] : &pair_[sp[l]->pair_index];
-      }
-      lanes::PairInput<D> in;
-      for (int a = 0; a < D; ++a) {
-        in.d[a] = gather([&](int l) { return p_.x[row_of[l]][a] - p_.x[jj[l]][a]; });
-        in.vi[a] = gather([&](int l) { return p_.v[row_of[l]][a]; });
-        in.vj[a] = gather([&](int l) { return p_.v[jj[l]][a]; });
-        in.xi[a] = gather([&](int l) { return hist_[kk[l]].xi[a]; });
-      }
-      for (int a = 0; a < R; ++a) {
-        in.wi[a] = gather([&](int l) { return rot(p_.w[row_of[l]], a); });
-        in.wj[a] = gather([&](int l) { return rot(p_.w[jj[l]], a); });
-        in.mk[a] = gather([&](int l) { return rot(hist_[kk[l]].mk, a); });
-      }
-      in.ri = gather([&](int l) { return p_.r[row_of[l]]; });
-      in.rj = gather([&](int l) { return p_.r[jj[l]]; });
-      in.rs = gather([&](int l) { return sp[l]->rs; });
-      in.r_eff = gather([&](int l) { return sp[l]->r_eff; });
-      in.m_eff = gather([&](int l) { return sp[l]->m_eff; });
-      in.i_r = gather([&](int l) { return sp[l]->i_r; });
-      if (one_material)
-        in.set_params(pair_[0]);
-      else
-        in.set_params(pp);
-      lanes::PairOutput<D> out;
-      lanes::hertz_pair<D>(in, s_.time_step, out);
-      const int valid = static_cast<int>(std::min<std::uint32_t>(W, c - g));
-      for (int l = 0; l < valid; ++l) {
-        ContactHistory<D>& h = hist_[kk[l]];
-        for (int a = 0; a < D; ++a) {
-          h.xi[a] = in.xi[a][l];
-          s.f[g + l][a] = out.f[a][l];
-        }
-        for (int a = 0; a < R; ++a) {
-          rot(h.mk, a) = in.mk[a][l];
-          rot(s.ti[g + l], a) = out.ti[a][l];
-          rot(s.tj[g + l], a) = out.tj[a][l];
-        }
-      }
-    }
-    // 3. The walls of the block's rows: the touching ones listed in wall_forces' order (the
-    //    history of the others zeroed), then four at a time.
-    const int nw = walls_.count();
-    const std::size_t most = static_cast<std::size_t>(i - first) * nw;
-    if (s.wall_row.size() < most) {
-      s.wall_row.resize(most);
-      s.wall_id.resize(most);
-      s.wall_contact.resize(most);
-      s.wall_f.resize(most);
-      s.wall_t.resize(most);
-    }
-    if (s.wall_end.size() < static_cast<std::size_t>(i - first)) s.wall_end.resize(i - first);
-    std::uint32_t cw = 0;
-    for (std::int64_t r = first; r < i; ++r) {
-      for_each_touching_wall(r, [&](int w, const WallContact<D>& c, ContactHistory<D>&) {
-        s.wall_row[cw] = static_cast<std::uint32_t>(r);
-        s.wall_id[cw] = static_cast<std::uint32_t>(w);
-        s.wall_contact[cw] = c;
-        ++cw;
-      });
-      s.wall_end[r - first] = cw;
-    }
-    const bool one_wall_material = wall_.size() == 1;
-    for (std::uint32_t g = 0; g < cw; g += W) {
-      std::uint32_t rr[W];
-      const WallContact<D>* wc[W];
-      ContactHistory<D>* hh[W];
-      for (int l = 0; l < W; ++l) {
-        const std::uint32_t q = std::min(g + l, cw - 1);
-        rr[l] = s.wall_row[q];
-        wc[l] = &s.wall_contact[q];
-        hh[l] = &wall_hist_[rr[l] * nw + s.wall_id[q]];
-      }
-      lanes::PairInput<D> in;
-      Real n[D];
-      for (int a = 0; a < D; ++a) {
-        n[a] = gather([&](int l) { return wc[l]->normal[a]; });
-        in.vi[a] = gather([&](int l) { return p_.v[rr[l]][a]; });
-        in.vj[a] = gather([&](int l) { return wc[l]->velocity[a]; });
-        in.xi[a] = gather([&](int l) { return hh[l]->xi[a]; });
-      }
-      for (int a = 0; a < R; ++a) {
-        in.wi[a] = gather([&](int l) { return rot(p_.w[rr[l]], a); });
-        in.wj[a] = gather([&](int l) { return rot(wc[l]->omega, a); });
-        in.mk[a] = gather([&](int l) { return rot(hh[l]->mk, a); });
-      }
-      const Real distance = gather([&](int l) { return wc[l]->distance; });
-      in.ri = gather([&](int l) { return p_.r[rr[l]]; });
-      in.rj = lanes::splat(0.0);
-      in.r_eff = in.ri;
-      in.m_eff = gather([&](int l) { return p_.m[rr[l]]; });
-      in.i_r = gather([&](int l) { return 1.0 / p_.inv_roll[rr[l]]; });
-      if (one_wall_material) {
-        in.set_params(wall_[0]);
-      } else {
-        const PairParams* pp[W];
-        for (int l = 0; l < W; ++l) pp[l] = &wall_[p_.mat[rr[l]]];
-        in.set_params(pp);
-      }
-      lanes::PairOutput<D> out;
-      lanes::hertz_wall<D>(in, n, distance, s_.time_step, out);
-      const int valid = static_cast<int>(std::min<std::uint32_t>(W, cw - g));
-      for (int l = 0; l < valid; ++l) {
-        for (int a = 0; a < D; ++a) {
-          hh[l]->xi[a] = in.xi[a][l];
-          s.wall_f[g + l][a] = out.f[a][l];
-        }
-        for (int a = 0; a < R; ++a) {
-          rot(hh[l]->mk, a) = in.mk[a][l];
-          rot(s.wall_t[g + l], a) = out.ti[a][l];
-        }
-      }
-    }
-    // 4. Summed row by row in list order, then the walls in order, as the scalar loop does.
-    std::uint32_t q = 0, qw = 0;
-    for (std::int64_t r = first; r < i; ++r) {
-      Vec<D> fi{};
-      Rot<D> ti{};
-      for (; q < s.row_end[r - first]; ++q) {
-        const std::uint32_t j = nbr_[s.k[q]];
-        fi += s.f[q];
-        ti += s.ti[q];
-        sink.template partner<Halo>(j, s.f[q], s.tj[q]);
-      }
-      for (; qw < s.wall_end[r - first]; ++qw) {
-        fi += s.wall_f[qw];
-        ti += s.wall_t[qw];
-      }
-      sink.f[r] += fi;
-      sink.t[r] += ti;
-    }
-  }
-}
+// The lane loops (lane_rows.inc), four contacts at a time with AVX2 and eight with AVX-512.
+#define GRANFLOW_LANE_ROWS lane_rows_avx2
+#define GRANFLOW_LANE_NAMESPACE lanes4
+#define GRANFLOW_LANE_TARGET "avx2"
+#include "granflow/dem/lane_rows.inc"
+#undef GRANFLOW_LANE_ROWS
+#undef GRANFLOW_LANE_NAMESPACE
+#undef GRANFLOW_LANE_TARGET
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"  // 64-byte vectors only inside avx512f functions
+#define GRANFLOW_LANE_ROWS lane_rows_avx512
+#define GRANFLOW_LANE_NAMESPACE lanes8
+#define GRANFLOW_LANE_TARGET "avx512f,avx512dq"
+#include "granflow/dem/lane_rows.inc"
+#undef GRANFLOW_LANE_ROWS
+#undef GRANFLOW_LANE_NAMESPACE
+#undef GRANFLOW_LANE_TARGET
+#pragma GCC diagnostic pop
 
 template <int D>
 bool DemSystem<D>::compute_forces(bool kick) {
@@ -741,12 +565,14 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
     return false;  // other rows still read v_i and ω_i: kick afterwards
   }
   constexpr bool kLaneLaw = std::is_same_v<Law, HertzNormal> && !Periodic && Species;
-  const bool lanes = kLaneLaw && uses_lane_contacts();
-  if (lanes) lane_scratch_.resize(nt);
+  const int width = kLaneLaw ? lane_width() : 0;
+  if (width > 0) lane_scratch_.resize(nt);
   // Rows [lo, hi) of the half list, their forces added to `sink`.
   auto rows = [&]<bool Halo>(std::int64_t lo, std::int64_t hi, const ForceSink& sink) {
-    if (lanes)
-      lane_rows<Halo>(lo, hi, sink);
+    if (width == 8)
+      lane_rows_avx512<Halo>(lo, hi, sink);
+    else if (width == 4)
+      lane_rows_avx2<Halo>(lo, hi, sink);
     else
       scalar_rows<Law, Periodic, Species, Halo>(lo, hi, sink);
   };

@@ -73,9 +73,10 @@ struct DemSettings {
   double rod_length = 0.05;      // 2D only: disk = rod of this length
   double viscous_damping = 0.0;  // 1/s; a global drag −c v, used only while packing
   PeriodicBox<D> periodic;       // periodic axes and their [lo, hi) (none by default)
-  // Hertz contacts four at a time with AVX2 where the CPU has it (contact/contact_lanes.hpp);
-  // bit-identical to one at a time, so this only exists to compare the two.
-  bool lane_contacts = true;
+  // The widest lanes for Hertz contacts (contact/contact_lanes.hpp): 8 (AVX-512 where the CPU
+  // has it, else AVX2's 4), 4, or 0 (one at a time). All give the same bits, so this only
+  // exists to compare them.
+  int lane_width = 8;
 };
 
 struct ContactStats {
@@ -183,10 +184,11 @@ class DemSystem {
     return wall_hist_[i * walls_.count() + w];
   }
   ContactStats contact_stats() const;
-  /// Whether the force loop computes four contacts at a time (contact/contact_lanes.hpp): an
-  /// AVX2 CPU, settings().lane_contacts, Hertz, a half list, no periodic axis, and the species
-  /// table (at most 64 kinds of particle).
-  bool uses_lane_contacts() const;
+  /// How many contacts at a time the force loop computes (contact/contact_lanes.hpp): 8 on an
+  /// AVX-512 CPU, 4 on an AVX2 one, up to settings().lane_width, with Hertz, a half list, no
+  /// periodic axis and the species table (at most 64 kinds of particle); else 0.
+  int lane_width() const;
+  bool uses_lane_contacts() const { return lane_width() > 0; }
   double kinetic_energy() const;
   double rotational_energy() const;
   double potential_energy() const;  // −Σ m g·x
@@ -254,10 +256,15 @@ class DemSystem {
   /// Rows [lo, hi) of the half-list loop one contact at a time, forces added to `sink`.
   template <class Law, bool Periodic, bool Species, bool Halo>
   void scalar_rows(std::int64_t lo, std::int64_t hi, const ForceSink& sink);
-  /// Rows [lo, hi) of the half-list Hertz loop with the species table, four touching contacts
-  /// at a time, their forces added to `sink` in the scalar loop's order (walls included).
+  /// Rows [lo, hi) of the half-list Hertz loop with the species table, four (AVX2) or eight
+  /// (AVX-512) touching contacts at a time (lane_rows.inc), their forces added to `sink` in the
+  /// scalar loop's order (walls included).
   template <bool Halo>
-  [[gnu::target("avx2")]] void lane_rows(std::int64_t lo, std::int64_t hi, const ForceSink& sink);
+  [[gnu::target("avx2")]] void lane_rows_avx2(std::int64_t lo, std::int64_t hi,
+                                              const ForceSink& sink);
+  template <bool Halo>
+  [[gnu::target("avx512f,avx512dq")]] void lane_rows_avx512(std::int64_t lo, std::int64_t hi,
+                                                            const ForceSink& sink);
   /// The chunks of rows of the half list on several threads and their halos; a function of
   /// the list alone, so the same after a restart.
   void update_chunks();
