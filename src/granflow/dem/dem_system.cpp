@@ -629,6 +629,7 @@ void DemSystem<D>::update_chunks() {
   chunk_row_.resize(nc + 1);
   for (std::int64_t c = 0; c <= nc; ++c) chunk_row_[c] = chunk_row(n, nc, c);
   chunk_halo_end_.resize(nc);
+#pragma omp parallel for num_threads(threads()) schedule(static)
   for (std::int64_t c = 0; c < nc; ++c) {
     std::int64_t end = chunk_row_[c + 1];
     for (std::uint32_t k = offsets_[chunk_row_[c]]; k < offsets_[chunk_row_[c + 1]]; ++k)
