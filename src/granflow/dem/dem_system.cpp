@@ -208,25 +208,31 @@ void DemSystem<D>::rebuild() {
       if (norm2(separation(xi, p_.x[j])) < cut * cut) f(j);
     });
   };
+  // Rows [lo, hi) appended to (nbr, ids, hist) from empty, carrying each contact's history
+  // over by partner id; each row's end, counted from their start, in offsets_.
+  auto append_rows = [&](std::int64_t lo, std::int64_t hi, std::vector<std::uint32_t>& nbr,
+                         std::vector<std::uint32_t>& ids, std::vector<ContactHistory<D>>& hist) {
+    nbr.clear();
+    ids.clear();
+    hist.clear();
+    for (std::int64_t i = lo; i < hi; ++i) {
+      const auto row = static_cast<std::uint32_t>(i);
+      for_each_partner(row, [&](std::uint32_t j) {
+        nbr.push_back(j);
+        ids.push_back(p_.id[j]);
+        hist.push_back(carried(row, j));
+      });
+      offsets_[i + 1] = static_cast<std::uint32_t>(nbr.size());
+    }
+  };
   offsets_.resize(n + 1);
   offsets_[0] = 0;
   if (threads() == 1) {
-    // One thread: a single pass appends the rows in order (the same list as the two passes).
-    nbr_.clear();
-    nbr_id_.clear();
-    hist_.clear();
-    for (std::uint32_t i = 0; i < n; ++i) {
-      for_each_partner(i, [&](std::uint32_t j) {
-        nbr_.push_back(j);
-        nbr_id_.push_back(p_.id[j]);
-        hist_.push_back(carried(i, j));
-      });
-      offsets_[i + 1] = static_cast<std::uint32_t>(nbr_.size());
-    }
+    append_rows(0, ni, nbr_, nbr_id_, hist_);
   } else {
-    // Several threads: the chunks of rows (chunk_rows) shared out by the queue, each appended
-    // to its own part in one pass; then the parts copied into place in order (the same list as
-    // one thread builds).
+    // Several threads: the chunks of rows (chunk_row) shared out by the queue, each appended
+    // to its own part; then the parts copied into place in order (the same list as one thread
+    // builds).
     const int nt = threads();
     const std::int64_t nc = chunk_count(ni);
     list_parts_.resize(nc);
@@ -236,18 +242,8 @@ void DemSystem<D>::rebuild() {
       const int tid = omp_get_thread_num();
       for (int c = chunk_queue_.next(tid); c >= 0; c = chunk_queue_.next(tid)) {
         ListPart& part = list_parts_[c];
-        part.nbr.clear();
-        part.nbr_id.clear();
-        part.hist.clear();
-        for (std::int64_t i = chunk_row(ni, nc, c); i < chunk_row(ni, nc, c + 1); ++i) {
-          const auto row = static_cast<std::uint32_t>(i);
-          for_each_partner(row, [&](std::uint32_t j) {
-            part.nbr.push_back(j);
-            part.nbr_id.push_back(p_.id[j]);
-            part.hist.push_back(carried(row, j));
-          });
-          offsets_[i + 1] = static_cast<std::uint32_t>(part.nbr.size());  // within the part
-        }
+        append_rows(chunk_row(ni, nc, c), chunk_row(ni, nc, c + 1), part.nbr, part.nbr_id,
+                    part.hist);
       }
 #pragma omp barrier
 #pragma omp single

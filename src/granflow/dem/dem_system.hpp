@@ -230,9 +230,9 @@ class DemSystem {
   void for_each_touching_wall(std::size_t i, F&& f);
   template <class Law>
   void wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t);
-  /// Where a half-list row loop adds forces and torques: rows below `split` (the thread's
-  /// own, and earlier ones on one thread) in f and t, a later thread's rows in its halo, at
-  /// index j − split (update_chunks).
+  /// Where a half-list row loop adds forces and torques: rows below `split` (the chunk's own;
+  /// every row on one thread) in f and t, later chunks' rows in the chunk's halo, at index
+  /// j − split (update_chunks).
   struct ForceSink {
     Vec<D>* f;
     Rot<D>* t;

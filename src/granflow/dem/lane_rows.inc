@@ -58,7 +58,7 @@ template <bool Halo>
       s.ti.resize(c + kBlock);
       s.tj.resize(c + kBlock);
     }
-    // 2. Four at a time; the last group repeats its last contact in the spare lanes and keeps
+    // 2. W at a time; the last group repeats its last contact in the spare lanes and keeps
     //    only its own results.
     for (std::uint32_t g = 0; g < c; g += W) {
       std::uint32_t row_of[W];
@@ -112,7 +112,7 @@ template <bool Halo>
       }
     }
     // 3. The walls of the block's rows: the touching ones listed in wall_forces' order (the
-    //    history of the others zeroed), then four at a time.
+    //    history of the others zeroed), then W at a time.
     const int nw = walls_.count();
     const std::size_t most = static_cast<std::size_t>(i - first) * nw;
     if (s.wall_row.size() < most) {

@@ -41,7 +41,7 @@ GRANFLOW_LANES Real gather(Get&& get) {
 template <int D>
 inline constexpr int kRotComponents = D == 2 ? 1 : 3;
 
-/// The inputs of four contacts, lane l the l-th: n from j to i as in contact.hpp.
+/// The inputs of kWidth contacts, lane l the l-th: n from j to i as in contact.hpp.
 template <int D>
 struct PairInput {
   Real d[D];                                          // x_i − x_j
@@ -110,7 +110,7 @@ template <int D>
 GRANFLOW_LANES void resolve(PairInput<D>& in, const Real (&n)[D], Real delta, const Real (&vrel)[D],
                             const Real (&wrel)[kRotComponents<D>], double dt, PairOutput<D>& out);
 
-/// Four touching particle pairs (δ > 0 in every lane): the forces and torques, and the updated
+/// kWidth touching particle pairs (δ > 0 in every lane): the forces and torques, and the updated
 /// history. Mirrors DemSystem::pair_force line by line.
 template <int D>
 GRANFLOW_LANES void hertz_pair(PairInput<D>& in, double dt, PairOutput<D>& out) {
@@ -131,7 +131,7 @@ GRANFLOW_LANES void hertz_pair(PairInput<D>& in, double dt, PairOutput<D>& out) 
   resolve<D>(in, n, delta, vrel, wrel, dt, out);
 }
 
-/// Four touching particle–wall contacts: the wall's normal n, its distance from the centre
+/// kWidth touching particle–wall contacts: the wall's normal n, its distance from the centre
 /// and its velocity and spin at the contact in place of particle j. Mirrors
 /// DemSystem::wall_forces (R* = R_i, m* = m_i).
 template <int D>
