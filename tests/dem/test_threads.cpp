@@ -90,5 +90,23 @@ TEST(ChunkedForces, TwoAndThreeThreadsGiveTheSameBits3D) {
   check_threads<3>(300);
 }
 
+// The contact statistics (the health check's overlap limit) are scanned in thread shares
+// joined in row order: the same count and the same worst contact on any number of threads.
+TEST(ContactStats, SameOnAnyNumberOfThreads) {
+  auto sys = wide_bed<2>(2);
+  for (int s = 0; s < 200; ++s) sys.step();
+  sys.settings().threads = 1;
+  const ContactStats one = sys.contact_stats();
+  ASSERT_GT(one.contacts, 500u);
+  for (int t : {2, 3}) {
+    sys.settings().threads = t;
+    const ContactStats c = sys.contact_stats();
+    EXPECT_EQ(c.contacts, one.contacts) << t << " threads";
+    EXPECT_EQ(c.max_overlap_ratio, one.max_overlap_ratio) << t << " threads";
+    EXPECT_EQ(c.worst_id, one.worst_id) << t << " threads";
+    EXPECT_EQ(c.worst_partner, one.worst_partner) << t << " threads";
+  }
+}
+
 }  // namespace
 }  // namespace granflow::dem::test

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <atomic>
 #include <bit>
 #include <numeric>
 
@@ -229,12 +230,15 @@ void DemSystem<D>::rebuild() {
   offsets_[0] = 0;
   if (threads() == 1) {
     append_rows(0, ni, nbr_, nbr_id_, hist_);
+    x_build_.assign(p_.x.begin(), p_.x.end());
   } else {
-    // Several threads: the chunks of rows (chunk_row) shared out by the queue, each appended
-    // to its own part; then the parts copied into place in order (the same list as one thread
-    // builds).
+    // Several threads: chunks of rows shared out by the queue, each appended to its own part;
+    // then the parts copied into place in order (the same list as one thread builds). A
+    // quarter of the force loop's chunks: they need no halo, and finer ones even out the
+    // threads' ends.
     const int nt = threads();
-    const std::int64_t nc = chunk_count(ni);
+    const std::int64_t nc = 4 * chunk_count(ni);
+    x_build_.resize(n);
     list_parts_.resize(nc);
     chunk_queue_.reset(static_cast<int>(nc), nt);
 #pragma omp parallel num_threads(nt)
@@ -266,10 +270,11 @@ void DemSystem<D>::rebuild() {
         std::copy(part.nbr.begin(), part.nbr.end(), nbr_.begin() + start);
         std::copy(part.nbr_id.begin(), part.nbr_id.end(), nbr_id_.begin() + start);
         std::copy(part.hist.begin(), part.hist.end(), hist_.begin() + start);
+        std::copy(p_.x.begin() + chunk_row(ni, nc, c), p_.x.begin() + chunk_row(ni, nc, c + 1),
+                  x_build_.begin() + chunk_row(ni, nc, c));
       }
     }
   }
-  x_build_.assign(p_.x.begin(), p_.x.end());
   list_valid_ = true;
   chunks_valid_ = false;
   ++builds_;
@@ -287,11 +292,12 @@ void DemSystem<D>::update_wall_mask() {
   const std::size_t n = p_.size();
   const int nw = walls_.count();
   const auto& planes = walls_.planes();
-  wall_mask_.assign(n, ~std::uint32_t{0});
   if (nw > 32 || x_build_.size() != n) {
+    wall_mask_.assign(n, ~std::uint32_t{0});
     always_walls_ = ~std::uint32_t{0};
     return;
   }
+  wall_mask_.resize(n);
   always_walls_ = moved_walls_;
   for (int w = 0; w < nw; ++w) {
     bool crosses = false;
@@ -302,7 +308,9 @@ void DemSystem<D>::update_wall_mask() {
     if (crosses) always_walls_ |= std::uint32_t{1} << w;
   }
   const double skin = s_.skin;
-  for (std::size_t i = 0; i < n; ++i) {
+  const auto ni = static_cast<std::int64_t>(n);
+#pragma omp parallel for num_threads(threads()) schedule(static)
+  for (std::int64_t i = 0; i < ni; ++i) {
     const Vec<D>& xb = x_build_[i];
     const double reach = p_.r[i] + skin;
     std::uint32_t m = 0;
@@ -378,34 +386,57 @@ template <int D>
 void DemSystem<D>::update_species() {
   // Particles with the same radius, mass, rolling inertia and material are one species (a
   // mixture of a few diameters has a few); beyond kMaxSpecies the kernel computes per contact.
+  // The table is kept by value: after a reorder each particle is looked up in it (on all
+  // threads), and it is made anew only when a particle matches none of its species.
   const std::size_t n = p_.size();
-  species_.resize(n);
-  std::vector<std::size_t>& rep = species_rep_;
-  rep.clear();
-  for (std::size_t i = 0; i < n; ++i) {
+  const auto ni = static_cast<std::int64_t>(n);
+  std::vector<SpeciesKey>& keys = species_key_;
+  auto key_of = [&](std::size_t i) {
+    return SpeciesKey{p_.r[i], p_.m[i], p_.inv_roll[i], p_.mat[i]};
+  };
+  auto find = [&](std::size_t i) {
+    const SpeciesKey k = key_of(i);
     std::size_t s = 0;
-    while (s < rep.size() &&
-           !(p_.r[rep[s]] == p_.r[i] && p_.m[rep[s]] == p_.m[i] &&
-             p_.inv_roll[rep[s]] == p_.inv_roll[i] && p_.mat[rep[s]] == p_.mat[i]))
-      ++s;
-    if (s == rep.size()) {
-      if (rep.size() == kMaxSpecies) {
-        n_species_ = 0;
-        return;
-      }
-      rep.push_back(i);
+    while (s < keys.size() && !(keys[s] == k)) ++s;
+    return s;
+  };
+  species_.resize(n);
+  int unknown = n_species_ == 0 || species_materials_ != materials_.size();
+  if (!unknown) {
+#pragma omp parallel for num_threads(threads()) reduction(| : unknown) schedule(static)
+    for (std::int64_t i = 0; i < ni; ++i) {
+      const std::size_t s = find(i);
+      if (s == keys.size())
+        unknown = 1;
+      else
+        species_[i] = static_cast<std::uint8_t>(s);
+    }
+    if (!unknown) return;
+  }
+  keys.clear();
+  n_species_ = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t s = find(i);
+    if (s == keys.size()) {
+      if (keys.size() == kMaxSpecies) return;  // n_species_ = 0: not used
+      keys.push_back(key_of(i));
     }
     species_[i] = static_cast<std::uint8_t>(s);
   }
-  n_species_ = rep.size();
+  n_species_ = keys.size();
+  species_materials_ = materials_.size();
   species_pairs_.resize(n_species_ * n_species_);
   for (std::size_t a = 0; a < n_species_; ++a)
     for (std::size_t b = 0; b < n_species_; ++b) {
       SpeciesPair& sp = species_pairs_[a * n_species_ + b];
-      const std::size_t i = rep[a], j = rep[b];
-      sp.rs = p_.r[i] + p_.r[j];
-      pair_constants(i, j, sp.r_eff, sp.m_eff, sp.i_r);
-      sp.pair_index = p_.mat[i] * materials_.size() + p_.mat[j];
+      const SpeciesKey& i = keys[a];
+      const SpeciesKey& j = keys[b];
+      // PHYSICS.md §1 Effective properties, as pair_constants.
+      sp.rs = i.r + j.r;
+      sp.r_eff = i.r * j.r / (i.r + j.r);
+      sp.m_eff = i.m * j.m / (i.m + j.m);
+      sp.i_r = 1.0 / (i.inv_roll + j.inv_roll);
+      sp.pair_index = i.mat * materials_.size() + j.mat;
     }
 }
 
@@ -580,15 +611,33 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
     return false;  // p_.f[j] of a later row j may still change: kick afterwards
   }
   // Several threads: chunks of rows, each writing its own rows' forces and its reactions on
-  // later rows to its halo; after the barrier each row adds the halos that reach it, in chunk
-  // order. Chunks go to threads by ChunkQueue (a slower core does fewer).
+  // later rows to its halo; then each row adds the halos that reach it, in chunk order, so the
+  // sums do not depend on the threads. Chunks go to threads by ChunkQueue (a slower core does
+  // fewer). A thread finishes (halos and kick) the chunks it computed, where their data is in
+  // its cache, each as soon as the chunks that touch its rows are done: a thread whose chunks
+  // are done early finishes its own while the other computes its last, instead of waiting at a
+  // barrier.
   if (!chunks_valid_) update_chunks();
   const int nc = static_cast<int>(chunk_row_.size()) - 1;
   chunk_queue_.reset(nc, nt);
+  chunk_done_.resize(nc);
+  chunks_taken_.resize(nt);
+  const std::uint64_t epoch = ++force_epoch_;
+  // Chunk c's rows are read (as partners) and written (as reactions) by chunks
+  // first_source_[c] … c only.
+  auto sources_done = [&](int c) {
+    for (int u = first_source_[c]; u <= c; ++u)
+      if (std::atomic_ref<std::uint64_t>(chunk_done_[u]).load(std::memory_order_acquire) != epoch)
+        return false;
+    return true;
+  };
 #pragma omp parallel num_threads(nt)
   {
     const int tid = omp_get_thread_num();
+    std::vector<int>& mine = chunks_taken_[tid];
+    mine.clear();
     for (int c = chunk_queue_.next(tid); c >= 0; c = chunk_queue_.next(tid)) {
+      mine.push_back(c);
       const std::int64_t lo = chunk_row_[c], hi = chunk_row_[c + 1];
       std::fill(p_.f.begin() + lo, p_.f.begin() + hi, Vec<D>{});
       std::fill(p_.t.begin() + lo, p_.t.begin() + hi, Rot<D>{});
@@ -597,20 +646,28 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
       std::fill(hf, halo_f_.data() + halo_at_[c + 1], Vec<D>{});
       std::fill(ht, halo_t_.data() + halo_at_[c + 1], Rot<D>{});
       rows.template operator()<true>(lo, hi, ForceSink{p_.f.data(), p_.t.data(), hi, hf, ht});
+      std::atomic_ref<std::uint64_t>(chunk_done_[c]).store(epoch, std::memory_order_release);
     }
-#pragma omp barrier
-#pragma omp for schedule(static)
-    for (int c = 0; c < nc; ++c) {
-      const std::int64_t lo = chunk_row_[c], hi = chunk_row_[c + 1];
-      for (int u = first_source_[c]; u < c; ++u) {
-        const std::int64_t base = chunk_row_[u + 1] - halo_at_[u];  // row of halo entry 0
-        for (std::int64_t i = lo; i < std::min(hi, chunk_halo_end_[u]); ++i) {
-          p_.f[i] += halo_f_[i - base];
-          p_.t[i] += halo_t_[i - base];
+    std::sort(mine.begin(), mine.end());
+    for (std::size_t left = mine.size(); left > 0;) {
+#if defined(__x86_64__)
+      __builtin_ia32_pause();  // spinning on another thread's chunk
+#endif
+      for (int& c : mine) {
+        if (c < 0 || !sources_done(c)) continue;
+        const std::int64_t lo = chunk_row_[c], hi = chunk_row_[c + 1];
+        for (int u = first_source_[c]; u < c; ++u) {
+          const std::int64_t base = chunk_row_[u + 1] - halo_at_[u];  // row of halo entry 0
+          for (std::int64_t i = lo; i < std::min(hi, chunk_halo_end_[u]); ++i) {
+            p_.f[i] += halo_f_[i - base];
+            p_.t[i] += halo_t_[i - base];
+          }
         }
+        if (kick)
+          for (std::int64_t i = lo; i < hi; ++i) half_kick(i);
+        c = -1;  // finished
+        --left;
       }
-      if (kick)
-        for (std::int64_t i = lo; i < hi; ++i) half_kick(i);
     }
   }
   return kick;
@@ -714,37 +771,60 @@ ContactHistory<D> DemSystem<D>::pair_history(std::uint32_t a, std::uint32_t b) c
 
 template <int D>
 ContactStats DemSystem<D>::contact_stats() const {
-  ContactStats s;
-  if (offsets_.size() != p_.size() + 1) return s;
-  std::size_t pairs = 0;
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
-      const std::uint32_t j = nbr_[k];
-      const double delta = p_.r[i] + p_.r[j] - norm(separation(p_.x[i], p_.x[j]));
-      if (delta > 0.0) {
-        ++pairs;
-        const double ratio = delta / (2.0 * std::min(p_.r[i], p_.r[j]));
-        if (ratio > s.max_overlap_ratio) {
-          s.max_overlap_ratio = ratio;
-          s.worst_id = p_.id[i];
-          s.worst_partner = static_cast<int>(p_.id[j]);
+  if (offsets_.size() != p_.size() + 1) return {};
+  // Rows [lo, hi): their touching pairs (counted once in a half list, twice in a full one),
+  // wall contacts, and the first contact of largest overlap in row order.
+  auto scan = [&](std::size_t lo, std::size_t hi, ContactStats& s, std::size_t& pairs) {
+    for (std::size_t i = lo; i < hi; ++i) {
+      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+        const std::uint32_t j = nbr_[k];
+        const double delta = p_.r[i] + p_.r[j] - norm(separation(p_.x[i], p_.x[j]));
+        if (delta > 0.0) {
+          ++pairs;
+          const double ratio = delta / (2.0 * std::min(p_.r[i], p_.r[j]));
+          if (ratio > s.max_overlap_ratio) {
+            s.max_overlap_ratio = ratio;
+            s.worst_id = p_.id[i];
+            s.worst_partner = static_cast<int>(p_.id[j]);
+          }
+        }
+      }
+      for (int w = 0; w < walls_.count(); ++w) {
+        WallContact<D> c;
+        if (walls_.query(w, p_.x[i], p_.r[i], time_, c)) {
+          ++s.contacts;
+          const double ratio = (p_.r[i] - c.distance) / (2 * p_.r[i]);
+          if (ratio > s.max_overlap_ratio) {
+            s.max_overlap_ratio = ratio;
+            s.worst_id = p_.id[i];
+            s.worst_partner = -(w + 2);
+          }
         }
       }
     }
-    for (int w = 0; w < walls_.count(); ++w) {
-      WallContact<D> c;
-      if (walls_.query(w, p_.x[i], p_.r[i], time_, c)) {
-        ++s.contacts;
-        const double ratio = (p_.r[i] - c.distance) / (2 * p_.r[i]);
-        if (ratio > s.max_overlap_ratio) {
-          s.max_overlap_ratio = ratio;
-          s.worst_id = p_.id[i];
-          s.worst_partner = -(w + 2);
-        }
-      }
+  };
+  // Contiguous shares, joined in row order: the same result as one pass on any thread count.
+  const int nt = threads();
+  std::vector<ContactStats> part(nt);
+  std::vector<std::size_t> pairs(nt, 0);
+  const std::size_t n = p_.size();
+#pragma omp parallel num_threads(nt)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    scan(n * t / nt, n * (t + 1) / nt, part[t], pairs[t]);
+  }
+  ContactStats s = part[0];
+  std::size_t all_pairs = pairs[0];
+  for (int t = 1; t < nt; ++t) {
+    s.contacts += part[t].contacts;
+    all_pairs += pairs[t];
+    if (part[t].max_overlap_ratio > s.max_overlap_ratio) {
+      s.max_overlap_ratio = part[t].max_overlap_ratio;
+      s.worst_id = part[t].worst_id;
+      s.worst_partner = part[t].worst_partner;
     }
   }
-  s.contacts += s_.list == ListMode::Full ? pairs / 2 : pairs;
+  s.contacts += s_.list == ListMode::Full ? all_pairs / 2 : all_pairs;
   return s;
 }
 
@@ -782,7 +862,7 @@ std::size_t DemSystem<D>::memory_bytes() const {
   s += b(offsets_) + b(nbr_) + b(nbr_id_) + b(old_offsets_) + b(old_nbr_id_) + b(hist_) +
        b(old_hist_) + b(prev_index_) + b(perm_) + b(x_build_) + b(wall_hist_) + b(halo_f_) +
        b(halo_t_) + b(scratch_v_) + b(scratch_r_) + b(scratch_d_) + b(scratch_u_) + b(scratch_m_) +
-       b(scratch_h_) + b(wall_mask_) + b(species_) + b(species_pairs_) + b(species_rep_);
+       b(scratch_h_) + b(wall_mask_) + b(species_) + b(species_pairs_) + b(species_key_);
   for (const ListPart& q : list_parts_) s += b(q.nbr) + b(q.nbr_id) + b(q.hist);
   return s;
 }

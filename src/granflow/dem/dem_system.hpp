@@ -290,7 +290,8 @@ class DemSystem {
     return d;
   }
   void check_periodic_lengths() const;
-  /// The species table (species_, species_pairs_), rebuilt with the list.
+  /// The species of each particle (species_), and the table (species_pairs_) when new ones
+  /// appear; called with each list build.
   void update_species();
   /// R*, m* and the rolling inertia I_r of the pair (i, j) (PHYSICS.md §1 Effective properties).
   GRANFLOW_DEM_INLINE void pair_constants(std::size_t i, std::size_t j, double& r_eff,
@@ -342,8 +343,13 @@ class DemSystem {
   static constexpr std::size_t kMaxSpecies = 64;
   std::vector<std::uint8_t> species_;
   std::vector<SpeciesPair> species_pairs_;
-  std::vector<std::size_t> species_rep_;
-  std::size_t n_species_ = 0;
+  struct SpeciesKey {
+    double r, m, inv_roll;
+    std::uint8_t mat;
+    bool operator==(const SpeciesKey&) const = default;
+  };
+  std::vector<SpeciesKey> species_key_;  // species s: the particles equal to species_key_[s]
+  std::size_t n_species_ = 0, species_materials_ = 0;
 
   // Per-thread scratch of lane_rows: a block's touching entries, row ends and results.
   struct LaneScratch {
@@ -364,6 +370,11 @@ class DemSystem {
   // which thread ran which chunk. chunks_valid_: made for the current list.
   std::vector<std::int64_t> chunk_row_, chunk_halo_end_, chunk_reach_, halo_at_;
   std::vector<int> first_source_;
+  // chunk_done_[c] == force_epoch_: chunk c's forces of this evaluation are written (read with
+  // acquire by the threads that finish the chunks it touches). chunks_taken_[t]: thread t's.
+  std::vector<std::uint64_t> chunk_done_;
+  std::uint64_t force_epoch_ = 0;
+  std::vector<std::vector<int>> chunks_taken_;
   std::vector<Vec<D>> halo_f_;
   std::vector<Rot<D>> halo_t_;
   bool chunks_valid_ = false;
