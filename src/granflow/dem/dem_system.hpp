@@ -366,8 +366,8 @@ class DemSystem {
   // Half list on several threads (update_chunks): chunk c is rows [chunk_row_[c],
   // chunk_row_[c + 1]); it writes their forces itself, and its reactions on later rows, up to
   // chunk_halo_end_[c], go to its halo (halo_f_ and halo_t_ from halo_at_[c]), added to them
-  // after a barrier in chunk order, from chunk first_source_[c] on. So the sums do not depend on
-  // which thread ran which chunk. chunks_valid_: made for the current list.
+  // in chunk order, from chunk first_source_[c] on, once those chunks are done. So the sums do
+  // not depend on which thread ran which chunk. chunks_valid_: made for the current list.
   std::vector<std::int64_t> chunk_row_, chunk_halo_end_, chunk_reach_, halo_at_;
   std::vector<int> first_source_;
   // chunk_done_[c] == force_epoch_: chunk c's forces of this evaluation are written (read with
