@@ -41,6 +41,16 @@ inline Vec<D> v(double x, double y, double z = 0.0) {
   return r;
 }
 
+/// Frictional contact settings: sliding friction μ, rolling friction μ_r, damping from the
+/// restitution coefficient e (exact mapping).
+inline ContactSettings frictional_contacts(double mu, double mu_r, double e) {
+  ContactSettings c;
+  c.friction = mu;
+  c.rolling_friction = mu_r;
+  c.beta = beta_from_restitution(e, "exact");
+  return c;
+}
+
 /// A system with one material, the given contact settings for pairs and walls.
 template <int D>
 inline DemSystem<D> make_system(const Material& m, const ContactSettings& c, double dt,

@@ -111,11 +111,8 @@ namespace {
 /// spins so the A–B contact slides and sticks: persistent contacts with tangential history.
 template <int D>
 DemSystem<D> stack(ListMode list, double skin) {
-  ContactSettings c;
-  c.friction = 0.3;
-  c.rolling_friction = 0.1;
-  c.beta = beta_from_restitution(0.3, "exact");
-  auto sys = make_system<D>(kMat, c, 2e-6, kMat, NormalModel::Hertz, list, 1);
+  auto sys = make_system<D>(kMat, frictional_contacts(0.3, 0.1, 0.3), 2e-6, kMat,
+                            NormalModel::Hertz, list, 1);
   sys.settings().skin = skin;
   WallSet<D> w = floor_walls<D>();
   PlaneWall<D> end;

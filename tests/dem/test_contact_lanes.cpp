@@ -14,11 +14,8 @@ const Material kGrain{5.84e6, 0.3, 2700};
 /// material on every third particle when `two_materials` (the per-lane parameter gather).
 template <int D>
 DemSystem<D> bed(int lane_width, int threads, bool two_materials) {
-  ContactSettings c;
-  c.friction = 0.4;
-  c.rolling_friction = 0.05;
+  ContactSettings c = frictional_contacts(0.4, 0.05, 0.3);
   c.rolling_damping = 0.3;
-  c.beta = beta_from_restitution(0.3, "exact");
   auto sys = make_system<D>(kGrain, c, 1e-5, kGrain, NormalModel::Hertz, ListMode::Half, threads);
   sys.settings().lane_width = lane_width;
   sys.settings().gravity = v<D>(0.5, -9.81, 0.2);

@@ -17,11 +17,7 @@ namespace {
 const Material kMat{1e8, 0.3, 2500};
 
 ContactSettings frictional() {
-  ContactSettings c;
-  c.friction = 0.4;
-  c.rolling_friction = 0.05;
-  c.beta = beta_from_restitution(0.5, "exact");
-  return c;
+  return frictional_contacts(0.4, 0.05, 0.5);
 }
 
 /// Two particles (radius 2 mm) colliding obliquely along axis `k`, A spinning, both drifting
@@ -250,11 +246,8 @@ namespace {
 /// the A–B contact loads its tangential and rolling springs, both sliding along +z at 1 m/s
 /// (from z0 + the A/B offsets). Periodic: z periodic over [1/16, 1/8) m.
 DemSystem<3> sliding_pair(ListMode list, bool periodic, double z0) {
-  ContactSettings c;
-  c.friction = 0.3;
-  c.rolling_friction = 0.1;
-  c.beta = beta_from_restitution(0.3, "exact");
-  auto sys = make_system<3>(kMat, c, 2e-6, kMat, NormalModel::Hertz, list, 1);
+  auto sys = make_system<3>(kMat, frictional_contacts(0.3, 0.1, 0.3), 2e-6, kMat,
+                            NormalModel::Hertz, list, 1);
   sys.settings().skin = 1e-3;
   if (periodic) sys.settings().periodic.set(2, 0.0625, 0.125);
   WallSet<3> w = floor_walls<3>();

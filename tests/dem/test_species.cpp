@@ -12,14 +12,6 @@ const Material kGrain{5.84e6, 0.3, 2700};
 constexpr double kR = 1e-3;
 constexpr double kDt = 1e-5;
 
-ContactSettings grain_contacts() {
-  ContactSettings c;
-  c.friction = 0.4;
-  c.rolling_friction = 0.05;
-  c.beta = beta_from_restitution(0.3, "exact");
-  return c;
-}
-
 /// Velocity change of the particle of radius 2R after one step, touching one of radius R.
 template <int D>
 Vec<D> big_particle_kick(DemSystem<D>& sys, std::uint32_t big_id) {
@@ -32,7 +24,7 @@ template <int D>
 void check_new_species_added_after_steps() {
   // A row of radius-R particles drifting together (no contacts, no gravity): each step moves
   // them past skin / 2, so every step rebuilds the list and reorders with the table kept.
-  auto a = make_system<D>(kGrain, grain_contacts(), kDt);
+  auto a = make_system<D>(kGrain, frictional_contacts(0.4, 0.05, 0.3), kDt);
   a.settings().gravity = Vec<D>{};
   a.settings().reorder_interval = 1;
   const Vec<D> drift = v<D>(6.0, 0.0);
@@ -47,7 +39,7 @@ void check_new_species_added_after_steps() {
   const std::uint32_t big_id = a.add_particle(big_x, 2 * kR, 0, drift);
 
   // The same pair alone, in a fresh system: its table is made with both radii from the start.
-  auto b = make_system<D>(kGrain, grain_contacts(), kDt);
+  auto b = make_system<D>(kGrain, frictional_contacts(0.4, 0.05, 0.3), kDt);
   b.settings().gravity = Vec<D>{};
   b.add_particle(partner, kR, 0, drift);
   const std::uint32_t big_id_b = b.add_particle(big_x, 2 * kR, 0, drift);

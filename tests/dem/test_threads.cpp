@@ -15,11 +15,8 @@ const Material kGrain{5.84e6, 0.3, 2700};
 /// several chunks of rows with halos between them.
 template <int D>
 DemSystem<D> wide_bed(int threads) {
-  ContactSettings c;
-  c.friction = 0.4;
-  c.rolling_friction = 0.05;
-  c.beta = beta_from_restitution(0.3, "exact");
-  auto sys = make_system<D>(kGrain, c, 1e-5, kGrain, NormalModel::Hertz, ListMode::Half, threads);
+  auto sys = make_system<D>(kGrain, frictional_contacts(0.4, 0.05, 0.3), 1e-5, kGrain,
+                            NormalModel::Hertz, ListMode::Half, threads);
   sys.settings().gravity = v<D>(0.3, -9.81, 0.1);
   sys.settings().reorder_interval = 2;  // reorders during the run too
   const double d = 0.002;

@@ -431,11 +431,8 @@ void DemSystem<D>::update_species() {
       SpeciesPair& sp = species_pairs_[a * n_species_ + b];
       const SpeciesKey& i = keys[a];
       const SpeciesKey& j = keys[b];
-      // PHYSICS.md §1 Effective properties, as pair_constants.
       sp.rs = i.r + j.r;
-      sp.r_eff = i.r * j.r / (i.r + j.r);
-      sp.m_eff = i.m * j.m / (i.m + j.m);
-      sp.i_r = 1.0 / (i.inv_roll + j.inv_roll);
+      pair_constants(i.r, j.r, i.m, j.m, i.inv_roll, j.inv_roll, sp.r_eff, sp.m_eff, sp.i_r);
       sp.pair_index = i.mat * materials_.size() + j.mat;
     }
 }
@@ -649,10 +646,11 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
       std::atomic_ref<std::uint64_t>(chunk_done_[c]).store(epoch, std::memory_order_release);
     }
     std::sort(mine.begin(), mine.end());
-    for (std::size_t left = mine.size(); left > 0;) {
+    for (std::size_t left = mine.size(), before = left + 1; left > 0;) {
 #if defined(__x86_64__)
-      __builtin_ia32_pause();  // spinning on another thread's chunk
+      if (left == before) __builtin_ia32_pause();  // waiting for another thread's chunk
 #endif
+      before = left;
       for (int& c : mine) {
         if (c < 0 || !sources_done(c)) continue;
         const std::int64_t lo = chunk_row_[c], hi = chunk_row_[c + 1];

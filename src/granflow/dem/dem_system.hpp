@@ -293,12 +293,20 @@ class DemSystem {
   /// The species of each particle (species_), and the table (species_pairs_) when new ones
   /// appear; called with each list build.
   void update_species();
-  /// R*, m* and the rolling inertia I_r of the pair (i, j) (PHYSICS.md §1 Effective properties).
+  /// R*, m* and the rolling inertia I_r of two particles of radii, masses and 1/(I + mR²)
+  /// (PHYSICS.md §1 Effective properties).
+  GRANFLOW_DEM_INLINE static void pair_constants(double ri, double rj, double mi, double mj,
+                                                 double inv_roll_i, double inv_roll_j,
+                                                 double& r_eff, double& m_eff, double& i_r) {
+    r_eff = ri * rj / (ri + rj);
+    m_eff = mi * mj / (mi + mj);
+    i_r = 1.0 / (inv_roll_i + inv_roll_j);
+  }
+  /// The same for the pair (i, j).
   GRANFLOW_DEM_INLINE void pair_constants(std::size_t i, std::size_t j, double& r_eff,
                                           double& m_eff, double& i_r) const {
-    r_eff = p_.r[i] * p_.r[j] / (p_.r[i] + p_.r[j]);
-    m_eff = p_.m[i] * p_.m[j] / (p_.m[i] + p_.m[j]);
-    i_r = 1.0 / (p_.inv_roll[i] + p_.inv_roll[j]);
+    pair_constants(p_.r[i], p_.r[j], p_.m[i], p_.m[j], p_.inv_roll[i], p_.inv_roll[j], r_eff, m_eff,
+                   i_r);
   }
   /// Wall culling: which walls each particle must be asked about until the next list build.
   void update_wall_mask();
