@@ -13,6 +13,7 @@
 #include "granflow/cases/case_factory.hpp"
 #include "granflow/cases/parameter_table.hpp"
 #include "granflow/core/error.hpp"
+#include "granflow/core/memory_reuse.hpp"
 #include "granflow/core/version.hpp"
 #include "granflow/run/calibrate.hpp"
 #include "granflow/run/case_loader.hpp"
@@ -115,6 +116,7 @@ int cmd_report(const std::string& dir, const std::string& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  reuse_freed_memory();
   CLI::App app{"granflow: granular flows with DEM and SPH, side by side"};
   app.require_subcommand(1);
   app.set_version_flag("--version", fmt::format("granflow {} ({})", kVersion, kGitCommit));
