@@ -237,7 +237,7 @@ void DemSystem<D>::rebuild() {
     // quarter of the force loop's chunks: they need no halo, and finer ones even out the
     // threads' ends.
     const int nt = threads();
-    const std::int64_t nc = 4 * chunk_count(ni);
+    const std::int64_t nc = 4 * chunk_count(ni, kChunkRows);
     x_build_.resize(n);
     list_parts_.resize(nc);
     chunk_queue_.reset(static_cast<int>(nc), nt);
@@ -676,9 +676,9 @@ void DemSystem<D>::update_chunks() {
   // Chunks of equal rows, small enough for the queue to even out the threads' work, large
   // enough that a halo (about one layer of cells beyond the chunk) stays a fraction of it.
   const auto n = static_cast<std::int64_t>(p_.size());
-  const std::int64_t nc = chunk_count(n);
-  chunk_row_.resize(nc + 1);
-  for (std::int64_t c = 0; c <= nc; ++c) chunk_row_[c] = chunk_row(n, nc, c);
+  // Tapered: each thread's last chunks are small, so the first to finish waits less.
+  tapered_chunk_rows(n, kChunkRows, chunk_row_);
+  const auto nc = static_cast<std::int64_t>(chunk_row_.size()) - 1;
   chunk_halo_end_.resize(nc);
 #pragma omp parallel for num_threads(threads()) schedule(static)
   for (std::int64_t c = 0; c < nc; ++c) {

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "granflow/core/binary_io.hpp"
+#include "granflow/core/chunk_layout.hpp"
 #include "granflow/core/chunk_queue.hpp"
 #include "granflow/core/vec.hpp"
 #include "granflow/dem/contact/contact.hpp"
@@ -271,14 +272,7 @@ class DemSystem {
   /// Threaded loops over rows go by chunks of about kChunkRows rows: small enough for the
   /// queue to even out the threads' work, large enough that a halo (about one layer of cells,
   /// reorder) stays a fraction of the chunk.
-  static std::int64_t chunk_count(std::int64_t rows) {
-    constexpr std::int64_t kChunkRows = 512;
-    return std::max<std::int64_t>(1, (rows + kChunkRows / 2) / kChunkRows);
-  }
-  /// The first row of chunk c of `chunks` (c = chunks: one past the last row).
-  static std::int64_t chunk_row(std::int64_t rows, std::int64_t chunks, std::int64_t c) {
-    return rows * c / chunks;
-  }
+  static constexpr std::int64_t kChunkRows = 512;
   int threads() const {
     if (p_.size() < s_.parallel_min_particles) return 1;
     return s_.threads > 0 ? s_.threads : omp_get_max_threads();
