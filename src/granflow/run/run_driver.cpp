@@ -19,42 +19,13 @@
 #include "granflow/io/checkpoint.hpp"
 #include "granflow/io/digest.hpp"
 #include "granflow/io/frame_writer.hpp"
+#include "granflow/io/growing_text_file.hpp"
 
 namespace granflow {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-/// A text file kept whole in memory and rewritten atomically, so that it is never half-written.
-class AtomicTextFile {
- public:
-  explicit AtomicTextFile(fs::path path) : path_(std::move(path)) {}
-  void append(const std::string& text) { content_ += text; }
-  void flush() const { write_file_atomic(path_, content_); }
-  /// Keeps the lines (after the first, the header) whose leading number is <= t_max.
-  void load_up_to(double t_max) {
-    std::ifstream in(path_);
-    std::string line;
-    content_.clear();
-    bool header = true;
-    while (std::getline(in, line)) {
-      if (!header && std::stod(line) > t_max + 1e-12) continue;
-      content_ += line + "\n";
-      header = false;
-    }
-  }
-  bool empty() const { return content_.empty(); }
-  /// Data lines (after the header).
-  std::int64_t rows() const {
-    const auto lines = std::count(content_.begin(), content_.end(), '\n');
-    return lines > 0 ? lines - 1 : 0;
-  }
-
- private:
-  fs::path path_;
-  std::string content_;
-};
 
 /// Appends lines to log.txt, flushed at each line, and echoes selected ones to the console.
 class RunLog {
@@ -121,7 +92,7 @@ RunResult run_case(const Config& cfg, const RunOptions& options, std::ostream& c
   std::int64_t frame_index = 0;  // next output index: output k is at time k * interval
 
   FrameWriter frame_writer(dir);
-  AtomicTextFile measures_csv(dir / "measures.csv"), surface_csv(dir / "surface.csv");
+  GrowingTextFile measures_csv(dir / "measures.csv"), surface_csv(dir / "surface.csv");
   if (options.restart) {
     const CheckpointInfo info = read_checkpoint(
         checkpoint, *sim, expected, [&](BinaryReader& in) { measures->load_state(in); });
