@@ -673,10 +673,10 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
 
 template <int D>
 void DemSystem<D>::update_chunks() {
-  // Chunks of equal rows, small enough for the queue to even out the threads' work, large
-  // enough that a halo (about one layer of cells beyond the chunk) stays a fraction of it.
+  // Chunks of about kChunkRows rows, small enough for the queue to even out the threads' work,
+  // large enough that a halo (about one layer of cells beyond the chunk) stays a fraction of
+  // it; tapered at the end of each half, so that each thread's last chunks are small.
   const auto n = static_cast<std::int64_t>(p_.size());
-  // Tapered: each thread's last chunks are small, so the first to finish waits less.
   tapered_chunk_rows(n, kChunkRows, chunk_row_);
   const auto nc = static_cast<std::int64_t>(chunk_row_.size()) - 1;
   chunk_halo_end_.resize(nc);
