@@ -53,6 +53,20 @@ class TemporaryFile {
 
 }  // namespace
 
+void write_all(int fd, std::string_view bytes, const std::filesystem::path& path) {
+  const char* data = bytes.data();
+  std::size_t left = bytes.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, data, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw RunError("cannot write " + path.string() + ": write failed: " + errno_text(errno));
+    }
+    data += n;
+    left -= static_cast<std::size_t>(n);
+  }
+}
+
 void write_file_atomic(const std::filesystem::path& path, std::string_view contents) {
   const auto fail = [&](const std::string& what, int err) {
     throw RunError("cannot write " + path.string() + ": " + what + ": " + errno_text(err));
@@ -65,17 +79,7 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
   TemporaryFile tmp(tmp_path);
   tmp.fd() = fd;
 
-  const char* data = contents.data();
-  std::size_t left = contents.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd, data, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      fail("write failed", errno);
-    }
-    data += n;
-    left -= static_cast<std::size_t>(n);
-  }
+  write_all(fd, contents, path);
   // The data must be on disk before the rename makes it visible under the final name.
   if (::fsync(fd) != 0) fail("fsync failed", errno);
   const int fd_to_close = fd;

@@ -6,6 +6,10 @@
 
 namespace granflow {
 
+/// Writes all of `bytes` to the open file `fd` (retrying short and interrupted writes). Throws
+/// RunError naming `path` on failure.
+void write_all(int fd, std::string_view bytes, const std::filesystem::path& path);
+
 /// Writes `contents` to `path` atomically (same-directory temporary, flush, rename).
 /// Throws RunError naming the path on failure.
 void write_file_atomic(const std::filesystem::path& path, std::string_view contents);

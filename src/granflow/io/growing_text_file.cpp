@@ -34,17 +34,7 @@ void GrowingTextFile::flush() {
     pending_.clear();
     return;
   }
-  const char* data = pending_.data();
-  std::size_t left = pending_.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd_, data, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      fail("write failed");
-    }
-    data += n;
-    left -= static_cast<std::size_t>(n);
-  }
+  write_all(fd_, pending_, path_);
   if (::fdatasync(fd_) != 0) fail("fdatasync failed");
   pending_.clear();
 }
