@@ -605,6 +605,11 @@ void SphSolver::step() {
       mid_.x[i] = u_.x[i] + half * mid_.vx[i];
       mid_.y[i] = u_.y[i] + half * mid_.vy[i];
       mid_.rho[i] = u_.rho[i];
+      // σ is advanced after this pass: the walls' ghost stress and slide rule see σⁿ.
+      mid_.sxx[i] = u_.sxx[i];
+      mid_.syy[i] = u_.syy[i];
+      mid_.szz[i] = u_.szz[i];
+      mid_.sxy[i] = u_.sxy[i];
       prepare_particle(i, mid_, false);
     }
     boundary_ghosts(mid_, time_ + half);
