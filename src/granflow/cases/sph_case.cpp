@@ -35,7 +35,7 @@ ParameterTable sph_parameters() {
                  "Exponent n of f = W(r)/W(Δx) in the artificial stress"),
       string_param("sph.k0", "poisson", {"poisson", "jaky"},
                    "Initial K0 = σ_xx/σ_yy: ν/(1−ν) (poisson) or 1 − sin φ (jaky)"),
-      string_param("sph.wall_slip", "no_slip", {"no_slip", "free_slip", "coulomb", "friction"},
+      string_param("sph.wall_slip", "friction", {"no_slip", "free_slip", "coulomb", "friction"},
                    "Wall, floor and drum boundary particles: no-slip, free-slip, Coulomb "
                    "(stick below, slide at |σ_nt| = tan(sph.wall_friction_angle) |σ_nn|), or "
                    "friction (Coulomb, and the slip meets the traction tan φ_w |σ_nn| even "
@@ -43,7 +43,7 @@ ParameterTable sph_parameters() {
       real_param("sph.wall_slip_speed", 0.005, "m/s", 1e-9, inf,
                  "sph.wall_slip = \"friction\": slip speed at which the wall traction reaches "
                  "tan φ_w |σ_nn| (linear below)"),
-      string_param("sph.wall_viscosity", "full", {"full", "normal"},
+      string_param("sph.wall_viscosity", "normal", {"full", "normal"},
                    "Artificial viscosity between material and boundary particles: full "
                    "(Monaghan on v_ij·x_ij with the wall velocity, also a tangential drag "
                    "∝ α_Π c) or normal (wall-normal approach only; docs/sph.md)"),
@@ -55,10 +55,13 @@ ParameterTable sph_parameters() {
       bool_param("sph.gradient_correction", false,
                  "Renormalise the velocity gradient by B⁻¹ (exact for linear fields, also at "
                  "free surfaces); false: the plain Bui 2008 form"),
+      int_param("sph.density_filter_interval", 20, 0, 1000000,
+                "Shepard filter of the density every this many steps (0: off; docs/sph.md "
+                "Density)"),
       bool_param("sph.crack_closure", true,
                  "Tension cracking leaves an opening that compression must close before the "
                  "particle carries stress again (docs/sph.md); false: the plain Bui 2008 return"),
-      real_param("sph.max_dilation", 0.0, "-", 0, 1,
+      real_param("sph.max_dilation", 0.1, "-", 0, 1,
                  "Dilatancy cut-off: ψ fades linearly to 0 as the volumetric dilation ρ0/ρ − 1 "
                  "reaches this critical-state value (0: constant ψ, which dilates without bound "
                  "under sustained shear; docs/sph.md)"),
@@ -253,6 +256,7 @@ std::unique_ptr<Simulation> make_sph_simulation(const Config& cfg) {
   p.wall_slip_speed = cfg.real("sph.wall_slip_speed");
   p.wall_viscosity_normal = cfg.string("sph.wall_viscosity") == "normal";
   p.gradient_correction = cfg.boolean("sph.gradient_correction");
+  p.density_filter_interval = static_cast<int>(cfg.integer("sph.density_filter_interval"));
   p.crack_closure = cfg.boolean("sph.crack_closure");
   p.max_dilation = cfg.real("sph.max_dilation");
   const double g = 9.81;

@@ -34,6 +34,9 @@ struct SphParams {
   // (false: the full v_ij·x_ij with the wall velocity, a tangential drag ∝ α_Π c; docs/sph.md).
   bool wall_viscosity_normal = false;
   bool gradient_correction = false;  // renormalise the velocity gradient by B⁻¹ (docs/sph.md)
+  // Shepard filter of the density every this many steps (0: never; docs/sph.md Density):
+  // ρ_i = Σ_j m_j W_ij / Σ_j (m_j/ρ_j) W_ij over the material, self included.
+  int density_filter_interval = 0;
   bool momentum_correction = false;  // also B⁻ᵀ in the momentum stress term (elastic solids only:
                                      // unstable at free surfaces of granular flows, docs/sph.md)
   // Total-Lagrangian formulation (docs/sph.md; elastic solids without boundary particles):

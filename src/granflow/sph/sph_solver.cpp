@@ -627,6 +627,8 @@ void SphSolver::step() {
       ++step_;
       last_dt_ = dt;
       update_boundary_positions(time_);
+      if (params_.density_filter_interval > 0 && step_ % params_.density_filter_interval == 0)
+        filter_density();
       if (gate_present_ && time_ >= params_.gate_removal_time) {
         gate_present_ = false;
         rebuild_pairs();
@@ -643,6 +645,33 @@ void SphSolver::step() {
       u_.vy[i] += half * ay_[i];
     }
   }
+}
+
+void SphSolver::filter_density() {
+  // Colagrossi & Landrini (2003): the Shepard-normalised kernel average of the density. Pair
+  // continuity gives ρ_i = ρ_i(0) + m Σ_j [W_ij(t) − W_ij(0)] (d/dt W_ij = v_ij·∇_iW_ij), so a
+  // particle that moves from the interior to a free surface loses the kernel sum of the
+  // missing neighbours (up to ≈ ρ0/2) without any dilation of the material; the normalised
+  // average is exact for a uniform density at a free surface too.
+  filter_num_.resize(n_);
+  filter_den_.resize(n_);
+  const double w0 = kernel_.value(0.0);
+  for (std::size_t i = 0; i < n_; ++i) {
+    filter_num_[i] = w0;  // m cancels: equal masses
+    filter_den_[i] = w0 / u_.rho[i];
+  }
+  for (std::size_t p = 0; p < pair_i_.size(); ++p) {
+    const std::uint32_t i = pair_i_[p], j = pair_j_[p];
+    if (j >= n_) continue;
+    const double dx = u_.x[i] - u_.x[j], dy = u_.y[i] - u_.y[j];
+    const double w = kernel_.value(std::sqrt(dx * dx + dy * dy));
+    if (w == 0.0) continue;
+    filter_num_[i] += w;
+    filter_num_[j] += w;
+    filter_den_[i] += w / u_.rho[j];
+    filter_den_[j] += w / u_.rho[i];
+  }
+  for (std::size_t i = 0; i < n_; ++i) u_.rho[i] = filter_num_[i] / filter_den_[i];
 }
 
 void SphSolver::advance_particle(std::size_t i, double dt) {

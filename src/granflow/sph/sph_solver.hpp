@@ -101,6 +101,8 @@ class SphSolver {
   /// Accelerations a = momentum equation + g at state u (positions, velocities, ρ, σ).
   void accelerations(const SphState& u, double t);
   void update_boundary_positions(double t);
+  /// The Shepard filter of the density (SphParams::density_filter_interval).
+  void filter_density();
 
   SphScene scene_;
   SphParams params_;
@@ -143,7 +145,8 @@ class SphSolver {
   std::vector<double> acc_;
   // Rates of the material.
   std::vector<double> rate_rho_;
-  std::vector<double> ax_, ay_;  // aⁿ for the first kick (part of the state)
+  std::vector<double> filter_num_, filter_den_;  // Shepard filter sums
+  std::vector<double> ax_, ay_;                  // aⁿ for the first kick (part of the state)
   std::vector<VelocityGradient> vel_grad_;
   std::vector<VelocityGradient> binv_;      // B⁻¹ of the last evaluation (part of the state)
   std::vector<VelocityGradient> def_grad_;  // F (total-Lagrangian; part of the state)
