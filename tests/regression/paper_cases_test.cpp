@@ -1,5 +1,5 @@
 // Coarse versions of the paper's two cases with both methods, end to end through the command
-// line, checked against physical bounds (issue 5). Coarse means: DEM diameters x3 (~700 rods),
+// line, checked against physical bounds. Coarse means: DEM diameters x3 (~700 rods),
 // SPH 20 particles across the column; full resolution is in bench/ and docs/validation.md.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Nothing lost, no silent NaN (issue 6): exact restart, blow-up detection with readable last
+// Nothing lost, no silent NaN: exact restart, blow-up detection with readable last
 // outputs, clean interruption by SIGINT, determinism. Each runs the granflow executable on a
 // coarse version of the paper's cases.
 #include <gtest/gtest.h>

@@ -402,7 +402,8 @@ std::string packing_key(const Config& cfg) {
       "dem.wall_rolling_friction", "dem.accept_time_step", "dem.max_overlap",
       // Like the thread count (not part of the key either), it changes only the summation order.
       "dem.parallel_min_particles"};
-  // v2: 3D insertion jitters z (session 2); the new keys change the text anyway.
+  // The version names the insertion algorithm (v2: 3D spheres at a random z in their row), so a
+  // cache written by another algorithm is not read.
   std::string key = "granflow-dem-packing-v2\n";
   for (const char* k :
        {"case.type", "case.dimension", "case.seed", "column.width", "column.height",
