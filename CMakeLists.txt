@@ -119,6 +119,10 @@ foreach(dir ${test_dirs})
     endif()
   endif()
 endforeach()
+# The report tests run scripts/report.py, which reads the paper's numbers from the executable.
+if(TARGET test_study)
+  add_dependencies(test_study granflow_app)
+endif()
 
 # The case-loader fuzz target (clang only: libFuzzer), built with -DGRANFLOW_FUZZ=ON.
 if(GRANFLOW_FUZZ)

@@ -1,4 +1,4 @@
-// granflow command line: run, check, sweep, calibrate, report, config-reference.
+// granflow command line: run, check, sweep, calibrate, report, config-reference, paper-numbers.
 // Exit codes: 0 success, 1 run failed (or interrupted), 2 bad input.
 #include <fmt/format.h>
 #include <omp.h>
@@ -19,6 +19,7 @@
 #include "granflow/run/case_loader.hpp"
 #include "granflow/run/run_driver.hpp"
 #include "granflow/run/sweep.hpp"
+#include "granflow/study/paper_numbers.hpp"
 
 namespace fs = std::filesystem;
 using namespace granflow;
@@ -100,7 +101,9 @@ fs::path report_script() {
 
 int cmd_report(const std::string& dir, const std::string& out) {
   if (!fs::is_directory(dir)) throw InputError(fmt::format("report: {} is not a folder", dir));
-  std::vector<std::string> args = {"/usr/bin/python3", report_script().string(), dir};
+  // report.py asks this binary for the paper's numbers (granflow paper-numbers).
+  std::vector<std::string> args = {"/usr/bin/python3", report_script().string(), dir, "--granflow",
+                                   fs::canonical("/proc/self/exe").string()};
   if (!out.empty()) {
     args.push_back("--out");
     args.push_back(out);
@@ -170,6 +173,8 @@ int main(int argc, char** argv) {
 
   auto* reference =
       app.add_subcommand("config-reference", "Print the case-file reference (Markdown)");
+  auto* paper = app.add_subcommand(
+      "paper-numbers", "Print the paper's published numbers as JSON (read by the report)");
 
   try {
     app.parse(argc, argv);
@@ -204,6 +209,10 @@ int main(int argc, char** argv) {
     if (*report) return cmd_report(dir, out);
     if (*reference) {
       std::cout << config_reference_markdown(all_parameters());
+      return 0;
+    }
+    if (*paper) {
+      std::cout << paper_numbers_json();
       return 0;
     }
   } catch (const InputError& e) {

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """granflow report: figures and tables of a run, a sweep or a DEM-vs-SPH comparison.
 
-usage: report.py DIR [--out OUTDIR] [--times T1,T2,...]
+usage: report.py DIR [--out OUTDIR] [--times T1,T2,...] [--granflow PATH]
 
 DIR is one of (layouts in the project's brief / docs/measures.md):
   run folder         summary.json, measures.csv, surface.csv (time,x,y), frames/particles_*.vtp,
@@ -14,7 +14,9 @@ DIR is one of (layouts in the project's brief / docs/measures.md):
 Writes OUTDIR (default DIR/report/): index.html, report.md and PNG figures; a sweep or a
 comparison also gets one sub-report per run under OUTDIR/runs/<name>/.
 The experiment's known facts come from column_collapse_al_rods_observations.csv in the data
-folder: $GRANFLOW_DATA_DIR, else ../../shared/data from this script.
+folder: $GRANFLOW_DATA_DIR, else ../../shared/data from this script. The paper's numbers come
+from `granflow paper-numbers` (--granflow PATH, else $GRANFLOW_BINARY, ../build/granflow from
+this script, or granflow on the PATH).
 Runs with Debian's /usr/bin/python3 (numpy, matplotlib with the Agg backend).
 """
 import argparse
@@ -25,7 +27,9 @@ import json
 import math
 import os
 import re
+import shutil
 import struct
+import subprocess
 import sys
 import tomllib
 import xml.etree.ElementTree as ET
@@ -41,39 +45,36 @@ from matplotlib.collections import EllipseCollection  # noqa: E402
 DPI = 110
 
 # --------------------------------------------------------------------------------------------
-# The paper's numbers (PHYSICS.md §3; the paper's Tables 3, 4 and 5). Same table as
-# src/granflow/study/paper_numbers.cpp: (case, method, last part of the key, value, measure,
-# figure in the measure's unit, source).
-TABLE3 = "paper Table 3: DEM, mu_s 0.4, e 0.12, vs experiment"
-TABLE4 = "paper Table 4: SPH, vs experiment"
-TABLE5 = "paper Table 5: SPH drum at equilibrium"
-PAPER = [
-    ("column_collapse", "dem", "rolling_friction", 0.0, "discrepancy_cm2", 28.17, TABLE3),
-    ("column_collapse", "dem", "rolling_friction", 0.05, "discrepancy_cm2", 20.60, TABLE3),
-    ("column_collapse", "dem", "rolling_friction", 0.1, "discrepancy_cm2", 22.49, TABLE3),
-    ("column_collapse", "dem", "rolling_friction", 0.2, "discrepancy_cm2", 26.10, TABLE3),
-    ("column_collapse", "sph", "dilatancy_angle", 0.0, "deposit_area_m2", 193.93e-4, TABLE4),
-    ("column_collapse", "sph", "dilatancy_angle", 5.0, "deposit_area_m2", 214.61e-4, TABLE4),
-    ("column_collapse", "sph", "dilatancy_angle", 10.0, "deposit_area_m2", 224.78e-4, TABLE4),
-    ("column_collapse", "sph", "dilatancy_angle", 20.0, "deposit_area_m2", 230.13e-4, TABLE4),
-    ("column_collapse", "sph", "dilatancy_angle", 0.0, "discrepancy_cm2", 8.74, TABLE4),
-    ("column_collapse", "sph", "dilatancy_angle", 5.0, "discrepancy_cm2", 18.4, TABLE4),
-    ("column_collapse", "sph", "dilatancy_angle", 10.0, "discrepancy_cm2", 27.0, TABLE4),
-    ("column_collapse", "sph", "dilatancy_angle", 20.0, "discrepancy_cm2", 27.9, TABLE4),
-    ("drum", "sph", "dilatancy_angle", 0.0, "area_m2", 4044.80e-6, TABLE5),
-    ("drum", "sph", "dilatancy_angle", 5.0, "area_m2", 6405.90e-6, TABLE5),
-    ("drum", "sph", "dilatancy_angle", 10.0, "area_m2", 7078.40e-6, TABLE5),
-    ("drum", "sph", "dilatancy_angle", 20.0, "area_m2", 7343.47e-6, TABLE5),
-]
-# Parameters the paper held fixed in Table 3.
-PAPER_FIXED = [("dem", "friction", 0.4), ("dem", "static_friction", 0.4), ("dem", "sliding_friction", 0.4),
-               ("dem", "restitution", 0.12)]
-# Fallback when the data file cannot be found (same values, same sources).
-FACTS_FALLBACK = [
-    ("runout_m", 0.42, "m", "experiment, as stated by the paper (no primary source found)"),
-    ("height_at_wall_m", 0.10, "m",
-     "final height = initial 0.10 m for a = 0.5 (Nguyen et al. 2015; Feng et al. 2021)"),
-]
+# The paper's numbers (PHYSICS.md §3; the paper's Tables 3, 4 and 5) live in the binary
+# (src/granflow/study/paper_numbers.cpp); `granflow paper-numbers` prints them as JSON.
+GRANFLOW_BINARY = None  # --granflow PATH; else $GRANFLOW_BINARY, ../build/granflow, PATH
+_PAPER = None
+
+
+def granflow_binary():
+    here = os.path.dirname(os.path.abspath(__file__))
+    for c in (GRANFLOW_BINARY, os.environ.get("GRANFLOW_BINARY"),
+              os.path.join(here, "..", "build", "granflow"), shutil.which("granflow")):
+        if c and os.access(c, os.X_OK):
+            return c
+    raise SystemExit("report.py: the paper's numbers come from `granflow paper-numbers`, and no "
+                     "granflow executable was found: build it (scripts/build) or pass "
+                     "--granflow PATH")
+
+
+def paper_numbers():
+    """The binary's table: {"entries": [...], "fixed": [...], "experiment": {case: [...]}}."""
+    global _PAPER
+    if _PAPER is None:
+        exe = granflow_binary()
+        try:
+            out = subprocess.run([exe, "paper-numbers"], check=True, capture_output=True,
+                                 text=True).stdout
+            _PAPER = json.loads(out)
+        except (OSError, subprocess.CalledProcessError, ValueError) as e:
+            raise SystemExit("report.py: %s paper-numbers failed: %s" % (exe, e))
+    return _PAPER
+
 
 UNITS = {"_m": "m", "_m2": "m²", "_cm2": "cm²", "_deg": "°", "_s": "s", "_m_s": "m/s"}
 LABELS = {
@@ -118,14 +119,16 @@ def paper_figures(case, method, params):
     """{measure: (value, source)} of the paper for a run with these {key: value} parameters."""
     def same(a, b):
         return abs(a - b) <= 1e-9 * max(1.0, abs(b))
-    for m, k, v in PAPER_FIXED:
-        if m == method and any(last_part(pk) == k and not same(pv, v) for pk, pv in params.items()):
+    table = paper_numbers()
+    for f in table["fixed"]:
+        if f["method"] == method and any(last_part(pk) == f["key"] and not same(pv, f["value"])
+                                         for pk, pv in params.items()):
             return {}
     out = {}
-    for c, m, k, v, measure, fig, src in PAPER:
-        if c == case and m == method and any(
-                last_part(pk) == k and same(pv, v) for pk, pv in params.items()):
-            out[measure] = (fig, src)
+    for e in table["entries"]:
+        if e["case"] == case and e["method"] == method and any(
+                last_part(pk) == e["key"] and same(pv, e["param"]) for pk, pv in params.items()):
+            out[e["measure"]] = (e["value"], e["source"])
     return out
 
 
@@ -138,10 +141,13 @@ def data_dir():
 
 
 def experiment_facts():
-    """[(measure, value, unit, source)]: the experiment's known facts for the column collapse."""
+    """[(measure, value, unit, source)]: the experiment's known facts for the column collapse,
+    from the data file, completed by the binary's (the same facts) where the file lacks one."""
+    fallback = [(f["measure"], f["value"], unit_of(f["measure"]), f["source"])
+                for f in paper_numbers()["experiment"]["column_collapse"]]
     path = os.path.join(data_dir(), "column_collapse_al_rods_observations.csv")
     if not os.path.exists(path):
-        return FACTS_FALLBACK, None
+        return fallback, None
     facts = []
     with open(path) as f:
         rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
@@ -158,7 +164,7 @@ def experiment_facts():
             facts.append(("height_at_wall_m", 0.10, "m",
                           "%s: %s (%s)" % (r["source"], val, r["status"])))
     have = {f[0] for f in facts}
-    for f in FACTS_FALLBACK:
+    for f in fallback:
         if f[0] not in have:
             facts.append(f)
     return facts, path
@@ -1027,7 +1033,11 @@ def main(argv=None):
     ap.add_argument("dir", help="a run, sweep or comparison folder")
     ap.add_argument("--out", help="output folder (default DIR/report)")
     ap.add_argument("--times", help="comma-separated output times for the overlays [s]")
+    ap.add_argument("--granflow", help="the granflow executable that holds the paper's numbers "
+                    "(default: $GRANFLOW_BINARY, ../build/granflow, or granflow on the PATH)")
     a = ap.parse_args(argv)
+    global GRANFLOW_BINARY
+    GRANFLOW_BINARY = a.granflow
     if not os.path.isdir(a.dir):
         print("report.py: %s is not a folder" % a.dir, file=sys.stderr)
         return 2

@@ -1,8 +1,13 @@
 // The command line as a user meets it: exit codes and messages for bad input, --version,
-// and the generated config reference kept in step with docs/config.md.
+// the generated config reference kept in step with docs/config.md, and the paper's numbers as
+// the report reads them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <nlohmann/json.hpp>
+
 #include "../support/run_granflow.hpp"
+#include "granflow/study/paper_numbers.hpp"
 
 namespace {
 
@@ -27,7 +32,8 @@ TEST(Cli, VersionAndHelp) {
   const Result v = granflow("--version");
   EXPECT_EQ(v.code, 0);
   expect_contains(v.output, "granflow ");
-  for (const char* sub : {"run", "check", "sweep", "calibrate", "report", "config-reference"}) {
+  for (const char* sub :
+       {"run", "check", "sweep", "calibrate", "report", "config-reference", "paper-numbers"}) {
     const Result h = granflow(std::string(sub) + " --help");
     EXPECT_EQ(h.code, 0) << sub;
     expect_contains(h.output, "Usage");
@@ -100,6 +106,45 @@ TEST(Cli, ConfigReferenceMatchesDocs) {
   docs << in.rdbuf();
   EXPECT_EQ(r.output, docs.str())
       << "docs/config.md is out of date: run build/granflow config-reference > docs/config.md";
+}
+
+// scripts/report.py takes the paper's numbers from `granflow paper-numbers`: every entry must
+// be what paper_figures() gives for its parameter, the fixed parameters must switch the table
+// off, and the experiment's facts must be experiment_facts().
+TEST(Cli, PaperNumbersJsonMatchesTheTable) {
+  const Result r = granflow("paper-numbers");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  ASSERT_EQ(j["entries"].size(), 16u);  // Table 3: 4, Table 4: 8, Table 5: 4
+  for (const auto& e : j["entries"]) {
+    const std::string key = "x." + e["key"].get<std::string>();
+    const auto figures =
+        granflow::paper_figures(e["case"], e["method"], {{key, e["param"].get<double>()}});
+    const auto same = [&](const granflow::PaperFigure& f) {
+      return f.measure == e["measure"] && f.value == e["value"].get<double>() &&
+             f.source == e["source"];
+    };
+    EXPECT_EQ(std::count_if(figures.begin(), figures.end(), same), 1) << e.dump();
+  }
+  ASSERT_FALSE(j["fixed"].empty());
+  for (const auto& f : j["fixed"]) {
+    // Table 3 at μ_r = 0.05 applies, unless a parameter the paper held fixed is off its value.
+    const std::pair<std::string, double> study{"dem.rolling_friction", 0.05};
+    const std::pair<std::string, double> off{"dem." + f["key"].get<std::string>(),
+                                             f["value"].get<double>() + 0.1};
+    EXPECT_FALSE(granflow::paper_figures("column_collapse", f["method"], {study}).empty());
+    EXPECT_TRUE(granflow::paper_figures("column_collapse", f["method"], {study, off}).empty())
+        << f.dump();
+  }
+  for (const char* c : {"column_collapse", "drum"}) {
+    const auto facts = granflow::experiment_facts(c);
+    ASSERT_EQ(j["experiment"][c].size(), facts.size()) << c;
+    for (std::size_t i = 0; i < facts.size(); ++i) {
+      EXPECT_EQ(j["experiment"][c][i]["measure"], facts[i].measure);
+      EXPECT_EQ(j["experiment"][c][i]["value"].get<double>(), facts[i].value);
+      EXPECT_EQ(j["experiment"][c][i]["source"], facts[i].source);
+    }
+  }
 }
 
 TEST(Cli, ShippedCasesAreValid) {

@@ -161,11 +161,11 @@ class Report : public ::testing::Test {
     if (!HasFailure() && std::getenv("GRANFLOW_KEEP_REPORT") == nullptr) fs::remove_all(root_);
   }
 
-  /// Runs report.py on dir; its exit status.
+  /// Runs report.py on dir (the paper's numbers from this build's granflow); its exit status.
   static int report(const fs::path& dir) {
-    const std::string cmd =
-        fmt::format("/usr/bin/python3 '{}/scripts/report.py' '{}' > '{}' 2>&1", GRANFLOW_SOURCE_DIR,
-                    dir.string(), (dir / "report.log").string());
+    const std::string cmd = fmt::format(
+        "/usr/bin/python3 '{}/scripts/report.py' '{}' --granflow '{}' > '{}' 2>&1",
+        GRANFLOW_SOURCE_DIR, dir.string(), GRANFLOW_BINARY, (dir / "report.log").string());
     return std::system(cmd.c_str());
   }
 

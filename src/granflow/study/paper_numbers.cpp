@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 namespace granflow {
 
@@ -89,6 +90,30 @@ std::vector<PaperFigure> experiment_facts(const std::string& case_type) {
       {"height_at_wall_m", 0.10,
        "experiment: final height = initial for a = 0.5 (Nguyen et al. 2015; Feng et al. 2021)"},
   };
+}
+
+std::string paper_numbers_json() {
+  nlohmann::json j;
+  j["entries"] = nlohmann::json::array();
+  for (const auto& e : entries)
+    j["entries"].push_back({{"case", e.case_type},
+                            {"method", e.method},
+                            {"key", e.key},
+                            {"param", e.param},
+                            {"measure", e.measure},
+                            {"value", e.value},
+                            {"source", e.source}});
+  j["fixed"] = nlohmann::json::array();
+  for (const auto& f : fixed)
+    j["fixed"].push_back({{"method", f.method}, {"key", f.key}, {"value", f.value}});
+  j["experiment"] = nlohmann::json::object();
+  for (const char* c : {"column_collapse", "drum"}) {
+    j["experiment"][c] = nlohmann::json::array();
+    for (const auto& f : experiment_facts(c))
+      j["experiment"][c].push_back(
+          {{"measure", f.measure}, {"value", f.value}, {"source", f.source}});
+  }
+  return j.dump(1) + "\n";
 }
 
 }  // namespace granflow
