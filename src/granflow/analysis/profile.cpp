@@ -232,9 +232,11 @@ Profile read_profile_csv(const std::string& path) {
 }
 
 double default_bin_width(const ParticleFrame& frame) {
-  if (frame.extents.empty())
+  // The particle's width in x (SPH: Δx), which may differ from its height (Δy).
+  const std::vector<double>& w = frame.half_widths.empty() ? frame.extents : frame.half_widths;
+  if (w.empty())
     throw InputError("analysis.bin_width = 0 needs particles to take the smallest diameter from");
-  const double r = *std::min_element(frame.extents.begin(), frame.extents.end());
+  const double r = *std::min_element(w.begin(), w.end());
   if (!(r > 0.0)) throw InputError("analysis.bin_width = 0 but the smallest particle extent is 0");
   return 2.0 * r;
 }

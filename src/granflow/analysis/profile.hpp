@@ -15,7 +15,7 @@ struct Profile {
 
 /// PHYSICS.md §4: highest particle top (y + extent) in each x bin of width `bin_width` over
 /// [x_min, x_max); empty bins give 0. A particle is in its centre's bin and in every bin whose
-/// centre lies within its extent (so bins narrower than the largest grains have no holes, and
+/// centre lies within its half-width (so bins narrower than the largest grains have no holes, and
 /// the toe is the last grain's edge). The profile holds the bin centres plus the two ends x_min
 /// and x_max, which carry the first and last bin's value, so that ∫ S dx spans [x_min, x_max]
 /// (a deposit against a wall at x_min keeps its full height at the wall). A last partial bin is
@@ -42,7 +42,8 @@ double discrepancy(const Profile& a, const Profile& b);
 /// keep the highest y (a vertical edge's top). Throws InputError with the path and line for
 /// malformed content or fewer than two points.
 Profile read_profile_csv(const std::string& path);
-/// The smallest particle diameter (2 × smallest extent): the default bin width (PHYSICS.md §4).
+/// The smallest particle width in x (2 × smallest half-width, `frame.half_widths` where given,
+/// else the extents: DEM's smallest diameter, SPH's Δx): the default bin width (PHYSICS.md §4).
 /// Throws InputError for an empty frame.
 double default_bin_width(const ParticleFrame& frame);
 

@@ -36,9 +36,12 @@ SurfaceBins surface_bins(const ParticleFrame& frame, double width, double x_min,
   const auto last = static_cast<double>(n - 1);
   for (std::size_t p = 0; p < frame.size(); ++p) {
     const double x = frame.positions[p][0];
-    const double e = p < frame.extents.size() ? std::max(0.0, frame.extents[p]) : 0.0;
+    const double top_e = p < frame.extents.size() ? std::max(0.0, frame.extents[p]) : 0.0;
+    // The x cover is the particle's half-width, which on an SPH lattice (Δx/2) differs from the
+    // extent above its centre (Δy/2): a cover of Δy/2 would leave bins between columns empty.
+    const double e = p < frame.half_widths.size() ? std::max(0.0, frame.half_widths[p]) : top_e;
     if (!std::isfinite(x) || x + e < x_min || x - e >= x_max) continue;
-    const double top = frame.positions[p][1] + e;
+    const double top = frame.positions[p][1] + top_e;
     double lo = std::ceil((x - e - x_min) / width - 0.5);
     double hi = std::floor((x + e - x_min) / width - 0.5);
     if (x >= x_min && x < x_max) {  // its own bin, even when narrower than the bin spacing

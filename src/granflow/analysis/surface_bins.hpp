@@ -21,7 +21,9 @@ struct SurfaceBins {
 
 /// Bins [x_min, x_max) into ceil((x_max − x_min)/width) bins (the last one possibly partial).
 /// A particle is in the bin of its centre's x and in every bin whose centre x_b it covers,
-/// |x_b − x| <= extent (PHYSICS.md §4 "in the bin", made robust to bins narrower than grains).
+/// |x_b − x| <= half-width (PHYSICS.md §4 "in the bin", made robust to bins narrower than
+/// grains); its top is y + extent. The half-width is `frame.half_widths` where given, else the
+/// extent.
 /// Throws InputError for width <= 0 or x_max <= x_min.
 SurfaceBins surface_bins(const ParticleFrame& frame, double width, double x_min, double x_max);
 

@@ -74,9 +74,14 @@ using sph::SphSolver;
 
 class SphSimulation final : public Simulation {
  public:
-  SphSimulation(sph::SphScene scene, const sph::SphParams& params, double extent, double k0,
-                std::string case_type)
-      : solver_(std::move(scene), params), extent_(extent), k0_(k0), case_(std::move(case_type)) {}
+  /// `extent`: the particle's reach above its centre (Δy/2); `half_width`: in x (Δx/2).
+  SphSimulation(sph::SphScene scene, const sph::SphParams& params, double extent, double half_width,
+                double k0, std::string case_type)
+      : solver_(std::move(scene), params),
+        extent_(extent),
+        half_width_(half_width),
+        k0_(k0),
+        case_(std::move(case_type)) {}
 
   std::string method() const override { return "sph"; }
   int dimension() const override { return 2; }
@@ -94,6 +99,7 @@ class SphSimulation final : public Simulation {
     f.time = solver_.time();
     f.positions.resize(n);
     f.extents.assign(n, extent_);
+    f.half_widths.assign(n, half_width_);
     Field vel{"velocity", 3, std::vector<double>(3 * n, 0.0)};
     Field rho{"density", 1, u.rho};
     Field p{"pressure", 1, std::vector<double>(n)};
@@ -201,7 +207,7 @@ class SphSimulation final : public Simulation {
 
  private:
   SphSolver solver_;
-  double extent_, k0_;
+  double extent_, half_width_, k0_;
   std::string case_;
 };
 
@@ -280,7 +286,8 @@ std::unique_ptr<Simulation> make_sph_simulation(const Config& cfg) {
     spec.k0 = k0;
     p.angular_velocity = cfg.real("drum.angular_velocity");
     p.spin_up_time = cfg.real("drum.spin_up_time");
-    return std::make_unique<SphSimulation>(sph::build_drum_scene(spec), p, 0.5 * dx, k0, "drum");
+    return std::make_unique<SphSimulation>(sph::build_drum_scene(spec), p, 0.5 * dx, 0.5 * dx, k0,
+                                           "drum");
   }
 
   const double width = cfg.real("column.width"), height = cfg.real("column.height");
@@ -305,8 +312,11 @@ std::unique_ptr<Simulation> make_sph_simulation(const Config& cfg) {
   spec.k0 = k0;
   p.gate_removal_time = cfg.real("column.gate_removal_time");
   sph::SphScene scene = sph::build_column_scene(spec);
-  const double extent = 0.5 * scene.spacing_y;  // top of the column at exactly column.height
-  return std::make_unique<SphSimulation>(std::move(scene), p, extent, k0, "column_collapse");
+  // The top of the column at exactly column.height; the bins' x cover is Δx/2, so that the
+  // lattice's columns of particles leave no bin between them empty.
+  const double extent = 0.5 * scene.spacing_y, half_width = 0.5 * scene.spacing_x;
+  return std::make_unique<SphSimulation>(std::move(scene), p, extent, half_width, k0,
+                                         "column_collapse");
 }
 
 }  // namespace granflow

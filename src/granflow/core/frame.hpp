@@ -18,9 +18,12 @@ struct ParticleFrame {
   int dimension = 2;
   double time = 0.0;
   std::vector<std::array<double, 3>> positions;  // z = 0 in 2D
-  /// The half-extent of each particle above its centre (DEM: radius; SPH: Δx/2). The free
+  /// The half-extent of each particle above its centre (DEM: radius; SPH: Δy/2). The free
   /// surface (PHYSICS.md §4) is the highest y + extent in each bin.
   std::vector<double> extents;
+  /// The half-width of each particle in x where it differs from `extents` (an SPH lattice with
+  /// Δx ≠ Δy: Δx/2); empty: the same as `extents`. The surface bins use it for the x cover.
+  std::vector<double> half_widths;
   std::vector<Field> fields;  // velocity, id, stress, ... by name
 
   std::size_t size() const { return positions.size(); }
