@@ -77,6 +77,27 @@ TEST(Cli, CheckRejectsAPoissonRatioOfOneHalf) {
   expect_contains(r.output, "allowed: a number in (-1, 0.5)");
 }
 
+TEST(Cli, SphFixedTimeStepAboveTheCflLimitIsBadInput) {
+  // The shipped SPH column: h = 1.2 Δx = 4.7 mm, c = √(E/ρ) = 53 m/s, cfl 0.2: the limit at rest
+  // is 1.78e-5 s. 1e-4 s is five times that (it blew up at step 5); 1e-5 s is within it.
+  using granflow::test::case_file;
+  const std::string sph = case_file("column_collapse_sph.toml");
+  const std::string out = (fs::temp_directory_path() / "granflow_cli_test" / "sph_dt").string();
+  const std::vector<std::string> commands = {
+      "check " + sph, "run " + sph + " --quiet --set case.end_time=1e-3 --out " + out};
+  for (const std::string& cmd : commands) {
+    const Result r = granflow(cmd + " --set sph.time_step=1e-4");
+    EXPECT_EQ(r.code, 2) << cmd << ":\n" << r.output;
+    expect_contains(r.output, "sph.time_step = 0.0001");
+    expect_contains(r.output, "CFL limit at rest 1.776e-05 s");
+    expect_contains(r.output, "sph.accept_time_step = true");
+  }
+  EXPECT_EQ(
+      granflow("check " + sph + " --set sph.time_step=1e-4 --set sph.accept_time_step=true").code,
+      0);
+  EXPECT_EQ(granflow("check " + sph + " --set sph.time_step=1e-5").code, 0);
+}
+
 TEST(Cli, BadOverrideIsBadInput) {
   const Result r = granflow("check " + std::string(GRANFLOW_SOURCE_DIR) +
                             "/cases/column_collapse_sph.toml --set material.friction_angle=95");

@@ -26,7 +26,10 @@ ParameterTable sph_parameters() {
                 "sph.drum_spacing = 0 (the paper: 2601)"),
       real_param("sph.smoothing_ratio", 1.2, "-", 1.0, 2.5, "h / Δx (Wendland C2, support 2h)"),
       real_param("sph.cfl", 0.2, "-", 0, 0.5, "Δt = cfl h / (c + |v|max), c = √(E/ρ)", true),
-      real_param("sph.time_step", 0.0, "s", 0, inf, "Fixed Δt (0: the CFL rule)"),
+      real_param("sph.time_step", 0.0, "s", 0, inf,
+                 "Fixed Δt (0: the CFL rule); refused above the CFL limit at rest, cfl h / c"),
+      bool_param("sph.accept_time_step", false,
+                 "Run even if a fixed sph.time_step exceeds the CFL limit at rest, cfl h / c"),
       real_param("sph.viscosity_alpha", 0.1, "-", 0, 10, "Monaghan artificial viscosity α_Π"),
       real_param("sph.viscosity_beta", 0.0, "-", 0, 10, "Monaghan artificial viscosity β_Π"),
       real_param("sph.artificial_stress", 0.5, "-", 0, 5,
@@ -82,6 +85,13 @@ class SphSimulation final : public Simulation {
         half_width_(half_width),
         k0_(k0),
         case_(std::move(case_type)) {}
+
+  /// PHYSICS.md §2 Time integration: the CFL limit at rest, C_CFL h / c (|v|max = 0).
+  double cfl_limit_at_rest() const {
+    return solver_.params().cfl * solver_.smoothing_length() / solver_.sound_speed();
+  }
+  double smoothing_length() const { return solver_.smoothing_length(); }
+  double sound_speed() const { return solver_.sound_speed(); }
 
   std::string method() const override { return "sph"; }
   int dimension() const override { return 2; }
@@ -213,6 +223,20 @@ class SphSimulation final : public Simulation {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
+/// A fixed time step above the CFL limit at rest blows up within a few steps: refuse it as bad
+/// input (exit 2), as DEM refuses a step above its guard, unless sph.accept_time_step is set.
+std::unique_ptr<Simulation> guard_time_step(const Config& cfg, std::unique_ptr<SphSimulation> sim) {
+  const double dt = cfg.real("sph.time_step");
+  const double limit = sim->cfl_limit_at_rest();
+  if (dt > 0.0 && dt > limit && !cfg.boolean("sph.accept_time_step"))
+    cfg.fail("sph.time_step",
+             fmt::format("exceeds the CFL limit at rest {:.4g} s = sph.cfl {} × h {:.4g} m / c "
+                         "{:.4g} m/s (PHYSICS.md §2); use a smaller time step, 0 for the CFL rule, "
+                         "or set sph.accept_time_step = true",
+                         limit, cfg.real("sph.cfl"), sim->smoothing_length(), sim->sound_speed()));
+  return sim;
+}
+
 }  // namespace
 
 std::unique_ptr<Simulation> make_sph_simulation(const Config& cfg) {
@@ -286,8 +310,8 @@ std::unique_ptr<Simulation> make_sph_simulation(const Config& cfg) {
     spec.k0 = k0;
     p.angular_velocity = cfg.real("drum.angular_velocity");
     p.spin_up_time = cfg.real("drum.spin_up_time");
-    return std::make_unique<SphSimulation>(sph::build_drum_scene(spec), p, 0.5 * dx, 0.5 * dx, k0,
-                                           "drum");
+    return guard_time_step(cfg, std::make_unique<SphSimulation>(sph::build_drum_scene(spec), p,
+                                                                0.5 * dx, 0.5 * dx, k0, "drum"));
   }
 
   const double width = cfg.real("column.width"), height = cfg.real("column.height");
@@ -315,8 +339,8 @@ std::unique_ptr<Simulation> make_sph_simulation(const Config& cfg) {
   // The top of the column at exactly column.height; the bins' x cover is Δx/2, so that the
   // lattice's columns of particles leave no bin between them empty.
   const double extent = 0.5 * scene.spacing_y, half_width = 0.5 * scene.spacing_x;
-  return std::make_unique<SphSimulation>(std::move(scene), p, extent, half_width, k0,
-                                         "column_collapse");
+  return guard_time_step(cfg, std::make_unique<SphSimulation>(std::move(scene), p, extent,
+                                                              half_width, k0, "column_collapse"));
 }
 
 }  // namespace granflow
