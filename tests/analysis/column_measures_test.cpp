@@ -30,6 +30,7 @@ TEST(ColumnMeasures, PackedColumnKnownValues) {
   // x = 0.2, which differs from the binned profile only on [0.199, 0.201]: two triangles of
   // 0.001 × 0.05 / 2 → 5e-5 m² = 0.5 cm².
   ColumnMeasureSettings s;
+  s.surface = SurfaceDefinition::bins;  // the bin-top values derived above
   s.x_max = 0.6;
   s.reference = Profile{{0.0, 0.2}, {0.1, 0.1}};
   auto m = make_column_measures(s);
@@ -55,7 +56,10 @@ TEST(ColumnMeasures, DetachedGrainIsNotTheToe) {
   f.positions.push_back({0.5, 0.001001, 0.0});
   f.extents.push_back(0.001);
   f.fields[0].values.insert(f.fields[0].values.end(), {0.0, 0.0, 0.0});
-  auto m = make_column_measures(ColumnMeasureSettings{});
+  ColumnMeasureSettings s;
+  s.surface = SurfaceDefinition::bins;  // the gap rule is the bin-top run-out's
+  auto m = make_column_measures(s);
+  EXPECT_EQ(m->surface_definition(), "bins");
   const auto fm = m->at_frame(f);
   EXPECT_NEAR(get(fm.values, "runout_m"), 0.20096, 1e-12);
   EXPECT_NEAR(get(fm.values, "runout_farthest_m"), 0.5, 0.002);

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <string>
 
+#include "granflow/analysis/coarse_grained_surface.hpp"
 #include "granflow/analysis/drum_surface.hpp"
 #include "granflow/analysis/velocity_grid.hpp"
 #include "granflow/core/error.hpp"
@@ -83,6 +84,9 @@ class ColumnMeasures final : public CaseMeasures {
                                    s_.x_max, s_.wall_x));
     if (!(s_.threshold >= 0.0))
       throw InputError(fmt::format("analysis.surface_threshold = {} must be >= 0 m", s_.threshold));
+    if (s_.surface == SurfaceDefinition::coarse_grained && !(s_.coarse_graining_width > 0.0))
+      throw InputError(fmt::format("analysis.coarse_graining_width = {} must be > 0 m",
+                                   s_.coarse_graining_width));
   }
 
   FrameMeasures at_frame(const ParticleFrame& frame) override {
@@ -91,24 +95,50 @@ class ColumnMeasures final : public CaseMeasures {
       double largest = 0.0;
       for (double e : frame.extents) largest = std::max(largest, 2.0 * e);
       gap_ = s_.runout_gap > 0.0 ? s_.runout_gap : std::max(2.0 * largest, bin_width_);
+      for (double e : frame.half_widths) largest = std::max(largest, 2.0 * e);
+      largest_ = largest;
     }
     FrameMeasures m;
-    m.surface = free_surface(frame, bin_width_, s_.wall_x, s_.x_max);
+    // The bin tops are the surface of the "bins" definition, and in either definition they
+    // place the farthest particle (PHYSICS.md §4: reported separately).
+    const Profile bins = free_surface(frame, bin_width_, s_.wall_x, s_.x_max);
+    const bool cg = s_.surface == SurfaceDefinition::coarse_grained;
+    double bulk = nan;
+    if (cg) {
+      CoarseGrainingSettings c;
+      c.width = s_.coarse_graining_width;
+      c.x_min = s_.wall_x;
+      c.x_max = s_.x_max;
+      const CoarseGrainedSurface g = coarse_grained_surface(frame, c);
+      m.surface = g.surface;
+      bulk = g.bulk_fraction;
+    } else {
+      m.surface = bins;
+    }
     const Speeds sp = speeds(frame);
     double hmax = 0.0;
     for (double y : m.surface.y) hmax = std::max(hmax, y);
-    // PHYSICS.md §4: run-out, height at the wall (the bin next to it), area.
+    // PHYSICS.md §4: run-out, height at the wall, area. The coarse-grained surface does not see
+    // lone grains, so its run-out is the farthest crossing; the bin tops need the gap rule.
+    const double toe =
+        cg ? runout(m.surface, s_.threshold) : runout_connected(m.surface, s_.threshold, gap_);
     m.values = {
-        {"runout_m", runout_connected(m.surface, s_.threshold, gap_), "m",
-         "toe of the connected deposit: last x with S > threshold"},
-        {"height_at_wall_m", m.surface.y.front(), "m", "S in the bin next to the back wall"},
+        {"runout_m", toe, "m",
+         cg ? "farthest x with S > threshold (coarse-grained S)"
+            : "toe of the connected deposit: last x with S > threshold"},
+        {"height_at_wall_m", m.surface.y.front(), "m",
+         cg ? "S at the back wall" : "S in the bin next to the back wall"},
         {"deposit_area_m2", area(m.surface), "m^2", "∫ S dx (volume per unit depth)"},
         {"max_height_m", hmax, "m", "max S"},
         {"mean_speed_m_s", sp.mean, "m/s", "mean particle speed"},
         {"max_speed_m_s", sp.max, "m/s", "largest particle speed"},
-        {"runout_farthest_m", runout(m.surface, s_.threshold), "m",
-         "farthest x with S > threshold, detached grains included"},
+        {"runout_farthest_m", runout(bins, s_.threshold), "m",
+         "farthest x where a particle's top (bin tops) is above the threshold, detached grains "
+         "included"},
     };
+    if (cg)
+      m.values.push_back({"bulk_volume_fraction", bulk, "-",
+                          "φ_b: median coarse-grained φ in the deposit's interior"});
     if (s_.reference)
       m.values.push_back({"discrepancy_cm2", discrepancy(m.surface, *s_.reference) * 1e4, "cm^2",
                           "∫|S_ref − S| dx (paper eq. 3.1)"});
@@ -124,22 +154,39 @@ class ColumnMeasures final : public CaseMeasures {
     std::vector<Quantity> out = *last_;
     out.push_back({"deposit_area_initial_m2", value_of(*first_, "deposit_area_m2"), "m^2",
                    "∫ S dx at the first frame"});
-    // The toe's stopping time: from then on the run-out stays within one bin of its final value.
+    // The toe's stopping time: from then on the run-out stays within one bin (coarse-grained:
+    // one grid step) of its final value.
     double stop = times_.back();
+    const double res = resolution();
     for (std::size_t k = times_.size(); k-- > 0;) {
-      if (std::abs(runouts_[k] - runouts_.back()) > bin_width_) break;
+      if (std::abs(runouts_[k] - runouts_.back()) > res) break;
       stop = times_[k];
     }
-    out.push_back({"toe_stop_time_s", stop, "s", "run-out within one bin of its final value"});
-    out.push_back({"bin_width_m", bin_width_, "m", "free-surface bin width"});
-    out.push_back({"runout_gap_m", gap_, "m", "gap that detaches grains from the deposit"});
+    out.push_back(
+        {"toe_stop_time_s", stop, "s", "run-out within one bin (grid step) of its final value"});
+    out.push_back({"bin_width_m", bin_width_, "m", "bin width of the bin-top surface"});
+    out.push_back(
+        {"runout_gap_m", gap_, "m", "gap that detaches grains from the deposit (bin-top run-out)"});
+    if (s_.surface == SurfaceDefinition::coarse_grained) {
+      out.push_back({"coarse_graining_width_m", s_.coarse_graining_width, "m",
+                     "w: standard deviation of the Gaussian, cut at 3w"});
+      out.push_back({"grid_spacing_m", res, "m", "coarse-graining grid step in x"});
+      // A particle wider than w is resolved as a blob of its own (docs/measures.md).
+      out.push_back({"largest_particle_width_m", largest_, "m",
+                     "largest particle width or height; w should exceed it"});
+    }
     return out;
   }
 
+  std::string surface_definition() const override {
+    return s_.surface == SurfaceDefinition::coarse_grained ? "coarse_grained" : "bins";
+  }
+
   void save_state(BinaryWriter& out) const override {
-    out.tag("column-measures-v1");
+    out.tag("column-measures-v2");
     out.put(bin_width_);
     out.put(gap_);
+    out.put(largest_);
     out.put(times_);
     out.put(runouts_);
     put_quantities(out, first_);
@@ -147,9 +194,10 @@ class ColumnMeasures final : public CaseMeasures {
   }
 
   void load_state(BinaryReader& in) override {
-    in.expect_tag("column-measures-v1");
+    in.expect_tag("column-measures-v2");
     in.get(bin_width_);
     in.get(gap_);
+    in.get(largest_);
     in.get(times_);
     in.get(runouts_);
     if (times_.size() != runouts_.size()) throw RunError("checkpoint is damaged: measures");
@@ -158,9 +206,18 @@ class ColumnMeasures final : public CaseMeasures {
   }
 
  private:
+  /// The surface's resolution in x: the bin width, or the coarse-graining grid's x step (the
+  /// grid has x_max − wall_x split into ceil(range / (w/4)) steps, see volume_fraction()).
+  double resolution() const {
+    if (s_.surface != SurfaceDefinition::coarse_grained) return bin_width_;
+    const double range = s_.x_max - s_.wall_x;
+    return range / std::ceil(range / (0.25 * s_.coarse_graining_width) - 1e-9);
+  }
+
   ColumnMeasureSettings s_;
   double bin_width_ = 0.0;
   double gap_ = 0.0;
+  double largest_ = 0.0;  // the first frame's largest particle width or height
   std::vector<double> times_, runouts_;
   std::optional<std::vector<Quantity>> first_, last_;
 };

@@ -36,18 +36,26 @@ class CaseMeasures {
   /// Extra files for the run folder, computed from all frames so far (call after the last
   /// frame; the drum's time-averaged surface and velocity grid). Default: none.
   virtual std::vector<OutputFile> files() const { return {}; }
+  /// Which free surface the measures use ("coarse_grained" or "bins"; docs/measures.md).
+  virtual std::string surface_definition() const { return "bins"; }
   /// What has been accumulated over the frames so far, for the run's checkpoint: a restart
   /// that loads it continues the time averages as if the run had not stopped.
   virtual void save_state(BinaryWriter& out) const = 0;
   virtual void load_state(BinaryReader& in) = 0;
 };
 
+/// The free surface's definition (docs/measures.md): the coarse-grained volume fraction's
+/// half-bulk level, or the highest particle top per bin.
+enum class SurfaceDefinition { coarse_grained, bins };
+
 struct ColumnMeasureSettings {
-  double bin_width = 0.0;            // > 0; 0: the first frame's smallest particle diameter
-  double threshold = 0.002;          // run-out threshold height
-  double wall_x = 0.0;               // back wall position
-  double x_max = 0.6;                // floor end
-  std::optional<Profile> reference;  // for discrepancy_cm2
+  SurfaceDefinition surface = SurfaceDefinition::coarse_grained;
+  double coarse_graining_width = 0.005;  // w (m) of the coarse-grained surface
+  double bin_width = 0.0;                // > 0; 0: the first frame's smallest particle diameter
+  double threshold = 0.002;              // run-out threshold height
+  double wall_x = 0.0;                   // back wall position
+  double x_max = 0.6;                    // floor end
+  std::optional<Profile> reference;      // for discrepancy_cm2
   double runout_gap = 0.0;  // gap that detaches grains from the deposit; 0: 2 × largest diameter
 };
 

@@ -27,6 +27,9 @@ std::unique_ptr<CaseMeasures> make_measures(const Config& cfg) {
     return make_drum_measures(s);
   }
   ColumnMeasureSettings s;
+  s.surface = cfg.string("analysis.surface") == "bins" ? SurfaceDefinition::bins
+                                                       : SurfaceDefinition::coarse_grained;
+  s.coarse_graining_width = cfg.real("analysis.coarse_graining_width");
   s.bin_width = cfg.real("analysis.bin_width");  // 0: the smallest particle of the frame
   s.threshold = cfg.real("analysis.surface_threshold");
   s.wall_x = 0.0;

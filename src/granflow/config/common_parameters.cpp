@@ -52,8 +52,16 @@ ParameterTable common_parameters() {
 
       real_param("analysis.surface_threshold", 0.002, "m", 0, inf,
                  "Deposit height below which the run-out toe is placed (PHYSICS.md §4)"),
+      string_param("analysis.surface", "coarse_grained", {"coarse_grained", "bins"},
+                   "Column free surface: where the coarse-grained solid fraction falls to half "
+                   "its bulk value, or the highest particle top per bin (docs/measures.md); the "
+                   "drum uses bins"),
+      real_param("analysis.coarse_graining_width", 0.005, "m", 0, inf,
+                 "Width w of the coarse-graining Gaussian (standard deviation, cut at 3w): about "
+                 "two diameters of the paper's 1.6/3.0 mm rods",
+                 true),
       real_param("analysis.bin_width", 0.0, "m", 0, inf,
-                 "Free-surface bin width (0: the smallest particle diameter or Δx)"),
+                 "Bin width of the bin-top surface (0: the smallest particle diameter or Δx)"),
       string_param("analysis.reference_profile", "", {},
                    "CSV of (x, y) points of a reference free surface for the discrepancy"),
   };

@@ -24,6 +24,10 @@ struct ParticleFrame {
   /// The half-width of each particle in x where it differs from `extents` (an SPH lattice with
   /// Δx ≠ Δy: Δx/2); empty: the same as `extents`. The surface bins use it for the x cover.
   std::vector<double> half_widths;
+  /// The solid area (2D, m² per unit depth) or volume (3D, m³) each particle stands for, where
+  /// the method knows it (SPH: m/ρ); empty: from `extents` as a disk or sphere (DEM). The
+  /// coarse-grained surface spreads it (docs/measures.md).
+  std::vector<double> volumes;
   std::vector<Field> fields;  // velocity, id, stress, ... by name
 
   std::size_t size() const { return positions.size(); }

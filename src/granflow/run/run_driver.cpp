@@ -218,6 +218,7 @@ RunResult run_case(const Config& cfg, const RunOptions& options, std::ostream& c
   summary["version"] = kVersion;
   summary["git_commit"] = kGitCommit;
   summary["restarted"] = options.restart;
+  summary["surface_definition"] = measures->surface_definition();
   summary["measures"] = quantities_json(measures->summary());
   summary["diagnostics"] = quantities_json(sim->diagnostics());
   write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
