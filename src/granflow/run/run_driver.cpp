@@ -125,6 +125,7 @@ void write_summary(const Config& cfg, const RunOptions& options, const Simulatio
   summary["version"] = kVersion;
   summary["git_commit"] = kGitCommit;
   summary["restarted"] = options.restart;
+  summary["surface_definition"] = measures.surface_definition();
   summary["measures"] = quantities_json(measures.summary());
   summary["diagnostics"] = quantities_json(sim.diagnostics());
   write_file_atomic(options.out_dir / "summary.json", summary.dump(2) + "\n");
