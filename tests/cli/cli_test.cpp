@@ -202,4 +202,17 @@ TEST(Cli, EveryMalformedCaseIsRefusedWithAMessage) {
   EXPECT_GE(files, 10);
 }
 
+TEST(Cli, CheckRefusesGrainsTooSoftForTheirBed) {
+  // A 0.4 m column of the paper's rods (E = 5.84 MPa) presses its 1.6 mm grains into the floor
+  // by an estimated 42 % of their diameter, beyond dem.max_overlap = 0.4 (docs/dem.md Grain
+  // stiffness): refused before packing, naming the modulus that would do.
+  using granflow::test::case_file;
+  const Result r = granflow("check " + case_file("column_collapse_dem.toml") +
+                            " --set column.height=0.4 --set column.width=0.1");
+  EXPECT_EQ(r.code, 2);
+  expect_contains(r.output, "material.youngs_modulus");
+  expect_contains(r.output, "dem.max_overlap = 0.4");
+  expect_contains(r.output, "dem.accept_overlap = true");
+}
+
 }  // namespace

@@ -18,7 +18,9 @@
 #include "granflow/dem/dem_simulation.hpp"
 #include "granflow/dem/packing.hpp"
 #include "granflow/dem/restitution.hpp"
+#include "granflow/dem/static_overlap.hpp"
 #include "granflow/io/atomic_file.hpp"
+#include "granflow/sph/scene_builders.hpp"
 
 namespace granflow {
 
@@ -72,6 +74,9 @@ ParameterTable dem_parameters() {
       bool_param("dem.periodic_z", false,
                  "3D: periodic across the slab thickness instead of walls at z = 0 and "
                  "dem.slab_thickness (needs a thickness >= 2 × (largest diameter + skin))"),
+      bool_param("dem.accept_overlap", false,
+                 "Run even where the estimated static overlap exceeds dem.max_overlap "
+                 "(docs/dem.md Grain stiffness)"),
       real_param("dem.max_overlap", 0.4, "-", 0, 1,
                  "Health: overlap / smaller diameter beyond which the run has failed", true),
       real_param("dem.packing.settle_gravity", 9.81, "m/s^2", 0, inf,
@@ -108,6 +113,13 @@ namespace {
 using dem::ContactSettings;
 using dem::DemSettings;
 using dem::DemSystem;
+
+// Dense random packings of the case's grains (2D polydisperse disks, 3D spheres): the largest
+// weight a bed puts on its bottom grains.
+constexpr double kDensePacking2d = 0.84;
+constexpr double kDensePacking3d = 0.64;
+// Overlap at rest above which the grains count as soft: the flow depends on E (docs/dem.md).
+constexpr double kSoftGrainOverlap = 0.05;
 using dem::Material;
 
 /// Everything read from the Config, validated.
@@ -399,7 +411,7 @@ std::uint64_t fnv1a(const std::string& s) {
 std::string packing_key(const Config& cfg) {
   static const std::set<std::string> run_only = {
       "dem.friction", "dem.rolling_friction", "dem.restitution", "dem.wall_friction",
-      "dem.wall_rolling_friction", "dem.accept_time_step", "dem.max_overlap",
+      "dem.wall_rolling_friction", "dem.accept_time_step", "dem.max_overlap", "dem.accept_overlap",
       // Like the thread count (not part of the key either), it changes only the summation order.
       "dem.parallel_min_particles"};
   // The version names the insertion algorithm (v2: 3D spheres at a random z in their row), so a
@@ -416,6 +428,46 @@ std::string packing_key(const Config& cfg) {
   return key;
 }
 
+/// The bed at rest (docs/dem.md Grain stiffness): the estimated largest overlap of the
+/// smallest grains on the floor; refused (exit 2) above dem.max_overlap, where the run stops.
+dem::StaticOverlap static_overlap(const Config& cfg, const DemInputs& in, int dim) {
+  dem::StaticOverlapInputs s;
+  s.dimension = dim;
+  if (in.drum) {
+    const double r = cfg.real("drum.radius");
+    s.depth = sph::drum_fill_level(r, cfg.real("drum.fill_fraction")) + r;
+  } else {
+    s.depth = cfg.real("column.height");
+  }
+  s.solid_density = in.material.density;
+  s.packing_fraction = dim == 2 ? kDensePacking2d : kDensePacking3d;
+  s.diameter = in.d_min;
+  s.rod_length = cfg.real("dem.rod_length");
+  const auto compliance = [](const Material& m) {
+    return (1.0 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus;
+  };
+  s.e_star = 1.0 / (compliance(in.material) + compliance(in.wall_material));
+  const bool linear = cfg.string("dem.normal_model") == "linear";
+  if (linear) s.linear_stiffness = in.run_pp.linear_stiffness;
+  const dem::StaticOverlap o = dem::estimate_static_overlap(s);
+  const double limit = cfg.real("dem.max_overlap");
+  if (o.ratio > limit && !cfg.boolean("dem.accept_overlap")) {
+    // Hertz: δ ∝ E^{-2/3}, so E must grow by (ratio/limit)^{3/2}; linear: k_n by ratio/limit.
+    const double factor = linear ? o.ratio / limit : std::pow(o.ratio / limit, 1.5);
+    cfg.fail(linear ? "dem.linear_stiffness" : "material.youngs_modulus",
+             fmt::format("gives grains too soft for this case: a bed {:.3g} m deep presses the "
+                         "smallest grains ({:.3g} m) into the floor by an estimated {:.0f} % of "
+                         "their diameter (Hertz at {:.0f} x the mean weight per grain), above "
+                         "dem.max_overlap = {}, where the run stops; use a {} of at least {:.3g} "
+                         "{}, or set dem.accept_overlap = true",
+                         s.depth, s.diameter, 100.0 * o.ratio, dem::kPeakForceRatio, limit,
+                         linear ? "stiffness" : "Young's modulus",
+                         factor * (linear ? s.linear_stiffness : in.material.youngs_modulus),
+                         linear ? "N/m" : "Pa"));
+  }
+  return o;
+}
+
 template <int D>
 std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_dir) {
   const DemInputs in = read_inputs(cfg, D);
@@ -428,6 +480,8 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
                          "contact time {:.4g} s / 20) of the smallest particles; use a smaller "
                          "time step or set dem.accept_time_step = true",
                          limit, in.rayleigh_time, in.contact_time));
+
+  const dem::StaticOverlap rest = static_overlap(cfg, in, D);
 
   DemSystem<D> run = make_system<D>(cfg, in, false);
   const std::string key = packing_key(cfg);
@@ -501,6 +555,15 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
       {"time_step", dt, "s",
        fmt::format("limit {:.4g} s = min(0.2 T_R, t_c/20); dt / limit = {:.3g}", limit,
                    dt / limit)},
+      {"static_overlap", rest.ratio, "-",
+       fmt::format("estimated largest overlap at rest / smallest diameter ({:.3g} N = {:.0f} x "
+                   "the mean weight per bottom grain){}",
+                   rest.peak_force, dem::kPeakForceRatio,
+                   rest.ratio > kSoftGrainOverlap
+                       ? fmt::format("; above {:.0f} %: soft grains, the flow depends on E "
+                                     "(docs/dem.md Grain stiffness)",
+                                     100.0 * kSoftGrainOverlap)
+                       : "")},
       {"damping_beta", in.run_pp.beta, "-",
        fmt::format("from e = {} with the {} mapping", cfg.real("dem.restitution"),
                    cfg.string("dem.normal_model") == "linear" ? "linear"
