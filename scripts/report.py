@@ -300,8 +300,81 @@ def measure_values(summary):
     for k, v in (summary.get("measures") or {}).items():
         if isinstance(v, dict):
             v = v.get("value")
+        if isinstance(v, str):
+            continue  # a label (measure_labels)
         out[k] = float(v) if isinstance(v, (int, float)) else math.nan
     return out
+
+
+def measure_labels(summary):
+    """{key: text} of the words among summary.json's measures (the drum's regime and why)."""
+    return {k: v for k, v in (summary.get("measures") or {}).items() if isinstance(v, str)}
+
+
+# Mellmann (2001, Powder Technol. 118:251, Table 1): the Froude number ranges of the transverse
+# motion regimes (they overlap; the wall friction and the fill move them).
+MELLMANN_FROUDE = [("slipping", 0.0, 1e-4), ("slumping", 1e-5, 1e-3), ("rolling", 1e-4, 1e-2),
+                   ("cascading", 1e-3, 1e-1), ("cataracting", 1e-1, 1.0),
+                   ("centrifuging", 1.0, math.inf)]
+REGIME_STYLE = {"slipping": ("tab:gray", "v"), "slumping": ("tab:brown", "s"),
+                "rolling": ("tab:blue", "o"), "cascading": ("tab:green", "D"),
+                "cataracting": ("tab:orange", "^"), "centrifuging": ("tab:red", "X"),
+                "none": ("k", ".")}
+
+
+def single_grain_froude(run):
+    """Fr above which one grain on the wall is carried over the top: sqrt(1 + mu^2)/mu, mu the
+    smaller of the wall's sliding friction and its rolling resistance (a grain that can roll
+    is held only by the latter); None where the case gives neither."""
+    def coeff(wall_key, key):
+        v = run.param(wall_key, -1.0)
+        v = run.param(key) if v is None or float(v) < 0 else v
+        return float(v) if v is not None else None
+    mus = [m for m in (coeff("dem.wall_friction", "dem.friction"),
+                       coeff("dem.wall_rolling_friction", "dem.rolling_friction"))
+           if m is not None and m > 0]
+    if not mus:
+        return None
+    mu = min(mus)
+    return math.sqrt(1 + mu * mu) / mu
+
+
+def plot_regime_map(runs, out):
+    """Dynamic angle against Fr, each run marked with its regime, beside Mellmann's Froude
+    ranges; runs without a free surface (centrifuging) sit on the axis at 0 deg."""
+    pts = [(r.measures.get("froude", math.nan), r.measures.get("dynamic_angle_deg", math.nan),
+            r.labels.get("regime", "none")) for r in runs if r.case == "drum"]
+    pts = [p for p in pts if math.isfinite(p[0]) and p[0] > 0]
+    if not pts:
+        return None
+    fig, ax = plt.subplots(figsize=(8.0, 4.8))
+    lo = min(1e-5, min(p[0] for p in pts) / 2)
+    hi = max(10.0, max(p[0] for p in pts) * 2)
+    for i, (name, a, b) in enumerate(MELLMANN_FROUDE):
+        a, b = max(a, lo), min(b, hi)
+        ax.axvspan(a, b, ymin=0.93 - 0.045 * (i % 2), ymax=0.975 - 0.045 * (i % 2),
+                   color=REGIME_STYLE[name][0], alpha=0.35)
+        ax.text(math.sqrt(a * b), 1.0 - 0.045 * (i % 2), name, transform=ax.get_xaxis_transform(),
+                ha="center", va="bottom", fontsize=7)
+    seen = set()
+    for fr, ang, reg in pts:
+        c, m = REGIME_STYLE.get(reg, REGIME_STYLE["none"])
+        ax.plot(fr, ang if math.isfinite(ang) else 0.0, m, color=c, ms=8,
+                mfc=c if math.isfinite(ang) else "none", label=None if reg in seen else reg)
+        seen.add(reg)
+    fc = single_grain_froude(runs[0])
+    if fc:
+        ax.axvline(fc, color="k", ls="--", lw=1,
+                   label="one grain carried over: Fr = %.3g" % fc)
+    ax.set_xscale("log")
+    ax.set_xlim(lo, hi)
+    ax.set_xlabel("Froude number Fr = ω² R / g")
+    ax.set_ylabel("dynamic angle of repose [deg]")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, loc="center left")
+    ax.set_title("drum regimes: our criteria (markers) and Mellmann 2001's Froude ranges (bands)",
+                 fontsize=9)
+    return finish(fig, out)
 
 
 class Run:
@@ -324,6 +397,7 @@ class Run:
         self.method = self.summary.get("method") or self.config.get("case.method", "")
         self.case = self.summary.get("case") or self.config.get("case.type", "")
         self.measures = measure_values(self.summary)
+        self.labels = measure_labels(self.summary)
         self.series = read_csv_columns(os.path.join(path, "measures.csv"))
         self.surfaces = self._read_surfaces()
         self.frames = self._list_frames()
@@ -907,6 +981,10 @@ def report_run(run, outdir, times, facts, facts_path):
     page = Page("granflow report: %s %s (%s)" % (run.method.upper(), run.case, run.name))
     page.heading("Run")
     page.table(["quantity", "value"], run_info_rows(run))
+    if run.case == "drum" and "regime" in run.labels:
+        page.heading("Flow regime")
+        page.para("%s (Fr = %.3g): %s" % (run.labels["regime"], run.measures.get(
+            "froude", math.nan), run.labels.get("regime_note", "")))
     page.heading("Measures (summary.json) beside the paper and the experiment")
     page.table(["key", "value", "unit", "paper", "experiment", "source"],
                run_measure_rows(run, facts))
@@ -968,6 +1046,9 @@ def report_group(path, outdir, times, facts, facts_path):
     figs = [paper_figures(r.case, r.method, run_params(r)) for r in runs]
     with_paper = {k for f in figs for k in f}
     head = ["run"] + params
+    with_regime = any("regime" in r.labels for r in runs)
+    if with_regime:
+        head.append("regime")
     for k in all_keys + sorted(with_paper - set(all_keys)):
         u = unit_of(k)
         head.append(k + (" [%s]" % u if u else ""))
@@ -976,6 +1057,8 @@ def report_group(path, outdir, times, facts, facts_path):
     rows = []
     for r, f in zip(runs, figs):
         row = [r.name] + [r.params_swept.get(p) for p in params]
+        if with_regime:
+            row.append(r.labels.get("regime", ""))
         for k in all_keys + sorted(with_paper - set(all_keys)):
             row.append(r.measures.get(k))
             if k in with_paper:
@@ -1004,6 +1087,9 @@ def report_group(path, outdir, times, facts, facts_path):
     final = [times[-1]]
     page.image(plot_runs_overlay(runs, final, facts, os.path.join(outdir, "surfaces_final.png"),
                                  "final free surface", label), "final free surface")
+    if ref.case == "drum" and with_regime:
+        page.image(plot_regime_map(runs, os.path.join(outdir, "regime_map.png")),
+                   "regime map: dynamic angle against Fr")
     if sweep and len(keys) == 1:
         page.image(plot_measures_vs_param(runs, keys[0], os.path.join(outdir, "measures.png")),
                    "final measures against the parameter")

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <string>
 
+#include "granflow/analysis/drum_regime.hpp"
 #include "granflow/analysis/drum_surface.hpp"
 #include "granflow/analysis/velocity_grid.hpp"
 #include "granflow/core/error.hpp"
@@ -182,12 +183,16 @@ class DrumMeasures final : public CaseMeasures {
       bin_width_ = s_.bin_width > 0.0 ? s_.bin_width : default_bin_width(frame);
       bins_ = static_cast<std::size_t>(std::ceil(2.0 * s_.radius / bin_width_ - 1e-9));
     }
+    for (double e : frame.extents) largest_ = std::max(largest_, 2.0 * e);
+    const RegimeIndicators ind = regime_indicators(frame, geometry());
     FrameMeasures m;
-    m.surface = drum_surface(frame, bin_width_, s_.radius);
+    // The bed's surface: grains in free flight are above it, not part of it.
+    m.surface = drum_surface(without_airborne(frame, ind.airborne), bin_width_, s_.radius);
     const LineFit fit = fit_surface_middle(m.surface, s_.fit_fraction);
-    const double tilt = fit.points >= 2 ? std::atan(fit.slope) * 180.0 / std::numbers::pi : nan;
-    const double angle = dynamic_angle_deg(m.surface, s_.angular_velocity, s_.fit_fraction);
-    const double a = drum_area(m.surface, s_.radius, bin_width_);
+    double tilt = fit.points >= 2 ? std::atan(fit.slope) * 180.0 / std::numbers::pi : nan;
+    double angle = dynamic_angle_deg(m.surface, s_.angular_velocity, s_.fit_fraction);
+    double a = drum_area(m.surface, s_.radius, bin_width_);
+    if (is_ring(ind)) tilt = angle = a = nan;  // a ring on the wall has no free surface
     const Speeds sp = speeds(frame);
     m.values = {
         {"dynamic_angle_deg", angle, "deg", "surface slope, + rising toward the carried-up side"},
@@ -195,6 +200,13 @@ class DrumMeasures final : public CaseMeasures {
         {"area_m2", a, "m^2", "material area between the drum bottom and S"},
         {"mean_speed_m_s", sp.mean, "m/s", "mean particle speed"},
         {"max_speed_m_s", sp.max, "m/s", "largest particle speed"},
+        {"wall_band_fraction", ind.wall_band_fraction, "-", "material within the wall band"},
+        {"wall_coverage", ind.wall_coverage, "-", "fraction of wall sectors holding material"},
+        {"above_centre_fraction", ind.above_centre_fraction, "-", "material above the centre"},
+        {"airborne_fraction", ind.airborne_fraction, "-", "material in free flight"},
+        {"corotation", ind.corotation, "-", "bed angular momentum / solid-body rotation's"},
+        {"relative_speed_m_s", ind.relative_speed, "m/s", "mean speed in the drum's frame"},
+        {"wall_slip", ind.wall_slip, "-", "1 − speed of the material on the wall / the wall's"},
     };
     // Kept per frame for the post-equilibrium statistics (a few hundred numbers per frame).
     Sample smp;
@@ -202,6 +214,8 @@ class DrumMeasures final : public CaseMeasures {
     smp.angle = angle;
     smp.tilt = tilt;
     smp.area = a;
+    smp.regime = ind;
+    smp.regime.airborne.clear();
     smp.surface.assign(bins_, nan);
     for (std::size_t i = 0; i < m.surface.x.size(); ++i) {
       const auto b =
@@ -217,7 +231,10 @@ class DrumMeasures final : public CaseMeasures {
   std::vector<Quantity> summary() const override {
     if (samples_.empty()) return {};
     const Stats st = stats();
-    return {
+    const RegimeEvidence ev = evidence(st);
+    const RegimeResult reg = classify_regime(ev, s_.angular_velocity);
+    const RegimeIndicators& mi = ev.mean;
+    std::vector<Quantity> out = {
         {"dynamic_angle_deg", st.angle, "deg", "mean after equilibrium (docs/measures.md sign)"},
         {"dynamic_angle_std_deg", st.angle_std, "deg", "std of the angle after equilibrium"},
         {"surface_tilt_deg", st.tilt, "deg", "mean atan(dS/dx) in the lab after equilibrium"},
@@ -230,16 +247,45 @@ class DrumMeasures final : public CaseMeasures {
         {"equilibrium_reached", st.reached ? 1.0 : 0.0, "-", "1 if dynamic equilibrium detected"},
         {"averaged_frames", static_cast<double>(st.frames), "-", "frames after equilibrium"},
         {"bin_width_m", bin_width_, "m", "free-surface bin width"},
+        {"regime_code", static_cast<double>(reg.regime), "-",
+         "0 none, 1 slipping, 2 slumping, 3 rolling, 4 cascading, 5 cataracting, 6 centrifuging"},
+        {"froude", froude(), "-", "ω² R / g, g = 9.81 m/s²"},
+        {"wall_band_fraction", mi.wall_band_fraction, "-", "mean over the analysed frames"},
+        {"wall_band_m", mi.band_width, "m", "wall band width"},
+        {"wall_coverage", mi.wall_coverage, "-", "mean over the analysed frames"},
+        {"above_centre_fraction", mi.above_centre_fraction, "-", "mean over the analysed frames"},
+        {"airborne_fraction", mi.airborne_fraction, "-", "mean over the analysed frames"},
+        {"corotation", mi.corotation, "-", "mean over the analysed frames"},
+        {"relative_speed_m_s", mi.relative_speed, "m/s", "mean over the analysed frames"},
+        {"wall_slip", mi.wall_slip, "-", "mean over the analysed frames"},
+        {"quiet_fraction", ev.quiet_fraction, "-", "frames with the bed at rest in the drum"},
+        {"surface_bend_deg", ev.surface_bend_deg, "deg", "mean surface: middle minus chord slope"},
+        {"surface_bend_threshold_deg", ev.bend_threshold_deg, "deg", "cascading from here"},
     };
+    // Without a free surface the angle, the band and the area measure nothing.
+    if (!has_free_surface(reg.regime))
+      for (auto& q : out)
+        if (q.name == "dynamic_angle_deg" || q.name == "dynamic_angle_std_deg" ||
+            q.name == "surface_tilt_deg" || q.name == "surface_std_m" || q.name == "area_m2")
+          q.value = nan;
+    return out;
+  }
+
+  std::vector<Label> summary_labels() const override {
+    if (samples_.empty()) return {};
+    const RegimeResult reg = classify_regime(evidence(stats()), s_.angular_velocity);
+    return {{"regime", regime_name(reg.regime)}, {"regime_note", reg.note}};
   }
 
   std::vector<OutputFile> files() const override {
     if (samples_.empty()) return {};
     const Stats st = stats();
+    const RegimeResult reg = classify_regime(evidence(st), s_.angular_velocity);
     std::string surf = fmt::format(
         "# drum free surface averaged over {} frames from t = {:.6g} s (drum-centred lab axes)\n"
+        "# regime: {}: {}\n"
         "x_m,mean_y_m,std_y_m,frames\n",
-        st.frames, samples_[st.first].time);
+        st.frames, samples_[st.first].time, regime_name(reg.regime), reg.note);
     for (std::size_t b = 0; b < bins_; ++b) {
       if (st.count[b] == 0) continue;
       surf += fmt::format("{:.6g},{:.6g},{:.6g},{}\n", -s_.radius + (b + 0.5) * bin_width_,
@@ -251,8 +297,9 @@ class DrumMeasures final : public CaseMeasures {
   }
 
   void save_state(BinaryWriter& out) const override {
-    out.tag("drum-measures-v1");
+    out.tag("drum-measures-v2");
     out.put(bin_width_);
+    out.put(largest_);
     out.put<std::uint64_t>(bins_);
     out.put<std::uint64_t>(samples_.size());
     for (const auto& smp : samples_) {
@@ -261,13 +308,19 @@ class DrumMeasures final : public CaseMeasures {
       out.put(smp.tilt);
       out.put(smp.area);
       out.put(smp.surface);
+      const RegimeIndicators& r = smp.regime;
+      for (double v :
+           {r.wall_band_fraction, r.wall_coverage, r.above_centre_fraction, r.airborne_fraction,
+            r.corotation, r.relative_speed, r.wall_slip, r.band_width})
+        out.put(v);
       smp.grid.save_state(out);
     }
   }
 
   void load_state(BinaryReader& in) override {
-    in.expect_tag("drum-measures-v1");
+    in.expect_tag("drum-measures-v2");
     in.get(bin_width_);
+    in.get(largest_);
     bins_ = static_cast<std::size_t>(in.get<std::uint64_t>());
     const auto n = in.get<std::uint64_t>();
     if (n > (std::uint64_t{1} << 24)) throw RunError("checkpoint is damaged: drum measures");
@@ -279,6 +332,11 @@ class DrumMeasures final : public CaseMeasures {
       in.get(smp.area);
       in.get(smp.surface);
       if (smp.surface.size() != bins_) throw RunError("checkpoint is damaged: drum surface");
+      RegimeIndicators& r = smp.regime;
+      for (double* v :
+           {&r.wall_band_fraction, &r.wall_coverage, &r.above_centre_fraction, &r.airborne_fraction,
+            &r.corotation, &r.relative_speed, &r.wall_slip, &r.band_width})
+        in.get(*v);
       smp.grid.load_state(in);
     }
   }
@@ -287,6 +345,7 @@ class DrumMeasures final : public CaseMeasures {
   struct Sample {
     double time = 0.0, angle = nan, tilt = nan, area = nan;
     std::vector<double> surface;  // per bin, NaN where empty
+    RegimeIndicators regime;      // without the per-particle list
     VelocityGrid grid;
   };
   struct Stats {
@@ -361,7 +420,66 @@ class DrumMeasures final : public CaseMeasures {
     return st;
   }
 
+  RegimeGeometry geometry() const { return {s_.radius, s_.angular_velocity, s_.fill_fraction}; }
+  double froude() const { return s_.angular_velocity * s_.angular_velocity * s_.radius / 9.81; }
+
+  static ParticleFrame without_airborne(const ParticleFrame& f, const std::vector<char>& flying) {
+    ParticleFrame out;
+    out.dimension = f.dimension;
+    out.time = f.time;
+    for (std::size_t i = 0; i < f.size(); ++i)
+      if (!flying[i]) {
+        out.positions.push_back(f.positions[i]);
+        out.extents.push_back(f.extents[i]);
+      }
+    return out;
+  }
+
+  /// The regime's evidence over the analysed frames (those of the statistics).
+  RegimeEvidence evidence(const Stats& st) const {
+    RegimeEvidence ev;
+    ev.frames = static_cast<int>(st.frames);
+    if (st.frames == 0) return ev;
+    RegimeIndicators& m = ev.mean;
+    double max_rel = 0.0;
+    for (std::size_t k = st.first; k < samples_.size(); ++k) {
+      const RegimeIndicators& r = samples_[k].regime;
+      m.wall_band_fraction += r.wall_band_fraction;
+      m.wall_coverage += r.wall_coverage;
+      m.above_centre_fraction += r.above_centre_fraction;
+      m.airborne_fraction += r.airborne_fraction;
+      m.corotation += r.corotation;
+      m.relative_speed += r.relative_speed;
+      m.wall_slip += r.wall_slip;
+      m.band_width = r.band_width;
+      max_rel = std::max(max_rel, r.relative_speed);
+    }
+    const double n = static_cast<double>(st.frames);
+    for (double* v : {&m.wall_band_fraction, &m.wall_coverage, &m.above_centre_fraction,
+                      &m.airborne_fraction, &m.corotation, &m.relative_speed, &m.wall_slip})
+      *v /= n;
+    int quiet = 0;
+    for (std::size_t k = st.first; k < samples_.size(); ++k)
+      quiet += samples_[k].regime.relative_speed < kQuietSpeed * max_rel ? 1 : 0;
+    ev.quiet_fraction = quiet / n;
+    // The bend of the time-averaged surface, over the bins occupied in every analysed frame.
+    std::vector<double> xs, ys;
+    for (std::size_t b = 0; b < bins_; ++b)
+      if (st.count[b] == static_cast<int>(st.frames)) {
+        xs.push_back(-s_.radius + (b + 0.5) * bin_width_);
+        ys.push_back(st.mean[b]);
+      }
+    ev.surface_bend_deg = surface_bend_deg(xs, ys, s_.angular_velocity, s_.fit_fraction);
+    // Resolution: one largest grain of height at one end of the chord.
+    const double chord = xs.size() >= 2 ? 0.9 * (xs.back() - xs.front()) : 0.0;
+    const double resolution =
+        chord > 0.0 ? std::atan(largest_ / chord) * 180.0 / std::numbers::pi : 90.0;
+    ev.bend_threshold_deg = std::max(RegimeThresholds{}.bend_floor_deg, 3.0 * resolution);
+    return ev;
+  }
+
   DrumMeasureSettings s_;
+  double largest_ = 0.0;  // largest particle diameter seen (m)
   double bin_width_ = 0.0;
   std::size_t bins_ = 0;
   VelocityGrid grid_template_;

@@ -18,6 +18,12 @@ struct FrameMeasures {
   Profile surface;               // free surface S(x) at this time (drum: in the drum frame)
 };
 
+/// A named word of the summary, e.g. regime = "rolling".
+struct Label {
+  std::string name;
+  std::string text;
+};
+
 /// A file the measures want in the run folder: name relative to it, and its text.
 struct OutputFile {
   std::string name;
@@ -33,6 +39,9 @@ class CaseMeasures {
   virtual FrameMeasures at_frame(const ParticleFrame& frame) = 0;
   /// The final measures for summary.json, under the documented stable keys.
   virtual std::vector<Quantity> summary() const = 0;
+  /// Words the summary gives beside its numbers (the drum's regime and why), written into
+  /// summary.json's "measures" as strings. Default: none.
+  virtual std::vector<Label> summary_labels() const { return {}; }
   /// Extra files for the run folder, computed from all frames so far (call after the last
   /// frame; the drum's time-averaged surface and velocity grid). Default: none.
   virtual std::vector<OutputFile> files() const { return {}; }

@@ -219,6 +219,7 @@ RunResult run_case(const Config& cfg, const RunOptions& options, std::ostream& c
   summary["git_commit"] = kGitCommit;
   summary["restarted"] = options.restart;
   summary["measures"] = quantities_json(measures->summary());
+  for (const auto& l : measures->summary_labels()) summary["measures"][l.name] = l.text;
   summary["diagnostics"] = quantities_json(sim->diagnostics());
   write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
   log.line(fmt::format("done: {} steps in {:.3f} s wall ({:.4g} particle-steps/s)", steps, wall,

@@ -199,6 +199,7 @@ RunSummary read_run_summary(const std::filesystem::path& path) {
         if (v.contains("note") && v["note"].is_string()) q.note = v["note"].get<std::string>();
         val = v.contains("value") ? &v["value"] : nullptr;
       }
+      if (val != nullptr && val->is_string()) continue;  // a label (the drum's regime)
       if (val != nullptr && val->is_number())
         q.value = val->get<double>();
       else if (val != nullptr && !val->is_null())

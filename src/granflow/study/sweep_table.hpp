@@ -41,7 +41,8 @@ struct RunSummary {
   std::vector<Quantity> measures;
 };
 /// Reads summary.json: "method", "case", and "measures" as {key: number} or
-/// {key: {"value": number, "unit": ...}} (null → NaN). Throws InputError naming the file.
+/// {key: {"value": number, "unit": ...}} (null → NaN; strings, the labels, are skipped).
+/// Throws InputError naming the file.
 RunSummary read_run_summary(const std::filesystem::path& summary_json);
 
 }  // namespace granflow
