@@ -106,7 +106,7 @@ RegimeIndicators regime_indicators(const ParticleFrame& frame, const RegimeGeome
       i_body += w * r * r;
       // The drum's body rotation at this point is ω ẑ × r = ω (−y, x).
       rel += w * std::hypot(vx + w_om * y, vy - w_om * x);
-      if (g.radius - (r + e) <= 0.1 * e && r > 0.0) {
+      if (g.radius - (r + e) <= 0.5 * e && r > 0.0) {
         wall_vt += w * (x * vy - y * vx) / r;
         wall_body += w * w_om * r;
       }

@@ -37,9 +37,10 @@ struct RegimeIndicators {
 /// thicker at the bottom where gravity adds to the centrifugal push, stays within it.
 /// Free flight: nothing (another particle's surface, the wall) within one own diameter of the
 /// particle's surface — farther than the gaps of a dense or dilated flowing layer.
-/// Touching the wall: a gap to it of at most a tenth of the particle's half-extent (contacts
-/// overlap; a grain sliding on the wall bounces by less). wall_slip is 0 where that material
-/// turns with the wall, 1 where it stands still; NaN where none touches or ω = 0.
+/// Touching the wall: a gap to it of at most half the particle's half-extent (DEM contacts
+/// overlap; SPH particles keep about a third of theirs from the boundary particles). wall_slip is 0
+/// where that material turns with the wall, 1 where it stands still; NaN where none touches or ω =
+/// 0.
 RegimeIndicators regime_indicators(const ParticleFrame& frame, const RegimeGeometry& g);
 
 /// True if the frame is a ring covering the wall (wall_coverage and wall_band_fraction both
