@@ -17,8 +17,8 @@ namespace {
 namespace fs = std::filesystem;
 
 // 3× the paper's diameters (about 340 rods), the time step that allows.
-const std::string kCoarseDem = case_file("drum_dem.toml") +
-                               " --set dem.diameter_scale=3 --set dem.time_step=4e-5";
+const std::string kCoarseDem =
+    case_file("drum_dem.toml") + " --set dem.diameter_scale=3 --set dem.time_step=4e-5";
 // Fr = ω² R / g = 4.5 at R = 0.125 m: ω = √(4.5 · 9.81 / 0.125) = 18.79 rad/s.
 const std::string kFast = " --set drum.angular_velocity=18.85";
 
@@ -78,10 +78,9 @@ TEST(DrumRegime, RegimeSurvivesARestart) {
   // The regime comes from every analysed frame's indicators; they travel in the checkpoint, so
   // a run stopped half way and restarted names the same regime with the same numbers.
   const fs::path root = fresh_dir("regime_restart");
-  const std::string args = kCoarseDem + kFast +
-                           " --set case.end_time=1.0 --set output.interval=0.05 --quiet --threads 1";
+  const std::string args = kCoarseDem + kFast + " --set case.end_time=2 --quiet --threads 1";
   ASSERT_EQ(granflow("run " + args + " --out " + (root / "straight").string()).code, 0);
-  ASSERT_EQ(granflow("run " + args + " --out " + (root / "split").string() + " --stop-at 0.5").code,
+  ASSERT_EQ(granflow("run " + args + " --out " + (root / "split").string() + " --stop-at 1").code,
             1);
   const auto resumed = granflow("run --restart " + (root / "split").string() + " --quiet");
   ASSERT_EQ(resumed.code, 0) << resumed.output;
@@ -94,14 +93,24 @@ TEST(DrumRegime, RegimeSurvivesARestart) {
 // ---------------------------------------------------------------------------------------------
 // One disk on the drum's wall, the drum spun up from rest. Held by friction in co-rotation at
 // angle α from the bottom it needs a tangential force m g sin α against a normal force
-// m (ω² ρ + g cos α), ρ = R − r the radius of its centre's path; it is carried over the top iff
-// sin α − μ cos α <= μ Fr for all α, Fr = ω² ρ / g, i.e. iff Fr >= max_α(sin α − μ cos α)/μ =
-// √(1 + μ²)/μ. A disk that can roll is held against rolling only by its rolling resistance
-// (a torque μ_r r N against the friction's torque F r), so the bound takes μ_r in place of μ
-// when μ_r < μ; with rolling blocked (μ_r >= μ) it is the sliding bound with μ_w.
+// m (ω² ρ + g cos α), ρ = R − r the radius of its centre's path; it stays in co-rotation all
+// round iff sin α − μ cos α <= μ Fr for all α, Fr = ω² ρ / g, i.e. iff Fr >= max_α(sin α −
+// μ cos α)/μ = √(1 + μ²)/μ (the maximum at α = 90° + atan μ). Below it the disk slips past
+// that angle; its momentum may still carry it over the top (it does down to about 0.8 of the
+// bound here), so the bound is sufficient for being carried over, not necessary. A disk that can
+// roll is held against rolling only by its rolling resistance (a torque μ_r r N against the
+// friction's torque F r), so the bound takes μ_r in place of μ when μ_r < μ; with rolling blocked
+// (μ_r >= μ) it is the sliding bound with μ_w.
 
-/// Revolutions the disk makes about the drum's axis in `seconds` after a `spin_up` ramp.
-double revolutions(double froude, double mu_w, double mu_r, double seconds) {
+struct GrainRun {
+  double revolutions = 0.0;  // about the drum's axis
+  double departure = 0.0;    // max over the run of |v_θ − ω ρ|/(ω ρ)
+};
+
+/// One disk started at the bottom in co-rotation with the drum (the state the bound is
+/// about: a grain at rest on a wall already turning slides instead, and swings about
+/// tan α = μ without catching up), followed for `seconds`.
+GrainRun single_grain(double froude, double mu_w, double mu_r, double seconds) {
   using namespace granflow::dem;
   constexpr double kRadius = 0.125, r = 0.0015, g = 9.81;
   const double rho = kRadius - r, omega = std::sqrt(froude * g / rho);
@@ -124,42 +133,55 @@ double revolutions(double froude, double mu_w, double mu_r, double seconds) {
   d.present = true;
   d.radius = kRadius;
   d.omega = omega;
-  d.spin_up = 0.2;  // a gentle start: the disk is not kicked off the wall
   w.set_drum(d);
   sys.set_walls(w);
-  sys.add_particle({0.0, -rho + 1e-5}, r, 0);
-  double unwrapped = 0.0, last = std::atan2(-rho, 0.0);
-  const auto steps = static_cast<long>((d.spin_up + seconds) / s.time_step);
+  // Co-rotation: centre velocity ω ẑ × x = (ω ρ, 0), spin ω; resting on the wall.
+  sys.add_particle({0.0, -rho}, r, 0, {omega * rho, 0.0}, omega);
+  GrainRun out;
+  double last = std::atan2(-rho, 0.0);
+  const auto steps = static_cast<long>(seconds / s.time_step);
   for (long k = 0; k < steps; ++k) {
     sys.step();
     const auto& x = sys.particles().x[0];
+    const auto& v = sys.particles().v[0];
     const double a = std::atan2(x[1], x[0]);
     double da = a - last;
     if (da > std::numbers::pi) da -= 2 * std::numbers::pi;
     if (da < -std::numbers::pi) da += 2 * std::numbers::pi;
-    if (sys.time() > d.spin_up) unwrapped += da;
+    out.revolutions += da / (2 * std::numbers::pi);
     last = a;
+    const double vt = (x[0] * v[1] - x[1] * v[0]) / std::hypot(x[0], x[1]);
+    out.departure = std::max(out.departure, std::abs(vt - omega * rho) / (omega * rho));
   }
-  return unwrapped / (2 * std::numbers::pi);
+  return out;
 }
 
-double bound(double mu) { return std::sqrt(1 + mu * mu) / mu; }
+double bound(double mu) {
+  return std::sqrt(1 + mu * mu) / mu;
+}
 
-TEST(SingleGrain, SlidingDiskIsCarriedOverOnlyAboveTheBound) {
-  // μ_w = 0.4, rolling blocked (μ_r = 1 >= μ_w): Fr_c = 2.693. At ±10 % of it the disk must
-  // go round (more than one revolution in 1.5 s: at Fr_c one turn takes 0.43 s) or not (it
-  // slips near α = 90° + atan μ = 112° and falls back: no net revolution). 10 %: margin for
-  // the contact's compliance and damping, which the rigid-body bound leaves out.
+// The bound says when co-rotation holds all round. At ±10 % of it (margin for the contact's
+// compliance and damping, which the rigid-body bound leaves out) the disk must stay within
+// 1 % of co-rotation for two turns, or leave it by more (the Mindlin spring's elastic creep
+// is far below 1 %; slipping or rolling off is a few per cent or more).
+constexpr double kHeld = 0.01;
+
+TEST(SingleGrain, SlidingDiskIsHeldAllRoundOnlyAboveTheBound) {
+  // μ_w = 0.4 with rolling blocked (μ_r = 1 >= μ_w): Fr_c = √1.16/0.4 = 2.693.
   const double fc = bound(0.4);
-  EXPECT_GT(revolutions(1.1 * fc, 0.4, 1.0, 1.5), 1.0);
-  EXPECT_LT(std::abs(revolutions(0.9 * fc, 0.4, 1.0, 1.5)), 0.5);
+  const GrainRun above = single_grain(1.1 * fc, 0.4, 1.0, 1.0);
+  EXPECT_LT(above.departure, kHeld);
+  EXPECT_GT(above.revolutions, 2.0);
+  EXPECT_GT(single_grain(0.9 * fc, 0.4, 1.0, 1.0).departure, kHeld);
 }
 
-TEST(SingleGrain, RollingDiskNeedsTheRollingBound) {
-  // μ_w = 0.4 with the paper's μ_r = 0.05: the bound is set by μ_r, Fr_c = 20.0. At Fr = 4.5,
-  // where the bed centrifuges, one disk rolls at the bottom; at 1.1 × 20 it goes round.
-  EXPECT_LT(std::abs(revolutions(4.5, 0.4, 0.05, 1.0)), 0.5);
-  EXPECT_GT(revolutions(1.1 * bound(0.05), 0.4, 0.05, 1.0), 1.0);
+TEST(SingleGrain, RollingDiskIsHeldOnlyByItsRollingResistance) {
+  // Fr = 4.5 (where the bed centrifuges) is above the sliding bound 2.69 of μ_w = 0.4: with
+  // rolling blocked the disk is held. Free to roll with the paper's μ_r = 0.05 it is held
+  // against rolling by the rolling resistance alone, whose bound √(1 + 0.05²)/0.05 = 20.0 is
+  // far above: it leaves co-rotation.
+  EXPECT_LT(single_grain(4.5, 0.4, 1.0, 0.5).departure, kHeld);
+  EXPECT_GT(single_grain(4.5, 0.4, 0.05, 0.5).departure, kHeld);
 }
 
 }  // namespace
