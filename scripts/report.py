@@ -322,21 +322,25 @@ REGIME_STYLE = {"slipping": ("tab:gray", "v"), "slumping": ("tab:brown", "s"),
                 "none": ("k", ".")}
 
 
-def single_grain_froude(run):
-    """Fr above which one grain on the wall is carried over the top: sqrt(1 + mu^2)/mu, mu the
-    smaller of the wall's sliding friction and its rolling resistance (a grain that can roll
-    is held only by the latter); None where the case gives neither."""
+def single_grain_bounds(run):
+    """Fr from which one grain turning with the wall stays in co-rotation all round,
+    sqrt(1 + mu^2)/mu: with the wall's sliding friction (a grain that cannot roll) and with its
+    rolling resistance (a grain free to roll is held against rolling by that alone).
+    [(label, Fr)] for the coefficients the case gives."""
     def coeff(wall_key, key):
         v = run.param(wall_key, -1.0)
         v = run.param(key) if v is None or float(v) < 0 else v
         return float(v) if v is not None else None
-    mus = [m for m in (coeff("dem.wall_friction", "dem.friction"),
-                       coeff("dem.wall_rolling_friction", "dem.rolling_friction"))
-           if m is not None and m > 0]
-    if not mus:
-        return None
-    mu = min(mus)
-    return math.sqrt(1 + mu * mu) / mu
+    out = []
+    for name, wall_key, key in (("sliding, mu_w", "dem.wall_friction", "dem.friction"),
+                                ("rolling, mu_r", "dem.wall_rolling_friction",
+                                 "dem.rolling_friction")):
+        mu = coeff(wall_key, key)
+        if mu is not None and mu > 0:
+            out.append(("one grain held (%s = %.3g): Fr = %.3g" % (name, mu,
+                                                                  math.sqrt(1 + mu * mu) / mu),
+                        math.sqrt(1 + mu * mu) / mu))
+    return out
 
 
 def plot_regime_map(runs, out):
@@ -347,25 +351,26 @@ def plot_regime_map(runs, out):
     pts = [p for p in pts if math.isfinite(p[0]) and p[0] > 0]
     if not pts:
         return None
-    fig, ax = plt.subplots(figsize=(8.0, 4.8))
+    fig, ax = plt.subplots(figsize=(8.5, 5.0))
+    bounds = single_grain_bounds(runs[0])
     lo = min(1e-5, min(p[0] for p in pts) / 2)
-    hi = max(10.0, max(p[0] for p in pts) * 2)
+    hi = max([10.0, max(p[0] for p in pts) * 2] + [2 * b for _, b in bounds])
+    angles = [p[1] for p in pts if math.isfinite(p[1])]
+    ax.set_ylim(-3.0, (max(angles) if angles else 40.0) * 1.35)
     for i, (name, a, b) in enumerate(MELLMANN_FROUDE):
         a, b = max(a, lo), min(b, hi)
-        ax.axvspan(a, b, ymin=0.93 - 0.045 * (i % 2), ymax=0.975 - 0.045 * (i % 2),
-                   color=REGIME_STYLE[name][0], alpha=0.35)
-        ax.text(math.sqrt(a * b), 1.0 - 0.045 * (i % 2), name, transform=ax.get_xaxis_transform(),
-                ha="center", va="bottom", fontsize=7)
+        y0 = 0.93 - 0.06 * (i % 2)
+        ax.axvspan(a, b, ymin=y0, ymax=y0 + 0.055, color=REGIME_STYLE[name][0], alpha=0.35)
+        ax.text(math.sqrt(a * b), y0 + 0.0275, name, transform=ax.get_xaxis_transform(),
+                ha="center", va="center", fontsize=7)
     seen = set()
     for fr, ang, reg in pts:
         c, m = REGIME_STYLE.get(reg, REGIME_STYLE["none"])
         ax.plot(fr, ang if math.isfinite(ang) else 0.0, m, color=c, ms=8,
                 mfc=c if math.isfinite(ang) else "none", label=None if reg in seen else reg)
         seen.add(reg)
-    fc = single_grain_froude(runs[0])
-    if fc:
-        ax.axvline(fc, color="k", ls="--", lw=1,
-                   label="one grain carried over: Fr = %.3g" % fc)
+    for (text, fc), ls in zip(bounds, ("--", ":")):
+        ax.axvline(fc, color="k", ls=ls, lw=1, label=text)
     ax.set_xscale("log")
     ax.set_xlim(lo, hi)
     ax.set_xlabel("Froude number Fr = ω² R / g")
