@@ -423,15 +423,13 @@ class DrumMeasures final : public CaseMeasures {
   RegimeGeometry geometry() const { return {s_.radius, s_.angular_velocity, s_.fill_fraction}; }
   double froude() const { return s_.angular_velocity * s_.angular_velocity * s_.radius / 9.81; }
 
+  /// The frame with the particles in free flight taken out of the surface: their x is made
+  /// NaN, which the surface bins skip, so every per-particle array stays aligned.
   static ParticleFrame without_airborne(const ParticleFrame& f, const std::vector<char>& flying) {
-    ParticleFrame out;
-    out.dimension = f.dimension;
-    out.time = f.time;
-    for (std::size_t i = 0; i < f.size(); ++i)
-      if (!flying[i]) {
-        out.positions.push_back(f.positions[i]);
-        out.extents.push_back(f.extents[i]);
-      }
+    ParticleFrame out = f;
+    out.fields.clear();
+    for (std::size_t i = 0; i < out.size() && i < flying.size(); ++i)
+      if (flying[i]) out.positions[i][0] = nan;
     return out;
   }
 
