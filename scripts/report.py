@@ -306,8 +306,86 @@ def measure_values(summary):
     for k, v in (summary.get("measures") or {}).items():
         if isinstance(v, dict):
             v = v.get("value")
+        if isinstance(v, str):
+            continue  # a label (measure_labels)
         out[k] = float(v) if isinstance(v, (int, float)) else math.nan
     return out
+
+
+def measure_labels(summary):
+    """{key: text} of the words among summary.json's measures (the drum's regime and why)."""
+    return {k: v for k, v in (summary.get("measures") or {}).items() if isinstance(v, str)}
+
+
+# Mellmann (2001, Powder Technol. 118:251, Table 1): the Froude number ranges of the transverse
+# motion regimes (they overlap; the wall friction and the fill move them).
+MELLMANN_FROUDE = [("slipping", 0.0, 1e-4), ("slumping", 1e-5, 1e-3), ("rolling", 1e-4, 1e-2),
+                   ("cascading", 1e-3, 1e-1), ("cataracting", 1e-1, 1.0),
+                   ("centrifuging", 1.0, math.inf)]
+REGIME_STYLE = {"slipping": ("tab:gray", "v"), "slumping": ("tab:brown", "s"),
+                "rolling": ("tab:blue", "o"), "cascading": ("tab:green", "D"),
+                "cataracting": ("tab:orange", "^"), "centrifuging": ("tab:red", "X"),
+                "none": ("k", ".")}
+
+
+def single_grain_bounds(run):
+    """Fr from which one grain turning with the wall stays in co-rotation all round,
+    sqrt(1 + mu^2)/mu: with the wall's sliding friction (a grain that cannot roll) and with its
+    rolling resistance (a grain free to roll is held against rolling by that alone).
+    [(label, Fr)] for the coefficients the case gives."""
+    def coeff(wall_key, key):
+        v = run.param(wall_key, -1.0)
+        v = run.param(key) if v is None or float(v) < 0 else v
+        return float(v) if v is not None else None
+    out = []
+    for name, wall_key, key in (("sliding, mu_w", "dem.wall_friction", "dem.friction"),
+                                ("rolling, mu_r", "dem.wall_rolling_friction",
+                                 "dem.rolling_friction")):
+        mu = coeff(wall_key, key)
+        if mu is not None and mu > 0:
+            out.append(("one grain held (%s = %.3g): Fr = %.3g" % (name, mu,
+                                                                  math.sqrt(1 + mu * mu) / mu),
+                        math.sqrt(1 + mu * mu) / mu))
+    return out
+
+
+def plot_regime_map(runs, out):
+    """Dynamic angle against Fr, each run marked with its regime, beside Mellmann's Froude
+    ranges; runs without a free surface (centrifuging) sit on the axis at 0 deg."""
+    pts = [(r.measures.get("froude", math.nan), r.measures.get("dynamic_angle_deg", math.nan),
+            r.labels.get("regime", "none")) for r in runs if r.case == "drum"]
+    pts = [p for p in pts if math.isfinite(p[0]) and p[0] > 0]
+    if not pts:
+        return None
+    fig, ax = plt.subplots(figsize=(8.5, 5.0))
+    bounds = single_grain_bounds(runs[0])
+    lo = min(1e-5, min(p[0] for p in pts) / 2)
+    hi = max([10.0, max(p[0] for p in pts) * 2] + [2 * b for _, b in bounds])
+    angles = [p[1] for p in pts if math.isfinite(p[1])]
+    ax.set_ylim(-3.0, (max(angles) if angles else 40.0) * 1.35)
+    for i, (name, a, b) in enumerate(MELLMANN_FROUDE):
+        a, b = max(a, lo), min(b, hi)
+        y0 = 0.93 - 0.06 * (i % 2)
+        ax.axvspan(a, b, ymin=y0, ymax=y0 + 0.055, color=REGIME_STYLE[name][0], alpha=0.35)
+        ax.text(math.sqrt(a * b), y0 + 0.0275, name, transform=ax.get_xaxis_transform(),
+                ha="center", va="center", fontsize=7)
+    seen = set()
+    for fr, ang, reg in pts:
+        c, m = REGIME_STYLE.get(reg, REGIME_STYLE["none"])
+        ax.plot(fr, ang if math.isfinite(ang) else 0.0, m, color=c, ms=8,
+                mfc=c if math.isfinite(ang) else "none", label=None if reg in seen else reg)
+        seen.add(reg)
+    for (text, fc), ls in zip(bounds, ("--", ":")):
+        ax.axvline(fc, color="k", ls=ls, lw=1, label=text)
+    ax.set_xscale("log")
+    ax.set_xlim(lo, hi)
+    ax.set_xlabel("Froude number Fr = ω² R / g")
+    ax.set_ylabel("dynamic angle of repose [deg]")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, loc="center left")
+    ax.set_title("drum regimes: our criteria (markers) and Mellmann 2001's Froude ranges (bands)",
+                 fontsize=9)
+    return finish(fig, out)
 
 
 class Run:
@@ -330,6 +408,7 @@ class Run:
         self.method = self.summary.get("method") or self.config.get("case.method", "")
         self.case = self.summary.get("case") or self.config.get("case.type", "")
         self.measures = measure_values(self.summary)
+        self.labels = measure_labels(self.summary)
         self.series = read_csv_columns(os.path.join(path, "measures.csv"))
         self.surfaces = self._read_surfaces()
         self.frames = self._list_frames()
@@ -913,6 +992,10 @@ def report_run(run, outdir, times, facts, facts_path):
     page = Page("granflow report: %s %s (%s)" % (run.method.upper(), run.case, run.name))
     page.heading("Run")
     page.table(["quantity", "value"], run_info_rows(run))
+    if run.case == "drum" and "regime" in run.labels:
+        page.heading("Flow regime")
+        page.para("%s (Fr = %.3g): %s" % (run.labels["regime"], run.measures.get(
+            "froude", math.nan), run.labels.get("regime_note", "")))
     page.heading("Measures (summary.json) beside the paper and the experiment")
     page.table(["key", "value", "unit", "paper", "experiment", "source"],
                run_measure_rows(run, facts))
@@ -974,6 +1057,9 @@ def report_group(path, outdir, times, facts, facts_path):
     figs = [paper_figures(r.case, r.method, run_params(r)) for r in runs]
     with_paper = {k for f in figs for k in f}
     head = ["run"] + params
+    with_regime = any("regime" in r.labels for r in runs)
+    if with_regime:
+        head.append("regime")
     for k in all_keys + sorted(with_paper - set(all_keys)):
         u = unit_of(k)
         head.append(k + (" [%s]" % u if u else ""))
@@ -982,6 +1068,8 @@ def report_group(path, outdir, times, facts, facts_path):
     rows = []
     for r, f in zip(runs, figs):
         row = [r.name] + [r.params_swept.get(p) for p in params]
+        if with_regime:
+            row.append(r.labels.get("regime", ""))
         for k in all_keys + sorted(with_paper - set(all_keys)):
             row.append(r.measures.get(k))
             if k in with_paper:
@@ -1010,6 +1098,9 @@ def report_group(path, outdir, times, facts, facts_path):
     final = [times[-1]]
     page.image(plot_runs_overlay(runs, final, facts, os.path.join(outdir, "surfaces_final.png"),
                                  "final free surface", label), "final free surface")
+    if ref.case == "drum" and with_regime:
+        page.image(plot_regime_map(runs, os.path.join(outdir, "regime_map.png")),
+                   "regime map: dynamic angle against Fr")
     if sweep and len(keys) == 1:
         page.image(plot_measures_vs_param(runs, keys[0], os.path.join(outdir, "measures.png")),
                    "final measures against the parameter")

@@ -127,6 +127,7 @@ void write_summary(const Config& cfg, const RunOptions& options, const Simulatio
   summary["restarted"] = options.restart;
   summary["surface_definition"] = measures.surface_definition();
   summary["measures"] = quantities_json(measures.summary());
+  for (const auto& l : measures.summary_labels()) summary["measures"][l.name] = l.text;
   summary["diagnostics"] = quantities_json(sim.diagnostics());
   write_file_atomic(options.out_dir / "summary.json", summary.dump(2) + "\n");
   log.line(fmt::format("done: {} steps in {:.3f} s wall ({:.4g} particle-steps/s)", steps, wall,
