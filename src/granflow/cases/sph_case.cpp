@@ -58,7 +58,7 @@ ParameterTable sph_parameters() {
       bool_param("sph.gradient_correction", false,
                  "Renormalise the velocity gradient by B⁻¹ (exact for linear fields, also at "
                  "free surfaces); false: the plain Bui 2008 form"),
-      int_param("sph.density_filter_interval", 0, 0, 1000000,
+      int_param("sph.density_filter_interval", 20, 0, 1000000,
                 "Shepard filter of the density every this many steps (0: off; docs/sph.md "
                 "Density)"),
       bool_param("sph.crack_closure", true,

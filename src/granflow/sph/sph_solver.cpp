@@ -73,6 +73,7 @@ SphSolver::SphSolver(SphScene scene, const SphParams& params)
   mid_.resize(n_);
   eps_p_.assign(n_, 0.0);
   opening_.assign(n_, 0.0);
+  contact_rho_.assign(n_, params_.density);
   yielding_.assign(n_, 0);
   has_rotating_ = std::any_of(scene_.boundary_motion.begin(), scene_.boundary_motion.end(),
                               [](BoundaryMotion m) { return m == BoundaryMotion::rotating; });
@@ -695,8 +696,10 @@ void SphSolver::advance_particle(std::size_t i, double dt) {
                     (fd.yx * myy - fd.yy * myx) * inv, (-fd.yx * mxy + fd.yy * mxx) * inv};
     f = {f.xx + dt * fd.xx, f.xy + dt * fd.xy, f.yx + dt * fd.yx, f.yy + dt * fd.yy};
     u_.rho[i] = rho0 / (f.xx * f.yy - f.xy * f.yx);
+    contact_rho_[i] = u_.rho[i];
   } else {
     u_.rho[i] += dt * rate_rho_[i];
+    contact_rho_[i] += dt * rate_rho_[i];
   }
   // Stress over Δt at the fixed velocity gradient, midpoint in σ (Jaumann and plastic terms
   // depend on σ), then the return (PHYSICS.md §2 Stress return).
@@ -725,7 +728,7 @@ void SphSolver::advance_particle(std::size_t i, double dt) {
     // Open cracks need room: no more opening than the dilation ρ0/ρ − 1 below the packed
     // density (a particle compressed to ρ0 by its neighbours is in contact, whatever its
     // history).
-    const double room = std::max(0.0, rho0 / u_.rho[i] - 1.0);
+    const double room = std::max(0.0, rho0 / contact_rho_[i] - 1.0);
     opening_[i] = std::min(opening_[i] + ret.opening, room);
   }
   yielding_[i] = r1.lambda_dot > 0.0 || ret.scaled || ret.cracked;
@@ -796,7 +799,7 @@ std::optional<std::string> SphSolver::health_problem() const {
 }
 
 void SphSolver::save_state(BinaryWriter& out) const {
-  out.tag("sph-solver-v3");
+  out.tag("sph-solver-v4");
   out.put<std::uint64_t>(n_);
   out.put<std::uint64_t>(nb_);
   out.put(time_);
@@ -804,7 +807,7 @@ void SphSolver::save_state(BinaryWriter& out) const {
   out.put(last_dt_);
   out.put<std::uint8_t>(gate_present_);
   for (const auto* v : {&u_.x, &u_.y, &u_.vx, &u_.vy, &u_.rho, &u_.sxx, &u_.syy, &u_.szz, &u_.sxy,
-                        &eps_p_, &opening_, &x_build_, &y_build_})
+                        &eps_p_, &opening_, &contact_rho_, &x_build_, &y_build_})
     out.put(*v);
   out.put(yielding_);
   out.put(binv_);
@@ -815,7 +818,7 @@ void SphSolver::save_state(BinaryWriter& out) const {
 }
 
 void SphSolver::load_state(BinaryReader& in) {
-  in.expect_tag("sph-solver-v3");
+  in.expect_tag("sph-solver-v4");
   const auto n = in.get<std::uint64_t>(), nb = in.get<std::uint64_t>();
   if (n != n_ || nb != nb_)
     throw RunError(
@@ -827,7 +830,7 @@ void SphSolver::load_state(BinaryReader& in) {
   in.get(last_dt_);
   gate_present_ = in.get<std::uint8_t>() != 0;
   for (auto* v : {&u_.x, &u_.y, &u_.vx, &u_.vy, &u_.rho, &u_.sxx, &u_.syy, &u_.szz, &u_.sxy,
-                  &eps_p_, &opening_, &x_build_, &y_build_}) {
+                  &eps_p_, &opening_, &contact_rho_, &x_build_, &y_build_}) {
     in.get(*v);
     if (v->size() != (v == &x_build_ || v == &y_build_ ? nt_ : n_))
       throw RunError("SPH checkpoint is damaged: an array has the wrong length");

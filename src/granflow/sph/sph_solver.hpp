@@ -120,6 +120,9 @@ class SphSolver {
   SphState u_, mid_;
   std::vector<double> eps_p_;
   std::vector<double> opening_;  // open crack volumetric strain (crack closure), ≥ 0
+  // ρ of the plain pair continuity, never filtered: the particle's own kernel sum, i.e. its
+  // contact with its neighbours, which bounds the crack opening (docs/sph.md Density).
+  std::vector<double> contact_rho_;
   std::vector<std::uint8_t> yielding_;
   std::vector<double> x_build_, y_build_;  // positions at the last pair-list build (material
                                            // then boundary)
