@@ -79,6 +79,10 @@ granflow_area(config DEPS granflow_core tomlplusplus::tomlplusplus)
 granflow_area(io DEPS granflow_core nlohmann_json::nlohmann_json)
 granflow_area(analysis DEPS granflow_core)
 granflow_area(dem DEPS granflow_neighbor granflow_geometry)
+# The contact laws pass lane vectors between functions that are all inlined into the lane
+# kernels (contact/contact_lanes.hpp): GCC's note that such a call has another ABI without AVX
+# does not apply.
+target_compile_options(granflow_dem PRIVATE -Wno-psabi)
 granflow_area(sph DEPS granflow_neighbor granflow_geometry)
 granflow_area(cases DEPS granflow_dem granflow_sph granflow_config granflow_io granflow_analysis)
 granflow_area(study DEPS granflow_analysis granflow_io)

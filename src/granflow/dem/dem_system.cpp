@@ -355,11 +355,6 @@ GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
     h = ContactHistory<D>{};  // contact open: history zeroed
     return false;
   }
-  const double dist = sqrt_ieee(r2);
-  const Vec<D> n = d * (1.0 / dist);
-  const double ri = p_.r[i], rj = p_.r[j];
-  const Vec<D> vrel = p_.v[i] - p_.v[j] - cross(ri * p_.w[i] + rj * p_.w[j], n);
-  const Rot<D> wrel = p_.w[i] - p_.w[j];
   double r_eff, m_eff, i_r;
   std::size_t pair_index;
   if constexpr (Species) {
@@ -371,14 +366,12 @@ GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
     pair_constants(i, j, r_eff, m_eff, i_r);
     pair_index = p_.mat[i] * materials_.size() + p_.mat[j];
   }
-  const PairParams& pp = pair_[pair_index];
-  const ContactForce<D> c =
-      resolve_contact<Law, D>(pp, n, rs - dist, vrel, wrel, r_eff, m_eff, i_r, s_.time_step, h);
-  f = c.force;
-  // Each particle's own lever arm (PHYSICS.md §1 erratum): −R_i n on i, +R_j n on j.
-  const Rot<D> nxft = cross(n, c.ft);
-  ti = -ri * nxft + c.roll;
-  tj = -rj * nxft - c.roll;
+  const PairForceOf<double, D> c = touching_pair<Law, D>(
+      pair_[pair_index], d, r2, rs, BodyOf<double, D>{p_.v[i], p_.w[i], p_.r[i]},
+      BodyOf<double, D>{p_.v[j], p_.w[j], p_.r[j]}, r_eff, m_eff, i_r, s_.time_step, h);
+  f = c.f;
+  ti = c.ti;
+  tj = c.tj;
   return true;
 }
 
@@ -464,15 +457,12 @@ template <int D>
 template <class Law>
 GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t) {
   for_each_touching_wall(i, [&](int, const WallContact<D>& c, ContactHistory<D>& h) {
-    const double ri = p_.r[i];
-    // The wall's velocity at the contact point enters v_rel (R_j ω_j of a particle).
-    const Vec<D> vrel = p_.v[i] - c.velocity - cross(ri * p_.w[i], c.normal);
-    const Rot<D> wrel = p_.w[i] - c.omega;
-    const ContactForce<D> cf =
-        resolve_contact<Law, D>(wall_[p_.mat[i]], c.normal, ri - c.distance, vrel, wrel, ri,
-                                p_.m[i], 1.0 / p_.inv_roll[i], s_.time_step, h);
-    f += cf.force;
-    t += -ri * cross(c.normal, cf.ft) + cf.roll;
+    const PairForceOf<double, D> cf =
+        touching_wall<Law, D>(wall_[p_.mat[i]], c.normal, c.distance, c.velocity, c.omega,
+                              BodyOf<double, D>{p_.v[i], p_.w[i], p_.r[i]}, p_.m[i],
+                              1.0 / p_.inv_roll[i], s_.time_step, h);
+    f += cf.f;
+    t += cf.ti;
   });
 }
 

@@ -11,7 +11,7 @@ template <bool Halo>
   using lanes::gather;
   using lanes::Real;
   constexpr int W = lanes::kWidth;
-  constexpr int R = lanes::kRotComponents<D>;
+  constexpr int R = D == 2 ? 1 : 3;      // components of a rotation
   constexpr std::uint32_t kBlock = 256;  // list entries (and rows) per block
   LaneScratch& s = lane_scratch_[omp_get_thread_num()];
   auto rot = [](auto& a, int c) -> decltype(auto) {  // component c of a rotation
@@ -73,41 +73,44 @@ template <bool Halo>
         sp[l] = &species_pairs_[species_[row_of[l]] * n_species_ + species_[jj[l]]];
         pp[l] = one_material ? &pair_[0] : &pair_[sp[l]->pair_index];
       }
-      lanes::PairInput<D> in;
+      lanes::V<D> d;
+      lanes::Body<D> bi, bj;
+      lanes::History<D> h;
       for (int a = 0; a < D; ++a) {
-        in.d[a] = gather([&](int l) { return p_.x[row_of[l]][a] - p_.x[jj[l]][a]; });
-        in.vi[a] = gather([&](int l) { return p_.v[row_of[l]][a]; });
-        in.vj[a] = gather([&](int l) { return p_.v[jj[l]][a]; });
-        in.xi[a] = gather([&](int l) { return hist_[kk[l]].xi[a]; });
+        d[a] = gather([&](int l) { return p_.x[row_of[l]][a] - p_.x[jj[l]][a]; });
+        bi.v[a] = gather([&](int l) { return p_.v[row_of[l]][a]; });
+        bj.v[a] = gather([&](int l) { return p_.v[jj[l]][a]; });
+        h.xi[a] = gather([&](int l) { return hist_[kk[l]].xi[a]; });
       }
       for (int a = 0; a < R; ++a) {
-        in.wi[a] = gather([&](int l) { return rot(p_.w[row_of[l]], a); });
-        in.wj[a] = gather([&](int l) { return rot(p_.w[jj[l]], a); });
-        in.mk[a] = gather([&](int l) { return rot(hist_[kk[l]].mk, a); });
+        rot(bi.w, a) = gather([&](int l) { return rot(p_.w[row_of[l]], a); });
+        rot(bj.w, a) = gather([&](int l) { return rot(p_.w[jj[l]], a); });
+        rot(h.mk, a) = gather([&](int l) { return rot(hist_[kk[l]].mk, a); });
       }
-      in.ri = gather([&](int l) { return p_.r[row_of[l]]; });
-      in.rj = gather([&](int l) { return p_.r[jj[l]]; });
-      in.rs = gather([&](int l) { return sp[l]->rs; });
-      in.r_eff = gather([&](int l) { return sp[l]->r_eff; });
-      in.m_eff = gather([&](int l) { return sp[l]->m_eff; });
-      in.i_r = gather([&](int l) { return sp[l]->i_r; });
+      bi.r = gather([&](int l) { return p_.r[row_of[l]]; });
+      bj.r = gather([&](int l) { return p_.r[jj[l]]; });
+      const Real rs = gather([&](int l) { return sp[l]->rs; });
+      const Real r_eff = gather([&](int l) { return sp[l]->r_eff; });
+      const Real m_eff = gather([&](int l) { return sp[l]->m_eff; });
+      const Real i_r = gather([&](int l) { return sp[l]->i_r; });
+      PairParamsOf<Real> params;
       if (one_material)
-        in.set_params(pair_[0]);
+        lanes::set_params<HertzNormal>(params, pair_[0]);
       else
-        in.set_params(pp);
-      lanes::PairOutput<D> out;
-      lanes::hertz_pair<D>(in, s_.time_step, out);
+        lanes::set_params<HertzNormal>(params, pp);
+      const lanes::PairForce<D> out =
+          lanes::pairs<HertzNormal, D>(params, d, rs, bi, bj, r_eff, m_eff, i_r, s_.time_step, h);
       const int valid = static_cast<int>(std::min<std::uint32_t>(W, c - g));
       for (int l = 0; l < valid; ++l) {
-        ContactHistory<D>& h = hist_[kk[l]];
+        ContactHistory<D>& hl = hist_[kk[l]];
         for (int a = 0; a < D; ++a) {
-          h.xi[a] = in.xi[a][l];
+          hl.xi[a] = h.xi[a][l];
           s.f[g + l][a] = out.f[a][l];
         }
         for (int a = 0; a < R; ++a) {
-          rot(h.mk, a) = in.mk[a][l];
-          rot(s.ti[g + l], a) = out.ti[a][l];
-          rot(s.tj[g + l], a) = out.tj[a][l];
+          rot(hl.mk, a) = rot(h.mk, a)[l];
+          rot(s.ti[g + l], a) = rot(out.ti, a)[l];
+          rot(s.tj[g + l], a) = rot(out.tj, a)[l];
         }
       }
     }
@@ -144,43 +147,44 @@ template <bool Halo>
         wc[l] = &s.wall_contact[q];
         hh[l] = &wall_hist_[rr[l] * nw + s.wall_id[q]];
       }
-      lanes::PairInput<D> in;
-      Real n[D];
+      lanes::V<D> n, wall_v;
+      lanes::R<D> wall_w;
+      lanes::Body<D> bi;
+      lanes::History<D> h;
       for (int a = 0; a < D; ++a) {
         n[a] = gather([&](int l) { return wc[l]->normal[a]; });
-        in.vi[a] = gather([&](int l) { return p_.v[rr[l]][a]; });
-        in.vj[a] = gather([&](int l) { return wc[l]->velocity[a]; });
-        in.xi[a] = gather([&](int l) { return hh[l]->xi[a]; });
+        bi.v[a] = gather([&](int l) { return p_.v[rr[l]][a]; });
+        wall_v[a] = gather([&](int l) { return wc[l]->velocity[a]; });
+        h.xi[a] = gather([&](int l) { return hh[l]->xi[a]; });
       }
       for (int a = 0; a < R; ++a) {
-        in.wi[a] = gather([&](int l) { return rot(p_.w[rr[l]], a); });
-        in.wj[a] = gather([&](int l) { return rot(wc[l]->omega, a); });
-        in.mk[a] = gather([&](int l) { return rot(hh[l]->mk, a); });
+        rot(bi.w, a) = gather([&](int l) { return rot(p_.w[rr[l]], a); });
+        rot(wall_w, a) = gather([&](int l) { return rot(wc[l]->omega, a); });
+        rot(h.mk, a) = gather([&](int l) { return rot(hh[l]->mk, a); });
       }
       const Real distance = gather([&](int l) { return wc[l]->distance; });
-      in.ri = gather([&](int l) { return p_.r[rr[l]]; });
-      in.rj = lanes::splat(0.0);
-      in.r_eff = in.ri;
-      in.m_eff = gather([&](int l) { return p_.m[rr[l]]; });
-      in.i_r = gather([&](int l) { return 1.0 / p_.inv_roll[rr[l]]; });
+      bi.r = gather([&](int l) { return p_.r[rr[l]]; });
+      const Real m = gather([&](int l) { return p_.m[rr[l]]; });
+      const Real i_r = gather([&](int l) { return 1.0 / p_.inv_roll[rr[l]]; });
+      PairParamsOf<Real> params;
       if (one_wall_material) {
-        in.set_params(wall_[0]);
+        lanes::set_params<HertzNormal>(params, wall_[0]);
       } else {
         const PairParams* pp[W];
         for (int l = 0; l < W; ++l) pp[l] = &wall_[p_.mat[rr[l]]];
-        in.set_params(pp);
+        lanes::set_params<HertzNormal>(params, pp);
       }
-      lanes::PairOutput<D> out;
-      lanes::hertz_wall<D>(in, n, distance, s_.time_step, out);
+      const lanes::PairForce<D> out = lanes::walls<HertzNormal, D>(
+          params, n, distance, wall_v, wall_w, bi, m, i_r, s_.time_step, h);
       const int valid = static_cast<int>(std::min<std::uint32_t>(W, cw - g));
       for (int l = 0; l < valid; ++l) {
         for (int a = 0; a < D; ++a) {
-          hh[l]->xi[a] = in.xi[a][l];
+          hh[l]->xi[a] = h.xi[a][l];
           s.wall_f[g + l][a] = out.f[a][l];
         }
         for (int a = 0; a < R; ++a) {
-          rot(hh[l]->mk, a) = in.mk[a][l];
-          rot(s.wall_t[g + l], a) = out.ti[a][l];
+          rot(hh[l]->mk, a) = rot(h.mk, a)[l];
+          rot(s.wall_t[g + l], a) = rot(out.ti, a)[l];
         }
       }
     }

@@ -1,13 +1,14 @@
 #pragma once
-// The particle–particle contact of contact.hpp (geometry, Hertz, Mindlin, EPSD; PHYSICS.md §1)
-// for several contacts at once, one per lane of a vector register: four with AVX2 (namespace
+// The contact kernels of contact.hpp (geometry, Hertz, Mindlin, EPSD; PHYSICS.md §1) for
+// several contacts at once, one per lane of a vector register: four with AVX2 (namespace
 // lanes4), eight with AVX-512 (lanes8). A contact is one long chain of dependent square roots
 // and divisions; several chains in one instruction stream overlap where the out-of-order core
-// cannot overlap whole contacts. Every lane does the same IEEE operations in the same order as
-// the scalar kernel, and the branches become selects of values both sides computed, so the
-// results are bit for bit those of contact.hpp (tests/dem/test_contact_lanes.cpp); the build
-// turns off FMA contraction (CMakeLists.txt), which the AVX-512 target would allow. Compiled
-// only inside functions with the matching target attribute.
+// cannot overlap whole contacts. The laws are not copied here: contact_lanes.inc defines the
+// lane number type and its Math (contact/number.hpp), and instantiates the same templates on
+// it; a branch of the scalar kernel becomes a select of values both sides computed. So the
+// results are bit for bit those of one contact at a time (tests/dem/test_contact_lanes.cpp);
+// the build turns off FMA contraction (CMakeLists.txt), which the AVX-512 target would allow.
+// Used only inside functions with the matching target attribute.
 #include <immintrin.h>
 
 #include "granflow/dem/contact/contact.hpp"

@@ -1,38 +1,49 @@
 #pragma once
 // Elastic–plastic spring–dashpot rolling resistance, Ai et al. 2011 type C, LIGGGHTS
-// `rolling_friction epsd` (PHYSICS.md §1 Rolling resistance).
-#include <cmath>
-
-#include "granflow/core/vec.hpp"
-#include "granflow/dem/contact/rot_ops.hpp"
+// `rolling_friction epsd` (PHYSICS.md §1 Rolling resistance), templated on the number type
+// (contact/number.hpp).
+#include "granflow/dem/contact/number.hpp"
 
 namespace granflow::dem {
 
 struct EpsdRolling {
-  struct Params {
-    double mu_r = 0.0;   // rolling friction coefficient μ_r
-    double eta_r = 0.0;  // rolling damping ratio η_r
+  template <class T>
+  struct ParamsOf {
+    T mu_r{};   // rolling friction coefficient μ_r
+    T eta_r{};  // rolling damping ratio η_r
+    template <class O, class F>
+    GRANFLOW_DEM_INLINE void zip(const O& o, F&& f) {
+      f(mu_r, o.mu_r);
+      f(eta_r, o.eta_r);
+    }
   };
+  using Params = ParamsOf<double>;
   /// Updates the spring torque history `mk` and returns the rolling torque on i (−it on j).
   /// `wr` is ω_i − ω_j with its normal component removed; `i_r` the rolling inertia.
   /// k_r = 2.25 k_n μ_r² R*²; M_k ← M_k − k_r ω_r Δt, capped at μ_r R* F_n (damping off when
-  /// capped); otherwise M_d = −2η_r√(I_r k_r) ω_r.
-  template <class R>
-  GRANFLOW_DEM_INLINE static R torque(const Params& p, R& mk, const R& wr, double kn, double r_eff,
-                                      double i_r, double fn, double dt) {
-    if (p.mu_r <= 0.0) {
-      mk = R{};
-      return R{};
-    }
-    const double kr = 2.25 * kn * p.mu_r * p.mu_r * r_eff * r_eff;
-    mk -= (kr * dt) * wr;
-    const double cap = p.mu_r * r_eff * std::abs(fn);  // μ_r R* |F_n|
-    const double mag = rot_norm(mk);
-    if (mag > cap) {
-      mk = mag > 0.0 ? mk * (cap / mag) : R{};
-      return mk;
-    }
-    return mk - (2.0 * p.eta_r * sqrt_ieee(i_r * kr)) * wr;
+  /// capped); otherwise M_d = −2η_r√(I_r k_r) ω_r. μ_r = 0: no torque, no spring.
+  template <class T, class R>
+  GRANFLOW_DEM_INLINE static R torque(const ParamsOf<T>& p, R& mk, const R& wr, T kn, T r_eff,
+                                      T i_r, T fn, double dt) {
+    using M = Math<T>;
+    const T kr = 2.25 * kn * p.mu_r * p.mu_r * r_eff * r_eff;
+    const R spring = mk - (kr * dt) * wr;
+    const T cap = p.mu_r * r_eff * M::abs(fn);  // μ_r R* |F_n|
+    const T mag = rot_norm_of<T>(spring);
+    const auto capped = mag > cap;
+    const R held = M::choose(
+        capped,
+        [&] {
+          return M::choose(
+              mag > 0.0, [&] { return spring * (cap / mag); }, [&] { return R{}; });
+        },
+        [&] { return spring; });
+    const R roll = M::choose(
+        capped, [&] { return held; },
+        [&] { return held - (2.0 * p.eta_r * M::sqrt(i_r * kr)) * wr; });
+    const auto off = p.mu_r <= 0.0;
+    mk = M::select(off, R{}, held);
+    return M::select(off, R{}, roll);
   }
 };
 

@@ -30,21 +30,6 @@ inline double rot_norm(double a) {
 inline double rot_norm(const Vec3& a) {
   return norm(a);
 }
-inline double rot_dot(double a, double b) {
-  return a * b;
-}
-inline double rot_dot(const Vec3& a, const Vec3& b) {
-  return dot(a, b);
-}
-
-/// The part of a rotation rate that is not a spin about the contact normal. In 2D ω is about z
-/// and the normal lies in the plane, so nothing is removed.
-inline double tangent_part(double w, const Vec2&) {
-  return w;
-}
-inline Vec3 tangent_part(const Vec3& w, const Vec3& n) {
-  return w - dot(w, n) * n;
-}
 
 /// Rotation of a 2D/3D rotation value to a 3-vector (for output).
 inline Vec3 rot_to3(double w) {

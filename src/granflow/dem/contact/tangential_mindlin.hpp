@@ -1,41 +1,59 @@
 #pragma once
-// Mindlin tangential spring with history and Coulomb limit (PHYSICS.md §1 Tangential force).
-#include <cmath>
-
-#include "granflow/core/vec.hpp"
-#include "granflow/dem/contact/rot_ops.hpp"
+// Mindlin tangential spring with history and Coulomb limit (PHYSICS.md §1 Tangential force),
+// templated on the number type (contact/number.hpp).
+#include "granflow/dem/contact/number.hpp"
 
 namespace granflow::dem {
 
 struct MindlinTangential {
-  struct Params {
-    double mu = 0.0;  // sliding friction coefficient μ_s
+  template <class T>
+  struct ParamsOf {
+    T mu{};  // sliding friction coefficient μ_s
+    template <class O, class F>
+    GRANFLOW_DEM_INLINE void zip(const O& o, F&& f) {
+      f(mu, o.mu);
+    }
   };
+  using Params = ParamsOf<double>;
   /// Updates the spring history `xi` (a displacement) and returns the tangential force on i.
   /// The arithmetic is antisymmetric under i <-> j (n, v_t, ξ all change sign), so a full
   /// neighbour list keeps both copies of a contact's history exactly opposite.
-  template <int D>
-  GRANFLOW_DEM_INLINE static Vec<D> force(const Params& p, Vec<D>& xi, const Vec<D>& n,
-                                          const Vec<D>& vt, double dt, double kt, double gamma_t,
-                                          double fn) {
+  template <class T, class V>
+  GRANFLOW_DEM_INLINE static V force(const ParamsOf<T>& p, V& xi, const V& n, const V& vt,
+                                     double dt, T kt, T gamma_t, T fn) {
+    using M = Math<T>;
     // Rotate the spring onto the current tangent plane, keeping its length.
-    const double len2 = norm2(xi);
-    if (len2 > 0.0) {
-      xi -= dot(xi, n) * n;
-      const double now2 = norm2(xi);
-      if (now2 > 0.0) xi *= sqrt_ieee(len2 / now2);
-    }
+    const T len2 = norm2(xi);
+    xi = M::choose(
+        len2 > 0.0,
+        [&] {
+          const V xp = xi - dot(xi, n) * n;
+          const T now2 = norm2(xp);
+          return M::choose(
+              now2 > 0.0, [&] { return xp * M::sqrt(len2 / now2); }, [&] { return xp; });
+        },
+        [&] { return xi; });
     xi += vt * dt;
-    const Vec<D> fs = xi * (-kt);
-    const double fs2 = norm2(fs);
-    const double limit = p.mu * std::abs(fn);  // μ_s |F_n|
-    if (fs2 > limit * limit || limit <= 0.0) {
-      // Sliding: force at the Coulomb limit, spring cut back to it, no damping term.
-      const Vec<D> ft = fs2 > 0.0 ? fs * (limit / sqrt_ieee(fs2)) : Vec<D>{};
-      xi = kt > 0.0 ? ft * (-1.0 / kt) : Vec<D>{};
-      return ft;
-    }
-    return fs - gamma_t * vt;
+    const V fs = xi * (-kt);
+    const T fs2 = norm2(fs);
+    const T limit = p.mu * M::abs(fn);  // μ_s |F_n|
+    // Sliding: force at the Coulomb limit, spring cut back to it, no damping term.
+    const auto slide = (fs2 > limit * limit) | (limit <= 0.0);
+    const V ft = M::choose(
+        slide,
+        [&] {
+          return M::choose(
+              fs2 > 0.0, [&] { return fs * (limit / M::sqrt(fs2)); }, [&] { return V{}; });
+        },
+        [&] { return fs - gamma_t * vt; });
+    xi = M::choose(
+        slide,
+        [&] {
+          return M::choose(
+              kt > 0.0, [&] { return ft * (-1.0 / kt); }, [&] { return V{}; });
+        },
+        [&] { return xi; });
+    return ft;
   }
 };
 
