@@ -4,7 +4,9 @@
 
 #include <atomic>
 #include <bit>
+#include <cstddef>
 #include <numeric>
+#include <type_traits>
 
 #include "granflow/core/error.hpp"
 #include "granflow/dem/contact/contact_lanes.hpp"
@@ -46,26 +48,11 @@ void DemSystem<D>::remove_if_not(const std::vector<bool>& keep) {
   std::size_t k = 0;
   for (std::size_t i = 0; i < p_.size(); ++i) {
     if (!keep[i]) continue;
-    p_.x[k] = p_.x[i];
-    p_.v[k] = p_.v[i];
-    p_.f[k] = p_.f[i];
-    p_.w[k] = p_.w[i];
-    p_.t[k] = p_.t[i];
-    p_.r[k] = p_.r[i];
-    p_.m[k] = p_.m[i];
-    p_.inv_m[k] = p_.inv_m[i];
-    p_.inv_i[k] = p_.inv_i[i];
-    p_.inv_roll[k] = p_.inv_roll[i];
-    p_.id[k] = p_.id[i];
-    p_.mat[k] = p_.mat[i];
+    p_.for_each_field([&](auto& a) { a[k] = a[i]; });
     for (int w = 0; w < nw; ++w) wall_hist_[k * nw + w] = wall_hist_[i * nw + w];
     ++k;
   }
-  for (auto* a : {&p_.x, &p_.v, &p_.f}) a->resize(k);
-  for (auto* a : {&p_.w, &p_.t}) a->resize(k);
-  for (auto* a : {&p_.r, &p_.m, &p_.inv_m, &p_.inv_i, &p_.inv_roll}) a->resize(k);
-  p_.id.resize(k);
-  p_.mat.resize(k);
+  p_.for_each_field([&](auto& a) { a.resize(k); });
   wall_hist_.resize(k * nw);
   offsets_.clear();
   old_offsets_.clear();
@@ -107,12 +94,15 @@ void DemSystem<D>::step() {
   ++step_;
 }
 
+/// a[k] ← a[perm[k]], through `scratch` (bytes, reused for arrays of any trivial type).
 template <class T>
 static void permute(std::vector<T>& a, const std::vector<std::uint32_t>& perm,
-                    std::vector<T>& scratch) {
-  scratch.resize(a.size());
-  for (std::size_t k = 0; k < perm.size(); ++k) scratch[k] = a[perm[k]];
-  a.swap(scratch);
+                    std::vector<std::byte>& scratch) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  scratch.resize(perm.size() * sizeof(T));
+  T* tmp = reinterpret_cast<T*>(scratch.data());  // operator new's alignment suffices
+  for (std::size_t k = 0; k < perm.size(); ++k) tmp[k] = a[perm[k]];
+  std::copy(tmp, tmp + perm.size(), a.begin());
 }
 
 template <int D>
@@ -131,18 +121,7 @@ void DemSystem<D>::reorder() {
     const auto& order = grid_.points_in_cell_order();
     perm_.assign(order.begin(), order.end());
   }
-  permute(p_.x, perm_, scratch_v_);
-  permute(p_.v, perm_, scratch_v_);
-  permute(p_.f, perm_, scratch_v_);
-  permute(p_.w, perm_, scratch_r_);
-  permute(p_.t, perm_, scratch_r_);
-  permute(p_.r, perm_, scratch_d_);
-  permute(p_.m, perm_, scratch_d_);
-  permute(p_.inv_m, perm_, scratch_d_);
-  permute(p_.inv_i, perm_, scratch_d_);
-  permute(p_.inv_roll, perm_, scratch_d_);
-  permute(p_.id, perm_, scratch_u_);
-  permute(p_.mat, perm_, scratch_m_);
+  p_.for_each_field([&](auto& a) { permute(a, perm_, scratch_); });
   const int nw = walls_.count();
   scratch_h_.resize(wall_hist_.size());
   for (std::size_t k = 0; k < perm_.size(); ++k)
@@ -276,7 +255,7 @@ void DemSystem<D>::rebuild() {
     }
   }
   list_valid_ = true;
-  chunks_valid_ = false;
+  chunks_.invalidate();
   ++builds_;
   update_wall_mask();
   update_species();
@@ -346,7 +325,7 @@ GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
   const SpeciesPair* sp = nullptr;
   double rs;
   if constexpr (Species) {
-    sp = &species_pairs_[species_[i] * n_species_ + species_[j]];
+    sp = &species_.pair(species_.row_of(i), j);
     rs = sp->rs;
   } else {
     rs = p_.r[i] + p_.r[j];
@@ -373,61 +352,6 @@ GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
   ti = c.ti;
   tj = c.tj;
   return true;
-}
-
-template <int D>
-void DemSystem<D>::update_species() {
-  // Particles with the same radius, mass, rolling inertia and material are one species (a
-  // mixture of a few diameters has a few); beyond kMaxSpecies the kernel computes per contact.
-  // The table is kept by value: after a reorder each particle is looked up in it (on all
-  // threads), and it is made anew only when a particle matches none of its species.
-  const std::size_t n = p_.size();
-  const auto ni = static_cast<std::int64_t>(n);
-  std::vector<SpeciesKey>& keys = species_key_;
-  auto key_of = [&](std::size_t i) {
-    return SpeciesKey{p_.r[i], p_.m[i], p_.inv_roll[i], p_.mat[i]};
-  };
-  auto find = [&](std::size_t i) {
-    const SpeciesKey k = key_of(i);
-    std::size_t s = 0;
-    while (s < keys.size() && !(keys[s] == k)) ++s;
-    return s;
-  };
-  species_.resize(n);
-  int unknown = n_species_ == 0 || species_materials_ != materials_.size();
-  if (!unknown) {
-#pragma omp parallel for num_threads(threads()) reduction(| : unknown) schedule(static)
-    for (std::int64_t i = 0; i < ni; ++i) {
-      const std::size_t s = find(i);
-      if (s == keys.size())
-        unknown = 1;
-      else
-        species_[i] = static_cast<std::uint8_t>(s);
-    }
-    if (!unknown) return;
-  }
-  keys.clear();
-  n_species_ = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t s = find(i);
-    if (s == keys.size()) {
-      if (keys.size() == kMaxSpecies) return;  // n_species_ = 0: not used
-      keys.push_back(key_of(i));
-    }
-    species_[i] = static_cast<std::uint8_t>(s);
-  }
-  n_species_ = keys.size();
-  species_materials_ = materials_.size();
-  species_pairs_.resize(n_species_ * n_species_);
-  for (std::size_t a = 0; a < n_species_; ++a)
-    for (std::size_t b = 0; b < n_species_; ++b) {
-      SpeciesPair& sp = species_pairs_[a * n_species_ + b];
-      const SpeciesKey& i = keys[a];
-      const SpeciesKey& j = keys[b];
-      sp.rs = i.r + j.r;
-      pair_constants(i.r, j.r, i.m, j.m, i.inv_roll, j.inv_roll, sp.r_eff, sp.m_eff, sp.i_r);
-      sp.pair_index = i.mat * materials_.size() + j.mat;
-    }
 }
 
 template <int D>
@@ -507,8 +431,7 @@ int DemSystem<D>::lane_width() const {
   static const bool avx512 =
       __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
   const bool fits = s_.normal == NormalModel::Hertz && !s_.periodic.any() &&
-                    s_.list == ListMode::Half && n_species_ > 0 && species_.size() == p_.size() &&
-                    walls_.count() <= 32;
+                    s_.list == ListMode::Half && species_.active(p_.size()) && walls_.count() <= 32;
   if (!fits) return 0;
   if (s_.lane_width >= 8 && avx512) return 8;
   if (s_.lane_width >= 4 && avx2) return 4;
@@ -537,7 +460,7 @@ int DemSystem<D>::lane_width() const {
 template <int D>
 bool DemSystem<D>::compute_forces(bool kick) {
   const bool periodic = s_.periodic.any();
-  const bool species = n_species_ > 0 && species_.size() == p_.size();
+  const bool species = species_.active(p_.size());
   // The force loop instantiated for this run: normal law, periodic axes, species table.
   const auto with_law = [&]<class Law>() {
     if (periodic)
@@ -599,101 +522,38 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
   }
   // Several threads: chunks of rows, each writing its own rows' forces and its reactions on
   // later rows to its halo; then each row adds the halos that reach it, in chunk order, so the
-  // sums do not depend on the threads. Chunks go to threads by ChunkQueue (a slower core does
-  // fewer). A thread finishes (halos and kick) the chunks it computed, where their data is in
-  // its cache, each as soon as the chunks that touch its rows are done: a thread whose chunks
-  // are done early finishes its own while the other computes its last, instead of waiting at a
-  // barrier.
-  if (!chunks_valid_) update_chunks();
-  const int nc = static_cast<int>(chunk_row_.size()) - 1;
-  chunk_queue_.reset(nc, nt);
-  chunk_done_.resize(nc);
-  chunks_taken_.resize(nt);
-  const std::uint64_t epoch = ++force_epoch_;
-  // Chunk c's rows are read (as partners) and written (as reactions) by chunks
-  // first_source_[c] … c only.
-  auto sources_done = [&](int c) {
-    for (int u = first_source_[c]; u <= c; ++u)
-      if (std::atomic_ref<std::uint64_t>(chunk_done_[u]).load(std::memory_order_acquire) != epoch)
-        return false;
-    return true;
-  };
-#pragma omp parallel num_threads(nt)
-  {
-    const int tid = omp_get_thread_num();
-    std::vector<int>& mine = chunks_taken_[tid];
-    mine.clear();
-    for (int c = chunk_queue_.next(tid); c >= 0; c = chunk_queue_.next(tid)) {
-      mine.push_back(c);
-      const std::int64_t lo = chunk_row_[c], hi = chunk_row_[c + 1];
-      std::fill(p_.f.begin() + lo, p_.f.begin() + hi, Vec<D>{});
-      std::fill(p_.t.begin() + lo, p_.t.begin() + hi, Rot<D>{});
-      Vec<D>* hf = halo_f_.data() + halo_at_[c];
-      Rot<D>* ht = halo_t_.data() + halo_at_[c];
-      std::fill(hf, halo_f_.data() + halo_at_[c + 1], Vec<D>{});
-      std::fill(ht, halo_t_.data() + halo_at_[c + 1], Rot<D>{});
-      rows.template operator()<true>(lo, hi, ForceSink{p_.f.data(), p_.t.data(), hi, hf, ht});
-      std::atomic_ref<std::uint64_t>(chunk_done_[c]).store(epoch, std::memory_order_release);
-    }
-    std::sort(mine.begin(), mine.end());
-    for (std::size_t left = mine.size(), before = left + 1; left > 0;) {
-#if defined(__x86_64__)
-      if (left == before) __builtin_ia32_pause();  // waiting for another thread's chunk
-#endif
-      before = left;
-      for (int& c : mine) {
-        if (c < 0 || !sources_done(c)) continue;
-        const std::int64_t lo = chunk_row_[c], hi = chunk_row_[c + 1];
-        for (int u = first_source_[c]; u < c; ++u) {
-          const std::int64_t base = chunk_row_[u + 1] - halo_at_[u];  // row of halo entry 0
-          for (std::int64_t i = lo; i < std::min(hi, chunk_halo_end_[u]); ++i) {
-            p_.f[i] += halo_f_[i - base];
-            p_.t[i] += halo_t_[i - base];
-          }
-        }
+  // sums do not depend on the threads (core/halo_chunks.hpp). A thread kicks the rows of the
+  // chunks it computed as soon as their forces are complete.
+  if (!chunks_.valid()) update_chunks();
+  chunks_.run(
+      nt,
+      [&](int c) {
+        const std::int64_t lo = chunks_.row(c), hi = chunks_.row(c + 1);
+        std::fill(p_.f.begin() + lo, p_.f.begin() + hi, Vec<D>{});
+        std::fill(p_.t.begin() + lo, p_.t.begin() + hi, Rot<D>{});
+        Vec<D>* hf = halo_f_.data() + chunks_.halo_at(c);
+        Rot<D>* ht = halo_t_.data() + chunks_.halo_at(c);
+        std::fill(hf, halo_f_.data() + chunks_.halo_at(c + 1), Vec<D>{});
+        std::fill(ht, halo_t_.data() + chunks_.halo_at(c + 1), Rot<D>{});
+        rows.template operator()<true>(lo, hi, ForceSink{p_.f.data(), p_.t.data(), hi, hf, ht});
+      },
+      [&](std::int64_t i, std::int64_t h) {
+        p_.f[i] += halo_f_[h];
+        p_.t[i] += halo_t_[h];
+      },
+      [&](int c) {
         if (kick)
-          for (std::int64_t i = lo; i < hi; ++i) half_kick(i);
-        c = -1;  // finished
-        --left;
-      }
-    }
-  }
+          for (std::int64_t i = chunks_.row(c); i < chunks_.row(c + 1); ++i) half_kick(i);
+      });
   return kick;
 }
 
 template <int D>
 void DemSystem<D>::update_chunks() {
-  // Chunks of about kChunkRows rows, small enough for the queue to even out the threads' work,
-  // large enough that a halo (about one layer of cells beyond the chunk) stays a fraction of
-  // it; tapered at the end of each half, so that each thread's last chunks are small.
-  const auto n = static_cast<std::int64_t>(p_.size());
-  tapered_chunk_rows(n, kChunkRows, chunk_row_);
-  const auto nc = static_cast<std::int64_t>(chunk_row_.size()) - 1;
-  chunk_halo_end_.resize(nc);
-#pragma omp parallel for num_threads(threads()) schedule(static)
-  for (std::int64_t c = 0; c < nc; ++c) {
-    std::int64_t end = chunk_row_[c + 1];
-    for (std::uint32_t k = offsets_[chunk_row_[c]]; k < offsets_[chunk_row_[c + 1]]; ++k)
-      end = std::max<std::int64_t>(end, std::int64_t{nbr_[k]} + 1);
-    chunk_halo_end_[c] = end;
-  }
-  halo_at_.resize(nc + 1);
-  halo_at_[0] = 0;
-  for (std::int64_t c = 0; c < nc; ++c)
-    halo_at_[c + 1] = halo_at_[c] + (chunk_halo_end_[c] - chunk_row_[c + 1]);
-  halo_f_.resize(halo_at_[nc]);
-  halo_t_.resize(halo_at_[nc]);
-  // The first chunk whose halo reaches chunk c: a binary search in the running maximum of
-  // the halo ends (chunks in between that do not reach it add nothing).
-  std::vector<std::int64_t>& reach = chunk_reach_;
-  reach.resize(nc);
-  for (std::int64_t c = 0; c < nc; ++c)
-    reach[c] = std::max(chunk_halo_end_[c], c > 0 ? reach[c - 1] : std::int64_t{0});
-  first_source_.resize(nc);
-  for (std::int64_t c = 0; c < nc; ++c)
-    first_source_[c] = static_cast<int>(
-        std::upper_bound(reach.begin(), reach.begin() + c, chunk_row_[c]) - reach.begin());
-  chunks_valid_ = true;
+  chunks_.layout(static_cast<std::int64_t>(p_.size()), kChunkRows, offsets_.data(), nbr_.data(),
+                 threads());
+  halo_f_.resize(chunks_.halo_size());
+  halo_t_.resize(chunks_.halo_size());
 }
 
 template <int D>
@@ -845,12 +705,11 @@ double DemSystem<D>::potential_energy() const {
 template <int D>
 std::size_t DemSystem<D>::memory_bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  std::size_t s = b(p_.x) + b(p_.v) + b(p_.f) + b(p_.w) + b(p_.t) + b(p_.r) + b(p_.m) +
-                  b(p_.inv_m) + b(p_.inv_i) + b(p_.inv_roll) + b(p_.id) + b(p_.mat);
+  std::size_t s = 0;
+  p_.for_each_field([&](const auto& a) { s += b(a); });
   s += b(offsets_) + b(nbr_) + b(nbr_id_) + b(old_offsets_) + b(old_nbr_id_) + b(hist_) +
        b(old_hist_) + b(prev_index_) + b(perm_) + b(x_build_) + b(wall_hist_) + b(halo_f_) +
-       b(halo_t_) + b(scratch_v_) + b(scratch_r_) + b(scratch_d_) + b(scratch_u_) + b(scratch_m_) +
-       b(scratch_h_) + b(wall_mask_) + b(species_) + b(species_pairs_) + b(species_key_);
+       b(halo_t_) + b(scratch_) + b(scratch_h_) + b(wall_mask_) + species_.memory_bytes();
   for (const ListPart& q : list_parts_) s += b(q.nbr) + b(q.nbr_id) + b(q.hist);
   return s;
 }
@@ -865,18 +724,7 @@ void DemSystem<D>::save_state(BinaryWriter& out) const {
   out.put(next_id_);
   out.put<std::uint8_t>(list_valid_);
   out.put<std::uint8_t>(forces_valid_);
-  out.put(p_.x);
-  out.put(p_.v);
-  out.put(p_.f);
-  out.put(p_.w);
-  out.put(p_.t);
-  out.put(p_.r);
-  out.put(p_.m);
-  out.put(p_.inv_m);
-  out.put(p_.inv_i);
-  out.put(p_.inv_roll);
-  out.put(p_.id);
-  out.put(p_.mat);
+  p_.for_each_field([&](const auto& a) { out.put(a); });
   out.tag("dem_lists");
   out.put(offsets_);
   out.put(nbr_);
@@ -904,18 +752,7 @@ void DemSystem<D>::load_state(BinaryReader& in) {
   in.get(next_id_);
   list_valid_ = in.get<std::uint8_t>() != 0;
   forces_valid_ = in.get<std::uint8_t>() != 0;
-  in.get(p_.x);
-  in.get(p_.v);
-  in.get(p_.f);
-  in.get(p_.w);
-  in.get(p_.t);
-  in.get(p_.r);
-  in.get(p_.m);
-  in.get(p_.inv_m);
-  in.get(p_.inv_i);
-  in.get(p_.inv_roll);
-  in.get(p_.id);
-  in.get(p_.mat);
+  p_.for_each_field([&](auto& a) { in.get(a); });
   in.expect_tag("dem_lists");
   in.get(offsets_);
   in.get(nbr_);
@@ -929,7 +766,7 @@ void DemSystem<D>::load_state(BinaryReader& in) {
     throw RunError("checkpoint does not match the case's walls");
   update_wall_mask();  // a function of the build positions: the same as before the save
   update_species();
-  chunks_valid_ = false;  // remade from the list, as before the save
+  chunks_.invalidate();  // remade from the list, as before the save
   if (s_.periodic.any()) {
     in.expect_tag("dem_periodic");
     for (int k = 0; k < D; ++k) {

@@ -27,9 +27,11 @@
 #include "granflow/core/binary_io.hpp"
 #include "granflow/core/chunk_layout.hpp"
 #include "granflow/core/chunk_queue.hpp"
+#include "granflow/core/halo_chunks.hpp"
 #include "granflow/core/vec.hpp"
 #include "granflow/dem/contact/contact.hpp"
 #include "granflow/dem/particles.hpp"
+#include "granflow/dem/species_table.hpp"
 #include "granflow/geometry/walls.hpp"
 #include "granflow/neighbor/cell_grid.hpp"
 #include "granflow/neighbor/periodic_box.hpp"
@@ -130,18 +132,18 @@ class DemSystem {
                              const Rot<D>& w = {}) {
     double m, inertia;
     mass_and_inertia<D>(radius, materials_.at(material).density, s_.rod_length, m, inertia);
-    p_.x.push_back(x);
-    p_.v.push_back(v);
-    p_.f.push_back({});
-    p_.w.push_back(w);
-    p_.t.push_back({});
-    p_.r.push_back(radius);
-    p_.m.push_back(m);
-    p_.inv_m.push_back(1.0 / m);
-    p_.inv_i.push_back(1.0 / inertia);
-    p_.inv_roll.push_back(1.0 / (inertia + m * radius * radius));
-    p_.id.push_back(next_id_);
-    p_.mat.push_back(static_cast<std::uint8_t>(material));
+    p_.for_each_field([](auto& a) { a.emplace_back(); });  // zero, then set
+    const std::size_t i = p_.size() - 1;
+    p_.x[i] = x;
+    p_.v[i] = v;
+    p_.w[i] = w;
+    p_.r[i] = radius;
+    p_.m[i] = m;
+    p_.inv_m[i] = 1.0 / m;
+    p_.inv_i[i] = 1.0 / inertia;
+    p_.inv_roll[i] = 1.0 / (inertia + m * radius * radius);
+    p_.id[i] = next_id_;
+    p_.mat[i] = static_cast<std::uint8_t>(material);
     for (int k = 0; k < walls_.count(); ++k) wall_hist_.push_back({});
     invalidate();
     return next_id_++;
@@ -266,8 +268,7 @@ class DemSystem {
   template <bool Halo>
   [[gnu::target("avx512f,avx512dq")]] void lane_rows_avx512(std::int64_t lo, std::int64_t hi,
                                                             const ForceSink& sink);
-  /// The chunks of rows of the half list on several threads and their halos; a function of
-  /// the list alone, so the same after a restart.
+  /// The chunks of rows of the half list on several threads (chunks_) and their halos.
   void update_chunks();
   /// Threaded loops over rows go by chunks of about kChunkRows rows: small enough for the
   /// queue to even out the threads' work, large enough that a halo (about one layer of cells,
@@ -284,23 +285,15 @@ class DemSystem {
     return d;
   }
   void check_periodic_lengths() const;
-  /// The species of each particle (species_), and the table (species_pairs_) when new ones
-  /// appear; called with each list build.
-  void update_species();
-  /// R*, m* and the rolling inertia I_r of two particles of radii, masses and 1/(I + mR²)
-  /// (PHYSICS.md §1 Effective properties).
-  GRANFLOW_DEM_INLINE static void pair_constants(double ri, double rj, double mi, double mj,
-                                                 double inv_roll_i, double inv_roll_j,
-                                                 double& r_eff, double& m_eff, double& i_r) {
-    r_eff = ri * rj / (ri + rj);
-    m_eff = mi * mj / (mi + mj);
-    i_r = 1.0 / (inv_roll_i + inv_roll_j);
+  /// The species table (species_), updated with each list build.
+  void update_species() {
+    species_.update(p_.r, p_.m, p_.inv_roll, p_.mat, materials_.size(), threads());
   }
-  /// The same for the pair (i, j).
+  /// R*, m* and I_r of the pair (i, j) (species_table.hpp's pair_constants).
   GRANFLOW_DEM_INLINE void pair_constants(std::size_t i, std::size_t j, double& r_eff,
                                           double& m_eff, double& i_r) const {
-    pair_constants(p_.r[i], p_.r[j], p_.m[i], p_.m[j], p_.inv_roll[i], p_.inv_roll[j], r_eff, m_eff,
-                   i_r);
+    dem::pair_constants(p_.r[i], p_.r[j], p_.m[i], p_.m[j], p_.inv_roll[i], p_.inv_roll[j], r_eff,
+                        m_eff, i_r);
   }
   /// Wall culling: which walls each particle must be asked about until the next list build.
   void update_wall_mask();
@@ -336,22 +329,7 @@ class DemSystem {
   // asked. Used only with at most 32 walls.
   std::vector<std::uint32_t> wall_mask_;
   std::uint32_t always_walls_ = ~std::uint32_t{0}, moved_walls_ = 0;
-  // Species (update_species): per particle an index into a small table of pair constants, so
-  // the kernel reads them instead of dividing per contact. n_species_ = 0: not used.
-  struct SpeciesPair {
-    double rs = 0.0, r_eff = 0.0, m_eff = 0.0, i_r = 0.0;
-    std::size_t pair_index = 0;  // into pair_
-  };
-  static constexpr std::size_t kMaxSpecies = 64;
-  std::vector<std::uint8_t> species_;
-  std::vector<SpeciesPair> species_pairs_;
-  struct SpeciesKey {
-    double r, m, inv_roll;
-    std::uint8_t mat;
-    bool operator==(const SpeciesKey&) const = default;
-  };
-  std::vector<SpeciesKey> species_key_;  // species s: the particles equal to species_key_[s]
-  std::size_t n_species_ = 0, species_materials_ = 0;
+  SpeciesTable species_;
 
   // Per-thread scratch of lane_rows: a block's touching entries, row ends and results.
   struct LaneScratch {
@@ -365,28 +343,14 @@ class DemSystem {
     std::vector<Rot<D>> wall_t;
   };
   std::vector<LaneScratch> lane_scratch_;
-  // Half list on several threads (update_chunks): chunk c is rows [chunk_row_[c],
-  // chunk_row_[c + 1]); it writes their forces itself, and its reactions on later rows, up to
-  // chunk_halo_end_[c], go to its halo (halo_f_ and halo_t_ from halo_at_[c]), added to them
-  // in chunk order, from chunk first_source_[c] on, once those chunks are done. So the sums do
-  // not depend on which thread ran which chunk. chunks_valid_: made for the current list.
-  std::vector<std::int64_t> chunk_row_, chunk_halo_end_, chunk_reach_, halo_at_;
-  std::vector<int> first_source_;
-  // chunk_done_[c] == force_epoch_: chunk c's forces of this evaluation are written (read with
-  // acquire by the threads that finish the chunks it touches). chunks_taken_[t]: thread t's.
-  std::vector<std::uint64_t> chunk_done_;
-  std::uint64_t force_epoch_ = 0;
-  std::vector<std::vector<int>> chunks_taken_;
+  // Half list on several threads: the chunks of rows (update_chunks), and their halos of
+  // reactions on later rows, halo_f_ and halo_t_ (entries chunks_.halo_at(c) … for chunk c).
+  HaloChunks chunks_;
   std::vector<Vec<D>> halo_f_;
   std::vector<Rot<D>> halo_t_;
-  bool chunks_valid_ = false;
-  ChunkQueue chunk_queue_;
-  // Permutation scratch.
-  std::vector<Vec<D>> scratch_v_;
-  std::vector<Rot<D>> scratch_r_;
-  std::vector<double> scratch_d_;
-  std::vector<std::uint32_t> scratch_u_;
-  std::vector<std::uint8_t> scratch_m_;
+  ChunkQueue chunk_queue_;  // the list build's chunks
+  // Permutation scratch (reorder), bytes for an array of any field.
+  std::vector<std::byte> scratch_;
   std::vector<ContactHistory<D>> scratch_h_;
 };
 

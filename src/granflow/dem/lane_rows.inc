@@ -37,10 +37,10 @@ template <bool Halo>
       if (s.row_end.size() < static_cast<std::size_t>(i - first) + 1)
         s.row_end.resize(i - first + kBlock);
       const Vec<D> xi = p_.x[i];
-      const std::size_t si = species_[i] * n_species_;
+      const std::size_t si = species_.row_of(i);
       for (std::uint32_t k = b; k < e; ++k) {
         const std::uint32_t j = nbr_[k];
-        const double rs = species_pairs_[si + species_[j]].rs;
+        const double rs = species_.pair(si, j).rs;
         const bool touch = !(norm2(xi - p_.x[j]) >= rs * rs);
         s.k[c] = k;
         s.row[c] = static_cast<std::uint32_t>(i);
@@ -70,7 +70,7 @@ template <bool Halo>
         row_of[l] = s.row[q];
         kk[l] = s.k[q];
         jj[l] = nbr_[kk[l]];
-        sp[l] = &species_pairs_[species_[row_of[l]] * n_species_ + species_[jj[l]]];
+        sp[l] = &species_.pair(species_.row_of(row_of[l]), jj[l]);
         pp[l] = one_material ? &pair_[0] : &pair_[sp[l]->pair_index];
       }
       lanes::V<D> d;

@@ -17,6 +17,34 @@ struct Particles {
   std::vector<std::uint8_t> mat;
 
   std::size_t size() const { return x.size(); }
+  /// f(array) for every per-particle array above, in this order (the checkpoint's). Resizing,
+  /// removal, reordering, memory and checkpoints go through it: a new per-particle field is
+  /// its declaration above and one line here.
+  template <class F>
+  void for_each_field(F&& f) {
+    fields(*this, f);
+  }
+  template <class F>
+  void for_each_field(F&& f) const {
+    fields(*this, f);
+  }
+
+ private:
+  template <class Self, class F>
+  static void fields(Self& s, F& f) {
+    f(s.x);
+    f(s.v);
+    f(s.f);
+    f(s.w);
+    f(s.t);
+    f(s.r);
+    f(s.m);
+    f(s.inv_m);
+    f(s.inv_i);
+    f(s.inv_roll);
+    f(s.id);
+    f(s.mat);
+  }
 };
 
 /// Mass and moment of inertia (PHYSICS.md §1): 2D disks are rods of length L, m = ρπR²L,
