@@ -54,8 +54,7 @@ void DemSystem<D>::remove_if_not(const std::vector<bool>& keep) {
   }
   p_.for_each_field([&](auto& a) { a.resize(k); });
   wall_hist_.resize(k * nw);
-  offsets_.clear();
-  old_offsets_.clear();
+  list_.clear();
   invalidate();
 }
 
@@ -133,11 +132,7 @@ void DemSystem<D>::reorder() {
 template <int D>
 void DemSystem<D>::rebuild() {
   const std::size_t n = p_.size();
-  const bool have_old = offsets_.size() == n + 1;
-  std::swap(offsets_, old_offsets_);
-  std::swap(nbr_id_, old_nbr_id_);
-  std::swap(hist_, old_hist_);
-  if (!have_old) old_offsets_.clear();
+  list_.retire(n);
   if (s_.periodic.any()) {
     check_periodic_lengths();
     for (auto& x : p_.x) s_.periodic.wrap(x);  // set-up or loaded positions outside the box
@@ -156,30 +151,9 @@ void DemSystem<D>::rebuild() {
   grid_.build(p_.x, 2.0 * rmax + s_.skin, s_.periodic);
   const bool half = s_.list == ListMode::Half;
   const double skin = s_.skin;
-  const auto ni = static_cast<std::int64_t>(n);
-  const bool carry = !old_offsets_.empty();
-  // The history of pair (i, j) from the previous list, found by partner id.
-  auto carried = [&](std::uint32_t i, std::uint32_t j) GRANFLOW_DEM_INLINE_LAMBDA {
-    ContactHistory<D> h{};
-    if (!carry) return h;
-    const std::uint32_t oi = prev_index_[i];
-    for (std::uint32_t q = old_offsets_[oi]; q < old_offsets_[oi + 1]; ++q)
-      if (old_nbr_id_[q] == p_.id[j]) return old_hist_[q];
-    if (half) {
-      // In a half list the pair may have been stored in j's row, seen from j: negate.
-      const std::uint32_t oj = prev_index_[j];
-      for (std::uint32_t q = old_offsets_[oj]; q < old_offsets_[oj + 1]; ++q)
-        if (old_nbr_id_[q] == p_.id[i]) {
-          h.xi = -old_hist_[q].xi;
-          h.mk = -old_hist_[q].mk;
-          break;
-        }
-    }
-    return h;
-  };
   // Calls f(j) for each list partner j of i: within R_i + R_j + skin, each pair once (half) or
   // in both rows (full).
-  auto for_each_partner = [&](std::uint32_t i, auto&& f) GRANFLOW_DEM_INLINE_LAMBDA {
+  auto partners = [&](std::uint32_t i, auto&& f) GRANFLOW_DEM_INLINE_LAMBDA {
     const Vec<D> xi = p_.x[i];
     const double ri = p_.r[i];
     grid_.for_each_near(xi, [&](std::uint32_t j) {
@@ -188,72 +162,8 @@ void DemSystem<D>::rebuild() {
       if (norm2(separation(xi, p_.x[j])) < cut * cut) f(j);
     });
   };
-  // Rows [lo, hi) appended to (nbr, ids, hist) from empty, carrying each contact's history
-  // over by partner id; each row's end, counted from their start, in offsets_.
-  auto append_rows = [&](std::int64_t lo, std::int64_t hi, std::vector<std::uint32_t>& nbr,
-                         std::vector<std::uint32_t>& ids, std::vector<ContactHistory<D>>& hist) {
-    nbr.clear();
-    ids.clear();
-    hist.clear();
-    for (std::int64_t i = lo; i < hi; ++i) {
-      const auto row = static_cast<std::uint32_t>(i);
-      for_each_partner(row, [&](std::uint32_t j) {
-        nbr.push_back(j);
-        ids.push_back(p_.id[j]);
-        hist.push_back(carried(row, j));
-      });
-      offsets_[i + 1] = static_cast<std::uint32_t>(nbr.size());
-    }
-  };
-  offsets_.resize(n + 1);
-  offsets_[0] = 0;
-  if (threads() == 1) {
-    append_rows(0, ni, nbr_, nbr_id_, hist_);
-    x_build_.assign(p_.x.begin(), p_.x.end());
-  } else {
-    // Several threads: chunks of rows shared out by the queue, each appended to its own part;
-    // then the parts copied into place in order (the same list as one thread builds). A
-    // quarter of the force loop's chunks: they need no halo, and finer ones even out the
-    // threads' ends.
-    const int nt = threads();
-    const std::int64_t nc = 4 * chunk_count(ni, kChunkRows);
-    x_build_.resize(n);
-    list_parts_.resize(nc);
-    chunk_queue_.reset(static_cast<int>(nc), nt);
-#pragma omp parallel num_threads(nt)
-    {
-      const int tid = omp_get_thread_num();
-      for (int c = chunk_queue_.next(tid); c >= 0; c = chunk_queue_.next(tid)) {
-        ListPart& part = list_parts_[c];
-        append_rows(chunk_row(ni, nc, c), chunk_row(ni, nc, c + 1), part.nbr, part.nbr_id,
-                    part.hist);
-      }
-#pragma omp barrier
-#pragma omp single
-      {
-        std::size_t total = 0;
-        for (ListPart& q : list_parts_) {
-          q.start = total;
-          total += q.nbr.size();
-        }
-        nbr_.resize(total);
-        nbr_id_.resize(total);
-        hist_.resize(total);
-      }
-#pragma omp for schedule(static)
-      for (std::int64_t c = 0; c < nc; ++c) {
-        const ListPart& part = list_parts_[c];
-        const auto start = static_cast<std::uint32_t>(part.start);
-        for (std::int64_t i = chunk_row(ni, nc, c); i < chunk_row(ni, nc, c + 1); ++i)
-          offsets_[i + 1] += start;
-        std::copy(part.nbr.begin(), part.nbr.end(), nbr_.begin() + start);
-        std::copy(part.nbr_id.begin(), part.nbr_id.end(), nbr_id_.begin() + start);
-        std::copy(part.hist.begin(), part.hist.end(), hist_.begin() + start);
-        std::copy(p_.x.begin() + chunk_row(ni, nc, c), p_.x.begin() + chunk_row(ni, nc, c + 1),
-                  x_build_.begin() + chunk_row(ni, nc, c));
-      }
-    }
-  }
+  list_.build(n, p_.id, prev_index_, half, threads(), kChunkRows, partners);
+  x_build_.assign(p_.x.begin(), p_.x.end());
   list_valid_ = true;
   chunks_.invalidate();
   ++builds_;
@@ -396,11 +306,11 @@ void DemSystem<D>::scalar_rows(std::int64_t lo, std::int64_t hi, const ForceSink
   for (std::int64_t i = lo; i < hi; ++i) {
     Vec<D> fi{};
     Rot<D> ti{};
-    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
-      const std::uint32_t j = nbr_[k];
+    for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
+      const std::uint32_t j = list_.nbr[k];
       Vec<D> f;
       Rot<D> a, b;
-      if (pair_force<Law, Periodic, Species>(i, j, hist_[k], f, a, b)) {
+      if (pair_force<Law, Periodic, Species>(i, j, list_.hist[k], f, a, b)) {
         fi += f;
         ti += a;
         sink.template partner<Halo>(j, f, b);
@@ -487,10 +397,10 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
     for (std::int64_t i = 0; i < ni; ++i) {
       Vec<D> fi{};
       Rot<D> ti{};
-      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+      for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
         Vec<D> f;
         Rot<D> a, b;
-        if (pair_force<Law, Periodic, Species>(i, nbr_[k], hist_[k], f, a, b)) {
+        if (pair_force<Law, Periodic, Species>(i, list_.nbr[k], list_.hist[k], f, a, b)) {
           fi += f;
           ti += a;
         }
@@ -550,8 +460,8 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
 
 template <int D>
 void DemSystem<D>::update_chunks() {
-  chunks_.layout(static_cast<std::int64_t>(p_.size()), kChunkRows, offsets_.data(), nbr_.data(),
-                 threads());
+  chunks_.layout(static_cast<std::int64_t>(p_.size()), kChunkRows, list_.offsets.data(),
+                 list_.nbr.data(), threads());
   halo_f_.resize(chunks_.halo_size());
   halo_t_.resize(chunks_.halo_size());
 }
@@ -603,29 +513,19 @@ void DemSystem<D>::check_periodic_lengths() const {
 
 template <int D>
 ContactHistory<D> DemSystem<D>::pair_history(std::uint32_t a, std::uint32_t b) const {
-  if (offsets_.size() != p_.size() + 1) return {};
-  const std::size_t ia = index_of(a), ib = index_of(b);
-  for (std::uint32_t k = offsets_[ia]; k < offsets_[ia + 1]; ++k)
-    if (nbr_id_[k] == b) return hist_[k];
-  for (std::uint32_t k = offsets_[ib]; k < offsets_[ib + 1]; ++k)
-    if (nbr_id_[k] == a) {
-      ContactHistory<D> h = hist_[k];
-      h.xi = -h.xi;
-      h.mk = -h.mk;
-      return h;
-    }
-  return {};
+  if (!list_.covers(p_.size())) return {};
+  return list_.history(index_of(a), a, index_of(b), b);
 }
 
 template <int D>
 ContactStats DemSystem<D>::contact_stats() const {
-  if (offsets_.size() != p_.size() + 1) return {};
+  if (!list_.covers(p_.size())) return {};
   // Rows [lo, hi): their touching pairs (counted once in a half list, twice in a full one),
   // wall contacts, and the first contact of largest overlap in row order.
   auto scan = [&](std::size_t lo, std::size_t hi, ContactStats& s, std::size_t& pairs) {
     for (std::size_t i = lo; i < hi; ++i) {
-      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
-        const std::uint32_t j = nbr_[k];
+      for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
+        const std::uint32_t j = list_.nbr[k];
         const double delta = p_.r[i] + p_.r[j] - norm(separation(p_.x[i], p_.x[j]));
         if (delta > 0.0) {
           ++pairs;
@@ -707,10 +607,8 @@ std::size_t DemSystem<D>::memory_bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   std::size_t s = 0;
   p_.for_each_field([&](const auto& a) { s += b(a); });
-  s += b(offsets_) + b(nbr_) + b(nbr_id_) + b(old_offsets_) + b(old_nbr_id_) + b(hist_) +
-       b(old_hist_) + b(prev_index_) + b(perm_) + b(x_build_) + b(wall_hist_) + b(halo_f_) +
+  s += list_.memory_bytes() + b(prev_index_) + b(perm_) + b(x_build_) + b(wall_hist_) + b(halo_f_) +
        b(halo_t_) + b(scratch_) + b(scratch_h_) + b(wall_mask_) + species_.memory_bytes();
-  for (const ListPart& q : list_parts_) s += b(q.nbr) + b(q.nbr_id) + b(q.hist);
   return s;
 }
 
@@ -726,10 +624,7 @@ void DemSystem<D>::save_state(BinaryWriter& out) const {
   out.put<std::uint8_t>(forces_valid_);
   p_.for_each_field([&](const auto& a) { out.put(a); });
   out.tag("dem_lists");
-  out.put(offsets_);
-  out.put(nbr_);
-  out.put(nbr_id_);
-  out.put(hist_);
+  list_.save(out);
   out.put(x_build_);
   out.put(wall_hist_);
   if (s_.periodic.any()) {  // absent without periodic axes: the format stays as it was
@@ -754,10 +649,7 @@ void DemSystem<D>::load_state(BinaryReader& in) {
   forces_valid_ = in.get<std::uint8_t>() != 0;
   p_.for_each_field([&](auto& a) { in.get(a); });
   in.expect_tag("dem_lists");
-  in.get(offsets_);
-  in.get(nbr_);
-  in.get(nbr_id_);
-  in.get(hist_);
+  list_.load(in);
   in.get(x_build_);
   in.get(wall_hist_);
   for (auto m : p_.mat)

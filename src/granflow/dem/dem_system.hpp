@@ -30,6 +30,7 @@
 #include "granflow/core/halo_chunks.hpp"
 #include "granflow/core/vec.hpp"
 #include "granflow/dem/contact/contact.hpp"
+#include "granflow/dem/contact_list.hpp"
 #include "granflow/dem/particles.hpp"
 #include "granflow/dem/species_table.hpp"
 #include "granflow/geometry/walls.hpp"
@@ -310,18 +311,10 @@ class DemSystem {
   std::int64_t builds_ = 0;
   bool list_valid_ = false, forces_valid_ = false, force_reorder_ = false;
 
-  // Verlet list (CSR) and its history, plus the previous list for carrying history over.
+  // Verlet list (CSR) and its history, carried over from the previous list at each build.
   CellGrid<D> grid_;
-  std::vector<std::uint32_t> offsets_, nbr_, nbr_id_, old_offsets_, old_nbr_id_;
-  std::vector<ContactHistory<D>> hist_, old_hist_;
-  std::vector<std::uint32_t> prev_index_, perm_;
-  // The rows of one thread in a threaded list build, before they are copied into place.
-  struct ListPart {
-    std::vector<std::uint32_t> nbr, nbr_id;
-    std::vector<ContactHistory<D>> hist;
-    std::size_t start = 0;
-  };
-  std::vector<ListPart> list_parts_;
+  ContactList<D> list_;
+  std::vector<std::uint32_t> prev_index_, perm_;  // reorder: old index of each row
   std::vector<Vec<D>> x_build_;
   std::vector<ContactHistory<D>> wall_hist_;  // particle-major, walls_.count() per particle
   // Per particle, bit w: wall w was within R_i + skin of the build position (see
@@ -348,7 +341,6 @@ class DemSystem {
   HaloChunks chunks_;
   std::vector<Vec<D>> halo_f_;
   std::vector<Rot<D>> halo_t_;
-  ChunkQueue chunk_queue_;  // the list build's chunks
   // Permutation scratch (reorder), bytes for an array of any field.
   std::vector<std::byte> scratch_;
   std::vector<ContactHistory<D>> scratch_h_;

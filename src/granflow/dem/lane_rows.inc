@@ -29,7 +29,7 @@ template <bool Halo>
     const std::int64_t first = i;
     std::uint32_t c = 0;
     do {
-      const std::uint32_t b = offsets_[i], e = offsets_[i + 1];
+      const std::uint32_t b = list_.offsets[i], e = list_.offsets[i + 1];
       if (s.k.size() < c + (e - b)) {
         s.k.resize(c + (e - b) + kBlock);
         s.row.resize(s.k.size());
@@ -39,7 +39,7 @@ template <bool Halo>
       const Vec<D> xi = p_.x[i];
       const std::size_t si = species_.row_of(i);
       for (std::uint32_t k = b; k < e; ++k) {
-        const std::uint32_t j = nbr_[k];
+        const std::uint32_t j = list_.nbr[k];
         const double rs = species_.pair(si, j).rs;
         const bool touch = !(norm2(xi - p_.x[j]) >= rs * rs);
         s.k[c] = k;
@@ -47,12 +47,12 @@ template <bool Halo>
         c += touch;
         // Zeroed only where not already all zero bits: a store per entry costs more than
         // reading it, and an open contact with history is rare (a predictable branch).
-        if (static_cast<unsigned>(!touch) & static_cast<unsigned>(has_bits(hist_[k])))
-          hist_[k] = ContactHistory<D>{};
+        if (static_cast<unsigned>(!touch) & static_cast<unsigned>(has_bits(list_.hist[k])))
+          list_.hist[k] = ContactHistory<D>{};
       }
       s.row_end[i - first] = c;
       ++i;
-    } while (i < hi && offsets_[i + 1] - offsets_[first] <= kBlock && i - first < kBlock);
+    } while (i < hi && list_.offsets[i + 1] - list_.offsets[first] <= kBlock && i - first < kBlock);
     if (s.f.size() < c) {
       s.f.resize(c + kBlock);
       s.ti.resize(c + kBlock);
@@ -69,7 +69,7 @@ template <bool Halo>
         const std::uint32_t q = std::min(g + l, c - 1);
         row_of[l] = s.row[q];
         kk[l] = s.k[q];
-        jj[l] = nbr_[kk[l]];
+        jj[l] = list_.nbr[kk[l]];
         sp[l] = &species_.pair(species_.row_of(row_of[l]), jj[l]);
         pp[l] = one_material ? &pair_[0] : &pair_[sp[l]->pair_index];
       }
@@ -80,12 +80,12 @@ template <bool Halo>
         d[a] = gather([&](int l) { return p_.x[row_of[l]][a] - p_.x[jj[l]][a]; });
         bi.v[a] = gather([&](int l) { return p_.v[row_of[l]][a]; });
         bj.v[a] = gather([&](int l) { return p_.v[jj[l]][a]; });
-        h.xi[a] = gather([&](int l) { return hist_[kk[l]].xi[a]; });
+        h.xi[a] = gather([&](int l) { return list_.hist[kk[l]].xi[a]; });
       }
       for (int a = 0; a < R; ++a) {
         rot(bi.w, a) = gather([&](int l) { return rot(p_.w[row_of[l]], a); });
         rot(bj.w, a) = gather([&](int l) { return rot(p_.w[jj[l]], a); });
-        rot(h.mk, a) = gather([&](int l) { return rot(hist_[kk[l]].mk, a); });
+        rot(h.mk, a) = gather([&](int l) { return rot(list_.hist[kk[l]].mk, a); });
       }
       bi.r = gather([&](int l) { return p_.r[row_of[l]]; });
       bj.r = gather([&](int l) { return p_.r[jj[l]]; });
@@ -102,7 +102,7 @@ template <bool Halo>
           lanes::pairs<HertzNormal, D>(params, d, rs, bi, bj, r_eff, m_eff, i_r, s_.time_step, h);
       const int valid = static_cast<int>(std::min<std::uint32_t>(W, c - g));
       for (int l = 0; l < valid; ++l) {
-        ContactHistory<D>& hl = hist_[kk[l]];
+        ContactHistory<D>& hl = list_.hist[kk[l]];
         for (int a = 0; a < D; ++a) {
           hl.xi[a] = h.xi[a][l];
           s.f[g + l][a] = out.f[a][l];
@@ -194,7 +194,7 @@ template <bool Halo>
       Vec<D> fi{};
       Rot<D> ti{};
       for (; q < s.row_end[r - first]; ++q) {
-        const std::uint32_t j = nbr_[s.k[q]];
+        const std::uint32_t j = list_.nbr[s.k[q]];
         fi += s.f[q];
         ti += s.ti[q];
         sink.template partner<Halo>(j, s.f[q], s.tj[q]);
