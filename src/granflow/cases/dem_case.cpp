@@ -39,8 +39,8 @@ ParameterTable dem_parameters() {
       real_param("dem.rolling_friction", 0.05, "-", 0, inf, "EPSD rolling friction μ_r"),
       real_param("dem.rolling_damping", 0.3, "-", 0, inf, "EPSD rolling damping ratio η_r"),
       real_param("dem.restitution", 0.12, "-", 0, 1, "Normal restitution coefficient e", true),
-      string_param("dem.normal_model", "hertz", {"hertz", "linear"},
-                   "Normal law: Hertz (default) or linear spring–dashpot"),
+      string_param("dem.normal_model", "hertz", dem::normal_law_names(),
+                   "Normal law: " + dem::normal_law_labels()),
       string_param("dem.damping_mapping", "exact", {"exact", "liggghts"},
                    "e → damping: exact for clamped Hertz, or LIGGGHTS' formula (docs/dem.md)"),
       bool_param("dem.clamp_normal_force", true,
@@ -338,8 +338,7 @@ DemSystem<D> make_system(const Config& cfg, const DemInputs& in, bool packing) {
   s.skin = in.skin;
   if constexpr (D == 3)
     if (in.periodic_z) s.periodic.set(2, 0.0, in.thickness);
-  s.normal = cfg.string("dem.normal_model") == "linear" ? dem::NormalModel::Linear
-                                                        : dem::NormalModel::Hertz;
+  s.normal = dem::normal_model_named(cfg.string("dem.normal_model"));
   s.list = cfg.string("dem.neighbor_list") == "full" ? dem::ListMode::Full : dem::ListMode::Half;
   s.reorder_interval = static_cast<int>(cfg.integer("dem.reorder_interval"));
   s.parallel_min_particles = static_cast<std::size_t>(cfg.integer("dem.parallel_min_particles"));

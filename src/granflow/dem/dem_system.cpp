@@ -6,7 +6,9 @@
 #include <bit>
 #include <cstddef>
 #include <numeric>
+#include <tuple>
 #include <type_traits>
+#include <utility>
 
 #include "granflow/core/error.hpp"
 #include "granflow/dem/contact/contact_lanes.hpp"
@@ -25,17 +27,14 @@ PairParams make_pair_params(const Material& a, const Material& b, const ContactS
                ? 0.0
                : 2.0 * (2.0 - m.poisson_ratio) * (1.0 + m.poisson_ratio) / m.youngs_modulus;
   };
+  const double e_star = 1.0 / (inv_e(a) + inv_e(b));
+  const double g_star = 1.0 / (inv_g(a) + inv_g(b));
   PairParams p;
-  p.hertz.e_star = 1.0 / (inv_e(a) + inv_e(b));
-  p.hertz.g_star = 1.0 / (inv_g(a) + inv_g(b));
-  p.hertz.damping = -2.0 * std::sqrt(5.0 / 6.0) * s.beta;
-  p.hertz.clamp = p.linear.clamp = s.clamp_normal_force;
-  p.hertz.damp_n = p.hertz.damping * std::sqrt(2.0 * p.hertz.e_star);
-  p.hertz.damp_t = p.hertz.damping * std::sqrt(8.0 * p.hertz.g_star);
-  p.linear.kn = s.linear_stiffness;
-  // Linear law: k_t/k_n = 4G*/E*, the Hertz–Mindlin ratio k_t/S_n at equal overlap.
-  p.linear.kt_ratio = 4.0 * p.hertz.g_star / p.hertz.e_star;
-  p.linear.damping = -2.0 * s.beta;
+  [&]<std::size_t... I>(std::index_sequence<I...>) {  // each law of the table makes its own
+    ((std::get<I>(p.normal) = std::tuple_element_t<I, NormalLaws>::make_params(e_star, g_star, s)),
+     ...);
+  }
+  (std::make_index_sequence<kNormalLawCount>{});
   p.tangential.mu = s.friction;
   p.rolling.mu_r = s.rolling_friction;
   p.rolling.eta_r = s.rolling_damping;
@@ -340,7 +339,7 @@ int DemSystem<D>::lane_width() const {
   static const bool avx2 = __builtin_cpu_supports("avx2");
   static const bool avx512 =
       __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
-  const bool fits = s_.normal == NormalModel::Hertz && !s_.periodic.any() &&
+  const bool fits = normal_law_has_lanes(s_.normal) && !s_.periodic.any() &&
                     s_.list == ListMode::Half && species_.active(p_.size()) && walls_.count() <= 32;
   if (!fits) return 0;
   if (s_.lane_width >= 8 && avx512) return 8;
@@ -379,9 +378,7 @@ bool DemSystem<D>::compute_forces(bool kick) {
     return species ? compute_forces_with<Law, false, true>(kick)
                    : compute_forces_with<Law, false, false>(kick);
   };
-  const bool kicked = s_.normal == NormalModel::Hertz
-                          ? with_law.template operator()<HertzNormal>()
-                          : with_law.template operator()<LinearNormal>();
+  const bool kicked = with_normal_law(s_.normal, with_law);
   forces_valid_ = true;
   return kicked;
 }
@@ -411,17 +408,16 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
     }
     return false;  // other rows still read v_i and ω_i: kick afterwards
   }
-  constexpr bool kLaneLaw = std::is_same_v<Law, HertzNormal> && !Periodic && Species;
+  constexpr bool kLaneLaw = Law::kLanes && !Periodic && Species;
   const int width = kLaneLaw ? lane_width() : 0;
   if (width > 0) lane_scratch_.resize(nt);
   // Rows [lo, hi) of the half list, their forces added to `sink`.
   auto rows = [&]<bool Halo>(std::int64_t lo, std::int64_t hi, const ForceSink& sink) {
-    if (width == 8)
-      lane_rows_avx512<Halo>(lo, hi, sink);
-    else if (width == 4)
-      lane_rows_avx2<Halo>(lo, hi, sink);
-    else
-      scalar_rows<Law, Periodic, Species, Halo>(lo, hi, sink);
+    if constexpr (kLaneLaw) {
+      if (width == 8) return lane_rows_avx512<Law, Halo>(lo, hi, sink);
+      if (width == 4) return lane_rows_avx2<Law, Halo>(lo, hi, sink);
+    }
+    scalar_rows<Law, Periodic, Species, Halo>(lo, hi, sink);
   };
   if (nt == 1) {
     std::fill(p_.f.begin(), p_.f.end(), Vec<D>{});
@@ -489,9 +485,9 @@ double DemSystem<D>::wall_normal_force(int w) const {
     const double vn = dot(p_.v[i] - c.velocity, c.normal);  // ω × n has no normal part
     const PairParams& pp = wall_[p_.mat[i]];
     const double delta = p_.r[i] - c.distance;
-    total += s_.normal == NormalModel::Hertz
-                 ? HertzNormal::eval(pp.hertz, delta, vn, p_.r[i], p_.m[i]).fn
-                 : LinearNormal::eval(pp.linear, delta, vn, p_.r[i], p_.m[i]).fn;
+    total += with_normal_law(s_.normal, [&]<class Law>() {
+      return Law::eval(normal_params<Law>(pp), delta, vn, p_.r[i], p_.m[i]).fn;
+    });
   }
   return total;
 }

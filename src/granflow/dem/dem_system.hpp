@@ -30,6 +30,8 @@
 #include "granflow/core/halo_chunks.hpp"
 #include "granflow/core/vec.hpp"
 #include "granflow/dem/contact/contact.hpp"
+#include "granflow/dem/contact/contact_settings.hpp"
+#include "granflow/dem/contact/normal_law_table.hpp"
 #include "granflow/dem/contact_list.hpp"
 #include "granflow/dem/particles.hpp"
 #include "granflow/dem/species_table.hpp"
@@ -39,23 +41,12 @@
 
 namespace granflow::dem {
 
-enum class NormalModel { Hertz, Linear };
 enum class ListMode { Half, Full };
 
 struct Material {
   double youngs_modulus = 0.0;  // Pa (infinity: rigid, e.g. a rigid wall)
   double poisson_ratio = 0.0;
   double density = 0.0;  // kg/m^3
-};
-
-/// The contact settings of a pair of materials (or material and walls).
-struct ContactSettings {
-  double friction = 0.0;           // μ_s
-  double rolling_friction = 0.0;   // μ_r
-  double rolling_damping = 0.3;    // η_r
-  double beta = 0.0;               // damping parameter from e (restitution.hpp), <= 0
-  double linear_stiffness = 0.0;   // k_n for the linear law, N/m
-  bool clamp_normal_force = true;  // F_n >= 0 (PHYSICS.md §1); false: attraction allowed
 };
 
 /// PHYSICS.md §1 Effective properties: E*, G* from both materials (an infinite E drops out).
@@ -263,10 +254,10 @@ class DemSystem {
   /// Rows [lo, hi) of the half-list Hertz loop with the species table, four (AVX2) or eight
   /// (AVX-512) touching contacts at a time (lane_rows.inc), their forces added to `sink` in the
   /// scalar loop's order (walls included).
-  template <bool Halo>
+  template <class Law, bool Halo>
   [[gnu::target("avx2")]] void lane_rows_avx2(std::int64_t lo, std::int64_t hi,
                                               const ForceSink& sink);
-  template <bool Halo>
+  template <class Law, bool Halo>
   [[gnu::target("avx512f,avx512dq")]] void lane_rows_avx512(std::int64_t lo, std::int64_t hi,
                                                             const ForceSink& sink);
   /// The chunks of rows of the half list on several threads (chunks_) and their halos.

@@ -3,7 +3,7 @@
 // contact/contact_lanes.hpp) and GRANFLOW_LANE_TARGET defined.
 
 template <int D>
-template <bool Halo>
+template <class Law, bool Halo>
 [[gnu::target(GRANFLOW_LANE_TARGET)]] void DemSystem<D>::GRANFLOW_LANE_ROWS(std::int64_t lo,
                                                                             std::int64_t hi,
                                                                             const ForceSink& sink) {
@@ -95,11 +95,11 @@ template <bool Halo>
       const Real i_r = gather([&](int l) { return sp[l]->i_r; });
       PairParamsOf<Real> params;
       if (one_material)
-        lanes::set_params<HertzNormal>(params, pair_[0]);
+        lanes::set_params<Law>(params, pair_[0]);
       else
-        lanes::set_params<HertzNormal>(params, pp);
+        lanes::set_params<Law>(params, pp);
       const lanes::PairForce<D> out =
-          lanes::pairs<HertzNormal, D>(params, d, rs, bi, bj, r_eff, m_eff, i_r, s_.time_step, h);
+          lanes::pairs<Law, D>(params, d, rs, bi, bj, r_eff, m_eff, i_r, s_.time_step, h);
       const int valid = static_cast<int>(std::min<std::uint32_t>(W, c - g));
       for (int l = 0; l < valid; ++l) {
         ContactHistory<D>& hl = list_.hist[kk[l]];
@@ -168,14 +168,14 @@ template <bool Halo>
       const Real i_r = gather([&](int l) { return 1.0 / p_.inv_roll[rr[l]]; });
       PairParamsOf<Real> params;
       if (one_wall_material) {
-        lanes::set_params<HertzNormal>(params, wall_[0]);
+        lanes::set_params<Law>(params, wall_[0]);
       } else {
         const PairParams* pp[W];
         for (int l = 0; l < W; ++l) pp[l] = &wall_[p_.mat[rr[l]]];
-        lanes::set_params<HertzNormal>(params, pp);
+        lanes::set_params<Law>(params, pp);
       }
-      const lanes::PairForce<D> out = lanes::walls<HertzNormal, D>(
-          params, n, distance, wall_v, wall_w, bi, m, i_r, s_.time_step, h);
+      const lanes::PairForce<D> out =
+          lanes::walls<Law, D>(params, n, distance, wall_v, wall_w, bi, m, i_r, s_.time_step, h);
       const int valid = static_cast<int>(std::min<std::uint32_t>(W, cw - g));
       for (int l = 0; l < valid; ++l) {
         for (int a = 0; a < D; ++a) {

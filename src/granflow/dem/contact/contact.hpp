@@ -6,6 +6,7 @@
 #include <type_traits>
 
 #include "granflow/core/vec.hpp"
+#include "granflow/dem/contact/normal_law_table.hpp"
 #include "granflow/dem/contact/normal_laws.hpp"
 #include "granflow/dem/contact/number.hpp"
 #include "granflow/dem/contact/rolling_epsd.hpp"
@@ -17,8 +18,7 @@ namespace granflow::dem {
 /// The parameters of one material pair (or material–wall), precomputed once.
 template <class T>
 struct PairParamsOf {
-  HertzNormal::ParamsOf<T> hertz;
-  LinearNormal::ParamsOf<T> linear;
+  typename NormalParamsOf<T>::type normal;  // each normal law's, in the order of NormalLaws
   MindlinTangential::ParamsOf<T> tangential;
   EpsdRolling::ParamsOf<T> rolling;
 };
@@ -27,10 +27,7 @@ using PairParams = PairParamsOf<double>;
 /// The parameters of normal law `Law` in p.
 template <class Law, class P>
 GRANFLOW_DEM_INLINE auto& normal_params(P& p) {
-  if constexpr (std::is_same_v<Law, HertzNormal>)
-    return p.hertz;
-  else
-    return p.linear;
+  return std::get<normal_law_index<Law>()>(p.normal);
 }
 
 template <class T, int D>

@@ -3,6 +3,12 @@
 // linear spring–dashpot. Each is a Params struct with precomputed constants and a pure inline
 // function, templated on the number type (contact/number.hpp) so that one source serves one
 // contact (double) and the lanes; the pair loop is a template over the law (no virtual call).
+// Each law also names itself for the config (kName, kLabel), says whether the lane loop serves
+// it (kLanes) and makes its parameters from the effective moduli E*, G* and the contact
+// settings (make_params). The table of laws is normal_law_table.hpp.
+#include <cmath>
+
+#include "granflow/dem/contact/contact_settings.hpp"
 #include "granflow/dem/contact/number.hpp"
 
 namespace granflow::dem {
@@ -25,6 +31,9 @@ GRANFLOW_DEM_INLINE T clamped_force(const M& clamp, const T& f) {
 }
 
 struct HertzNormal {
+  static constexpr const char* kName = "hertz";
+  static constexpr const char* kLabel = "Hertz (default)";
+  static constexpr bool kLanes = true;
   template <class T>
   struct ParamsOf {
     T e_star{};   // effective Young's modulus E*
@@ -46,6 +55,17 @@ struct HertzNormal {
     }
   };
   using Params = ParamsOf<double>;
+  /// PHYSICS.md §1 Normal force: γ_n = −2√(5/6)β√(S_n m*), so damping = −2√(5/6)β.
+  static Params make_params(double e_star, double g_star, const ContactSettings& s) {
+    Params p;
+    p.e_star = e_star;
+    p.g_star = g_star;
+    p.damping = -2.0 * std::sqrt(5.0 / 6.0) * s.beta;
+    p.clamp = s.clamp_normal_force;
+    p.damp_n = p.damping * std::sqrt(2.0 * p.e_star);
+    p.damp_t = p.damping * std::sqrt(8.0 * p.g_star);
+    return p;
+  }
   /// PHYSICS.md §1: S_n = 2E*√(R*δ), k_n = 4/3 E*√(R*δ), γ_n = −2√(5/6)β√(S_n m*),
   /// F_n = k_n δ − γ_n v_n, clamped at zero; S_t = k_t = 8G*√(R*δ), γ_t = −2√(5/6)β√(S_t m*).
   template <class T>
@@ -61,6 +81,9 @@ struct HertzNormal {
 };
 
 struct LinearNormal {
+  static constexpr const char* kName = "linear";
+  static constexpr const char* kLabel = "linear spring–dashpot";
+  static constexpr bool kLanes = false;
   template <class T>
   struct ParamsOf {
     T kn{};        // constant normal stiffness, N/m
@@ -76,6 +99,15 @@ struct LinearNormal {
     }
   };
   using Params = ParamsOf<double>;
+  /// k_n from the settings; k_t/k_n = 4G*/E*, the Hertz–Mindlin ratio k_t/S_n at equal overlap.
+  static Params make_params(double e_star, double g_star, const ContactSettings& s) {
+    Params p;
+    p.kn = s.linear_stiffness;
+    p.kt_ratio = 4.0 * g_star / e_star;
+    p.damping = -2.0 * s.beta;
+    p.clamp = s.clamp_normal_force;
+    return p;
+  }
   /// F_n = k_n δ − γ_n v_n, γ_n = −2β√(k_n m*), clamped at zero; k_t = ratio k_n.
   template <class T>
   GRANFLOW_DEM_INLINE static NormalResultOf<T> eval(const ParamsOf<T>& p, T delta, T vn,
