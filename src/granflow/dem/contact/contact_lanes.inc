@@ -37,17 +37,40 @@ struct Math<GRANFLOW_LANE_NAMESPACE::Real> {
     for (int l = 0; l < kWidth; ++l) magnitude[l] = kMagnitude;
     return (Real)((Mask)a & magnitude);
   }
-  // A comparison gives a vector of `long`, Mask is of `long long`: either is taken.
+  // The comparisons and selects of the lane target (see contact/number.hpp), inlined like
+  // sqrt. A comparison gives a vector of `long`, Mask is of `long long`: either is taken.
+  template <class B>
+  [[gnu::target(GRANFLOW_LANE_TARGET)]] static inline auto gt(Real a, B b) {
+    return a > b;
+  }
+  template <class B>
+  [[gnu::target(GRANFLOW_LANE_TARGET)]] static inline auto lt(Real a, B b) {
+    return a < b;
+  }
+  template <class B>
+  [[gnu::target(GRANFLOW_LANE_TARGET)]] static inline auto le(Real a, B b) {
+    return a <= b;
+  }
+  template <class M>
+  [[gnu::target(GRANFLOW_LANE_TARGET)]] static inline M either(M a, M b) {
+    return a | b;
+  }
   template <class M, class V>
-  GRANFLOW_DEM_INLINE static V select(const M& m, const V& a, const V& b) {
-    return select_lanes(m, a, b);
+  [[gnu::target(GRANFLOW_LANE_TARGET)]] static inline V select(const M& m, const V& a, const V& b) {
+    if constexpr (std::is_same_v<V, Real>) {
+      return m ? a : b;
+    } else {
+      V r;
+      for (std::size_t k = 0; k < sizeof(V) / sizeof(Real); ++k) r[k] = m ? a[k] : b[k];
+      return r;
+    }
   }
   /// Both sides computed, then selected lane by lane: a branch per lane is no option.
   template <class M, class A, class B>
   GRANFLOW_DEM_INLINE static auto choose(const M& m, A&& a, B&& b) {
     const auto x = a();
     const auto y = b();
-    return select_lanes(m, x, y);
+    return select(m, x, y);
   }
 };
 
@@ -84,34 +107,48 @@ GRANFLOW_LANES Real gather(Get&& get) {
   return r;
 }
 
-/// Lane l of a lane parameter `to` set to the double (or bool) `from`. No target: called from
-/// lambdas, which do not take their function's.
-GRANFLOW_DEM_INLINE void put_lane(Real& to, int l, double from) {
-  to[l] = from;
+/// The lane values of doubles (or of bools, as masks), built in a register (not lane by lane
+/// in memory, which a vector load right after would wait for).
+template <class... V>
+GRANFLOW_DEM_INLINE Real lanes_of(Real, V... v) {
+  return Real{v...};
 }
-GRANFLOW_DEM_INLINE void put_lane(Mask& to, int l, bool from) {
-  to[l] = from ? -1LL : 0LL;
+template <class... V>
+GRANFLOW_DEM_INLINE Mask lanes_of(Mask, V... v) {
+  return Mask{(v ? -1LL : 0LL)...};
 }
 
-/// The lane parameters of law `Law` with Mindlin and EPSD: the same PairParams in every lane.
-template <class Law>
-GRANFLOW_LANES void set_params(PairParamsOf<Real>& to, const PairParams& from) {
-  auto each = [&](auto& t, const auto& f) {
-    for (int l = 0; l < kWidth; ++l) put_lane(t, l, f);
-  };
-  normal_params<Law>(to).zip(normal_params<Law>(from), each);
-  to.tangential.zip(from.tangential, each);
-  to.rolling.zip(from.rolling, each);
+/// The lane parameters of law `Law` with Mindlin and EPSD: from[l] in lane l.
+template <class Law, std::size_t... L>
+GRANFLOW_LANES void set_params(PairParamsOf<Real>& to, const PairParams* const (&from)[kWidth],
+                               std::index_sequence<L...>) {
+  auto gather = [](auto& t, const auto&... f) { t = lanes_of(t, f...); };
+  normal_params<Law>(to).zip(gather, normal_params<Law>(*from[L])...);
+  to.tangential.zip(gather, from[L]->tangential...);
+  to.rolling.zip(gather, from[L]->rolling...);
 }
-/// Lane l's parameters from *from[l].
 template <class Law>
 GRANFLOW_LANES void set_params(PairParamsOf<Real>& to, const PairParams* const (&from)[kWidth]) {
-  for (int l = 0; l < kWidth; ++l) {
-    auto one = [&](auto& t, const auto& f) { put_lane(t, l, f); };
-    normal_params<Law>(to).zip(normal_params<Law>(*from[l]), one);
-    to.tangential.zip(from[l]->tangential, one);
-    to.rolling.zip(from[l]->rolling, one);
-  }
+  set_params<Law>(to, from, std::make_index_sequence<kWidth>{});
+}
+/// A double (or a bool, as a mask) in every lane.
+GRANFLOW_DEM_INLINE Real same_lanes(Real, double v) {
+  Real r;
+  for (int l = 0; l < kWidth; ++l) r[l] = v;
+  return r;
+}
+GRANFLOW_DEM_INLINE Mask same_lanes(Mask, bool v) {
+  Mask m;
+  for (int l = 0; l < kWidth; ++l) m[l] = v ? -1LL : 0LL;
+  return m;
+}
+/// The same PairParams in every lane.
+template <class Law>
+GRANFLOW_LANES void set_params(PairParamsOf<Real>& to, const PairParams& from) {
+  auto each = [](auto& t, const auto& f) { t = same_lanes(t, f); };
+  normal_params<Law>(to).zip(each, normal_params<Law>(from));
+  to.tangential.zip(each, from.tangential);
+  to.rolling.zip(each, from.rolling);
 }
 
 /// kWidth touching particle pairs (touching_pair of contact.hpp, lane l the l-th contact).

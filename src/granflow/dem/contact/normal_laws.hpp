@@ -27,7 +27,7 @@ using NormalResult = NormalResultOf<double>;
 /// F_n where `clamp` is set and F_n < 0: zero (std::max(f, 0.0)); elsewhere f.
 template <class T, class M>
 GRANFLOW_DEM_INLINE T clamped_force(const M& clamp, const T& f) {
-  return Math<T>::select(clamp, Math<T>::select(f < 0.0, T{}, f), f);
+  return Math<T>::select(clamp, Math<T>::select(Math<T>::lt(f, 0.0), T{}, f), f);
 }
 
 struct HertzNormal {
@@ -43,15 +43,15 @@ struct HertzNormal {
     typename Math<T>::Mask clamp = Math<T>::mask(true);
     // Precomputed: damping·√(2E*) and damping·√(8G*), so γ = that · (m* √(R*δ))^{1/2}.
     T damp_n{}, damp_t{};
-    /// f(this member, the same member of o) for each member (gathering lanes).
-    template <class O, class F>
-    GRANFLOW_DEM_INLINE void zip(const O& o, F&& f) {
-      f(e_star, o.e_star);
-      f(g_star, o.g_star);
-      f(damping, o.damping);
-      f(clamp, o.clamp);
-      f(damp_n, o.damp_n);
-      f(damp_t, o.damp_t);
+    /// f(this member, the same member of each o) for each member (gathering lanes).
+    template <class F, class... O>
+    GRANFLOW_DEM_INLINE void zip(F&& f, const O&... o) {
+      f(e_star, o.e_star...);
+      f(g_star, o.g_star...);
+      f(damping, o.damping...);
+      f(clamp, o.clamp...);
+      f(damp_n, o.damp_n...);
+      f(damp_t, o.damp_t...);
     }
   };
   using Params = ParamsOf<double>;
@@ -90,12 +90,12 @@ struct LinearNormal {
     T kt_ratio{};  // k_t / k_n (4G*/E*, the Hertz–Mindlin ratio at equal overlap)
     T damping{};   // −2β >= 0 (exact restitution for a linear spring without clamp)
     typename Math<T>::Mask clamp = Math<T>::mask(true);
-    template <class O, class F>
-    GRANFLOW_DEM_INLINE void zip(const O& o, F&& f) {
-      f(kn, o.kn);
-      f(kt_ratio, o.kt_ratio);
-      f(damping, o.damping);
-      f(clamp, o.clamp);
+    template <class F, class... O>
+    GRANFLOW_DEM_INLINE void zip(F&& f, const O&... o) {
+      f(kn, o.kn...);
+      f(kt_ratio, o.kt_ratio...);
+      f(damping, o.damping...);
+      f(clamp, o.clamp...);
     }
   };
   using Params = ParamsOf<double>;

@@ -2,10 +2,12 @@
 // The number types a contact law runs on: `double` (one contact) and the lane vectors of
 // contact_lanes.hpp (four or eight contacts, one per lane). A law is written once as a template
 // on the number type T and calls only what every number type provides: + − × ÷, comparisons
-// (a bool for double, a lane mask for lanes), `?:` between two values (GCC's vector extensions
-// select lane by lane) and Math<T>'s sqrt, abs, select and choose. With `-ffp-contract=off` the
-// same source line is the same IEEE operations in every lane as for a double, so the two back
-// ends agree bit for bit (tests/dem/test_contact_lanes.cpp).
+// written as Math<T>'s gt, lt, le and either (a bool for double, a lane mask for lanes), and
+// Math<T>'s sqrt, abs, select and choose. The lanes' comparisons and selects are functions of
+// the lane target: GCC lowers a vector operation for the target of the function it is written
+// in, and the laws have none (an AVX-512 comparison in one would become eight scalar ones). With
+// `-ffp-contract=off` the same source line is the same IEEE operations in every lane as for a
+// double, so the two back ends agree bit for bit (tests/dem/test_contact_lanes.cpp).
 #include <cmath>
 #include <cstddef>
 #include <type_traits>
@@ -26,6 +28,10 @@ struct Math<double> {
   static constexpr bool mask(bool b) { return b; }
   GRANFLOW_DEM_INLINE static double sqrt(double a) { return sqrt_ieee(a); }
   GRANFLOW_DEM_INLINE static double abs(double a) { return std::abs(a); }
+  GRANFLOW_DEM_INLINE static bool gt(double a, double b) { return a > b; }
+  GRANFLOW_DEM_INLINE static bool lt(double a, double b) { return a < b; }
+  GRANFLOW_DEM_INLINE static bool le(double a, double b) { return a <= b; }
+  GRANFLOW_DEM_INLINE static bool either(bool a, bool b) { return a || b; }
   /// m ? a : b of two computed values.
   template <class V>
   GRANFLOW_DEM_INLINE static V select(bool m, const V& a, const V& b) {

@@ -11,10 +11,10 @@ struct EpsdRolling {
   struct ParamsOf {
     T mu_r{};   // rolling friction coefficient μ_r
     T eta_r{};  // rolling damping ratio η_r
-    template <class O, class F>
-    GRANFLOW_DEM_INLINE void zip(const O& o, F&& f) {
-      f(mu_r, o.mu_r);
-      f(eta_r, o.eta_r);
+    template <class F, class... O>
+    GRANFLOW_DEM_INLINE void zip(F&& f, const O&... o) {
+      f(mu_r, o.mu_r...);
+      f(eta_r, o.eta_r...);
     }
   };
   using Params = ParamsOf<double>;
@@ -30,18 +30,20 @@ struct EpsdRolling {
     const R spring = mk - (kr * dt) * wr;
     const T cap = p.mu_r * r_eff * M::abs(fn);  // μ_r R* |F_n|
     const T mag = rot_norm_of<T>(spring);
-    const auto capped = mag > cap;
+    const auto capped = M::gt(mag, cap);
     const R held = M::choose(
         capped,
-        [&] {
+        [&]() GRANFLOW_DEM_INLINE_LAMBDA {
           return M::choose(
-              mag > 0.0, [&] { return spring * (cap / mag); }, [&] { return R{}; });
+              M::gt(mag, 0.0), [&]() GRANFLOW_DEM_INLINE_LAMBDA { return spring * (cap / mag); },
+              [&]() GRANFLOW_DEM_INLINE_LAMBDA { return R{}; });
         },
-        [&] { return spring; });
+        [&]() GRANFLOW_DEM_INLINE_LAMBDA { return spring; });
     const R roll = M::choose(
-        capped, [&] { return held; },
-        [&] { return held - (2.0 * p.eta_r * M::sqrt(i_r * kr)) * wr; });
-    const auto off = p.mu_r <= 0.0;
+        capped, [&]() GRANFLOW_DEM_INLINE_LAMBDA { return held; },
+        [&]()
+            GRANFLOW_DEM_INLINE_LAMBDA { return held - (2.0 * p.eta_r * M::sqrt(i_r * kr)) * wr; });
+    const auto off = M::le(p.mu_r, 0.0);
     mk = M::select(off, R{}, held);
     return M::select(off, R{}, roll);
   }

@@ -9,9 +9,9 @@ struct MindlinTangential {
   template <class T>
   struct ParamsOf {
     T mu{};  // sliding friction coefficient μ_s
-    template <class O, class F>
-    GRANFLOW_DEM_INLINE void zip(const O& o, F&& f) {
-      f(mu, o.mu);
+    template <class F, class... O>
+    GRANFLOW_DEM_INLINE void zip(F&& f, const O&... o) {
+      f(mu, o.mu...);
     }
   };
   using Params = ParamsOf<double>;
@@ -25,34 +25,39 @@ struct MindlinTangential {
     // Rotate the spring onto the current tangent plane, keeping its length.
     const T len2 = norm2(xi);
     xi = M::choose(
-        len2 > 0.0,
-        [&] {
+        M::gt(len2, 0.0),
+        [&]() GRANFLOW_DEM_INLINE_LAMBDA {
           const V xp = xi - dot(xi, n) * n;
           const T now2 = norm2(xp);
           return M::choose(
-              now2 > 0.0, [&] { return xp * M::sqrt(len2 / now2); }, [&] { return xp; });
+              M::gt(now2, 0.0),
+              [&]() GRANFLOW_DEM_INLINE_LAMBDA { return xp * M::sqrt(len2 / now2); },
+              [&]() GRANFLOW_DEM_INLINE_LAMBDA { return xp; });
         },
-        [&] { return xi; });
+        [&]() GRANFLOW_DEM_INLINE_LAMBDA { return xi; });
     xi += vt * dt;
     const V fs = xi * (-kt);
     const T fs2 = norm2(fs);
     const T limit = p.mu * M::abs(fn);  // μ_s |F_n|
     // Sliding: force at the Coulomb limit, spring cut back to it, no damping term.
-    const auto slide = (fs2 > limit * limit) | (limit <= 0.0);
+    const auto slide = M::either(M::gt(fs2, limit * limit), M::le(limit, 0.0));
     const V ft = M::choose(
         slide,
-        [&] {
+        [&]() GRANFLOW_DEM_INLINE_LAMBDA {
           return M::choose(
-              fs2 > 0.0, [&] { return fs * (limit / M::sqrt(fs2)); }, [&] { return V{}; });
+              M::gt(fs2, 0.0),
+              [&]() GRANFLOW_DEM_INLINE_LAMBDA { return fs * (limit / M::sqrt(fs2)); },
+              [&]() GRANFLOW_DEM_INLINE_LAMBDA { return V{}; });
         },
-        [&] { return fs - gamma_t * vt; });
+        [&]() GRANFLOW_DEM_INLINE_LAMBDA { return fs - gamma_t * vt; });
     xi = M::choose(
         slide,
-        [&] {
+        [&]() GRANFLOW_DEM_INLINE_LAMBDA {
           return M::choose(
-              kt > 0.0, [&] { return ft * (-1.0 / kt); }, [&] { return V{}; });
+              M::gt(kt, 0.0), [&]() GRANFLOW_DEM_INLINE_LAMBDA { return ft * (-1.0 / kt); },
+              [&]() GRANFLOW_DEM_INLINE_LAMBDA { return V{}; });
         },
-        [&] { return xi; });
+        [&]() GRANFLOW_DEM_INLINE_LAMBDA { return xi; });
     return ft;
   }
 };
