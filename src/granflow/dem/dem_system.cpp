@@ -4,7 +4,11 @@
 
 #include <atomic>
 #include <bit>
+#include <cstddef>
 #include <numeric>
+#include <tuple>
+#include <type_traits>
+#include <utility>
 
 #include "granflow/core/error.hpp"
 #include "granflow/dem/contact/contact_lanes.hpp"
@@ -23,17 +27,14 @@ PairParams make_pair_params(const Material& a, const Material& b, const ContactS
                ? 0.0
                : 2.0 * (2.0 - m.poisson_ratio) * (1.0 + m.poisson_ratio) / m.youngs_modulus;
   };
+  const double e_star = 1.0 / (inv_e(a) + inv_e(b));
+  const double g_star = 1.0 / (inv_g(a) + inv_g(b));
   PairParams p;
-  p.hertz.e_star = 1.0 / (inv_e(a) + inv_e(b));
-  p.hertz.g_star = 1.0 / (inv_g(a) + inv_g(b));
-  p.hertz.damping = -2.0 * std::sqrt(5.0 / 6.0) * s.beta;
-  p.hertz.clamp = p.linear.clamp = s.clamp_normal_force;
-  p.hertz.damp_n = p.hertz.damping * std::sqrt(2.0 * p.hertz.e_star);
-  p.hertz.damp_t = p.hertz.damping * std::sqrt(8.0 * p.hertz.g_star);
-  p.linear.kn = s.linear_stiffness;
-  // Linear law: k_t/k_n = 4G*/E*, the Hertz–Mindlin ratio k_t/S_n at equal overlap.
-  p.linear.kt_ratio = 4.0 * p.hertz.g_star / p.hertz.e_star;
-  p.linear.damping = -2.0 * s.beta;
+  [&]<std::size_t... I>(std::index_sequence<I...>) {  // each law of the table makes its own
+    ((std::get<I>(p.normal) = std::tuple_element_t<I, NormalLaws>::make_params(e_star, g_star, s)),
+     ...);
+  }
+  (std::make_index_sequence<kNormalLawCount>{});
   p.tangential.mu = s.friction;
   p.rolling.mu_r = s.rolling_friction;
   p.rolling.eta_r = s.rolling_damping;
@@ -46,29 +47,13 @@ void DemSystem<D>::remove_if_not(const std::vector<bool>& keep) {
   std::size_t k = 0;
   for (std::size_t i = 0; i < p_.size(); ++i) {
     if (!keep[i]) continue;
-    p_.x[k] = p_.x[i];
-    p_.v[k] = p_.v[i];
-    p_.f[k] = p_.f[i];
-    p_.w[k] = p_.w[i];
-    p_.t[k] = p_.t[i];
-    p_.r[k] = p_.r[i];
-    p_.m[k] = p_.m[i];
-    p_.inv_m[k] = p_.inv_m[i];
-    p_.inv_i[k] = p_.inv_i[i];
-    p_.inv_roll[k] = p_.inv_roll[i];
-    p_.id[k] = p_.id[i];
-    p_.mat[k] = p_.mat[i];
+    p_.for_each_field([&](auto& a) { a[k] = a[i]; });
     for (int w = 0; w < nw; ++w) wall_hist_[k * nw + w] = wall_hist_[i * nw + w];
     ++k;
   }
-  for (auto* a : {&p_.x, &p_.v, &p_.f}) a->resize(k);
-  for (auto* a : {&p_.w, &p_.t}) a->resize(k);
-  for (auto* a : {&p_.r, &p_.m, &p_.inv_m, &p_.inv_i, &p_.inv_roll}) a->resize(k);
-  p_.id.resize(k);
-  p_.mat.resize(k);
+  p_.for_each_field([&](auto& a) { a.resize(k); });
   wall_hist_.resize(k * nw);
-  offsets_.clear();
-  old_offsets_.clear();
+  list_.clear();
   invalidate();
 }
 
@@ -107,12 +92,15 @@ void DemSystem<D>::step() {
   ++step_;
 }
 
+/// a[k] ← a[perm[k]], through `scratch` (bytes, reused for arrays of any trivial type).
 template <class T>
 static void permute(std::vector<T>& a, const std::vector<std::uint32_t>& perm,
-                    std::vector<T>& scratch) {
-  scratch.resize(a.size());
-  for (std::size_t k = 0; k < perm.size(); ++k) scratch[k] = a[perm[k]];
-  a.swap(scratch);
+                    std::vector<std::byte>& scratch) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  scratch.resize(perm.size() * sizeof(T));
+  T* tmp = reinterpret_cast<T*>(scratch.data());  // operator new's alignment suffices
+  for (std::size_t k = 0; k < perm.size(); ++k) tmp[k] = a[perm[k]];
+  std::copy(tmp, tmp + perm.size(), a.begin());
 }
 
 template <int D>
@@ -131,18 +119,7 @@ void DemSystem<D>::reorder() {
     const auto& order = grid_.points_in_cell_order();
     perm_.assign(order.begin(), order.end());
   }
-  permute(p_.x, perm_, scratch_v_);
-  permute(p_.v, perm_, scratch_v_);
-  permute(p_.f, perm_, scratch_v_);
-  permute(p_.w, perm_, scratch_r_);
-  permute(p_.t, perm_, scratch_r_);
-  permute(p_.r, perm_, scratch_d_);
-  permute(p_.m, perm_, scratch_d_);
-  permute(p_.inv_m, perm_, scratch_d_);
-  permute(p_.inv_i, perm_, scratch_d_);
-  permute(p_.inv_roll, perm_, scratch_d_);
-  permute(p_.id, perm_, scratch_u_);
-  permute(p_.mat, perm_, scratch_m_);
+  p_.for_each_field([&](auto& a) { permute(a, perm_, scratch_); });
   const int nw = walls_.count();
   scratch_h_.resize(wall_hist_.size());
   for (std::size_t k = 0; k < perm_.size(); ++k)
@@ -154,11 +131,7 @@ void DemSystem<D>::reorder() {
 template <int D>
 void DemSystem<D>::rebuild() {
   const std::size_t n = p_.size();
-  const bool have_old = offsets_.size() == n + 1;
-  std::swap(offsets_, old_offsets_);
-  std::swap(nbr_id_, old_nbr_id_);
-  std::swap(hist_, old_hist_);
-  if (!have_old) old_offsets_.clear();
+  list_.retire(n);
   if (s_.periodic.any()) {
     check_periodic_lengths();
     for (auto& x : p_.x) s_.periodic.wrap(x);  // set-up or loaded positions outside the box
@@ -177,30 +150,9 @@ void DemSystem<D>::rebuild() {
   grid_.build(p_.x, 2.0 * rmax + s_.skin, s_.periodic);
   const bool half = s_.list == ListMode::Half;
   const double skin = s_.skin;
-  const auto ni = static_cast<std::int64_t>(n);
-  const bool carry = !old_offsets_.empty();
-  // The history of pair (i, j) from the previous list, found by partner id.
-  auto carried = [&](std::uint32_t i, std::uint32_t j) GRANFLOW_DEM_INLINE_LAMBDA {
-    ContactHistory<D> h{};
-    if (!carry) return h;
-    const std::uint32_t oi = prev_index_[i];
-    for (std::uint32_t q = old_offsets_[oi]; q < old_offsets_[oi + 1]; ++q)
-      if (old_nbr_id_[q] == p_.id[j]) return old_hist_[q];
-    if (half) {
-      // In a half list the pair may have been stored in j's row, seen from j: negate.
-      const std::uint32_t oj = prev_index_[j];
-      for (std::uint32_t q = old_offsets_[oj]; q < old_offsets_[oj + 1]; ++q)
-        if (old_nbr_id_[q] == p_.id[i]) {
-          h.xi = -old_hist_[q].xi;
-          h.mk = -old_hist_[q].mk;
-          break;
-        }
-    }
-    return h;
-  };
   // Calls f(j) for each list partner j of i: within R_i + R_j + skin, each pair once (half) or
   // in both rows (full).
-  auto for_each_partner = [&](std::uint32_t i, auto&& f) GRANFLOW_DEM_INLINE_LAMBDA {
+  auto partners = [&](std::uint32_t i, auto&& f) GRANFLOW_DEM_INLINE_LAMBDA {
     const Vec<D> xi = p_.x[i];
     const double ri = p_.r[i];
     grid_.for_each_near(xi, [&](std::uint32_t j) {
@@ -209,74 +161,10 @@ void DemSystem<D>::rebuild() {
       if (norm2(separation(xi, p_.x[j])) < cut * cut) f(j);
     });
   };
-  // Rows [lo, hi) appended to (nbr, ids, hist) from empty, carrying each contact's history
-  // over by partner id; each row's end, counted from their start, in offsets_.
-  auto append_rows = [&](std::int64_t lo, std::int64_t hi, std::vector<std::uint32_t>& nbr,
-                         std::vector<std::uint32_t>& ids, std::vector<ContactHistory<D>>& hist) {
-    nbr.clear();
-    ids.clear();
-    hist.clear();
-    for (std::int64_t i = lo; i < hi; ++i) {
-      const auto row = static_cast<std::uint32_t>(i);
-      for_each_partner(row, [&](std::uint32_t j) {
-        nbr.push_back(j);
-        ids.push_back(p_.id[j]);
-        hist.push_back(carried(row, j));
-      });
-      offsets_[i + 1] = static_cast<std::uint32_t>(nbr.size());
-    }
-  };
-  offsets_.resize(n + 1);
-  offsets_[0] = 0;
-  if (threads() == 1) {
-    append_rows(0, ni, nbr_, nbr_id_, hist_);
-    x_build_.assign(p_.x.begin(), p_.x.end());
-  } else {
-    // Several threads: chunks of rows shared out by the queue, each appended to its own part;
-    // then the parts copied into place in order (the same list as one thread builds). A
-    // quarter of the force loop's chunks: they need no halo, and finer ones even out the
-    // threads' ends.
-    const int nt = threads();
-    const std::int64_t nc = 4 * chunk_count(ni, kChunkRows);
-    x_build_.resize(n);
-    list_parts_.resize(nc);
-    chunk_queue_.reset(static_cast<int>(nc), nt);
-#pragma omp parallel num_threads(nt)
-    {
-      const int tid = omp_get_thread_num();
-      for (int c = chunk_queue_.next(tid); c >= 0; c = chunk_queue_.next(tid)) {
-        ListPart& part = list_parts_[c];
-        append_rows(chunk_row(ni, nc, c), chunk_row(ni, nc, c + 1), part.nbr, part.nbr_id,
-                    part.hist);
-      }
-#pragma omp barrier
-#pragma omp single
-      {
-        std::size_t total = 0;
-        for (ListPart& q : list_parts_) {
-          q.start = total;
-          total += q.nbr.size();
-        }
-        nbr_.resize(total);
-        nbr_id_.resize(total);
-        hist_.resize(total);
-      }
-#pragma omp for schedule(static)
-      for (std::int64_t c = 0; c < nc; ++c) {
-        const ListPart& part = list_parts_[c];
-        const auto start = static_cast<std::uint32_t>(part.start);
-        for (std::int64_t i = chunk_row(ni, nc, c); i < chunk_row(ni, nc, c + 1); ++i)
-          offsets_[i + 1] += start;
-        std::copy(part.nbr.begin(), part.nbr.end(), nbr_.begin() + start);
-        std::copy(part.nbr_id.begin(), part.nbr_id.end(), nbr_id_.begin() + start);
-        std::copy(part.hist.begin(), part.hist.end(), hist_.begin() + start);
-        std::copy(p_.x.begin() + chunk_row(ni, nc, c), p_.x.begin() + chunk_row(ni, nc, c + 1),
-                  x_build_.begin() + chunk_row(ni, nc, c));
-      }
-    }
-  }
+  list_.build(n, p_.id, prev_index_, half, threads(), kChunkRows, partners);
+  x_build_.assign(p_.x.begin(), p_.x.end());
   list_valid_ = true;
-  chunks_valid_ = false;
+  chunks_.invalidate();
   ++builds_;
   update_wall_mask();
   update_species();
@@ -346,7 +234,7 @@ GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
   const SpeciesPair* sp = nullptr;
   double rs;
   if constexpr (Species) {
-    sp = &species_pairs_[species_[i] * n_species_ + species_[j]];
+    sp = &species_.pair(species_.row_of(i), j);
     rs = sp->rs;
   } else {
     rs = p_.r[i] + p_.r[j];
@@ -355,11 +243,6 @@ GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
     h = ContactHistory<D>{};  // contact open: history zeroed
     return false;
   }
-  const double dist = sqrt_ieee(r2);
-  const Vec<D> n = d * (1.0 / dist);
-  const double ri = p_.r[i], rj = p_.r[j];
-  const Vec<D> vrel = p_.v[i] - p_.v[j] - cross(ri * p_.w[i] + rj * p_.w[j], n);
-  const Rot<D> wrel = p_.w[i] - p_.w[j];
   double r_eff, m_eff, i_r;
   std::size_t pair_index;
   if constexpr (Species) {
@@ -371,70 +254,13 @@ GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
     pair_constants(i, j, r_eff, m_eff, i_r);
     pair_index = p_.mat[i] * materials_.size() + p_.mat[j];
   }
-  const PairParams& pp = pair_[pair_index];
-  const ContactForce<D> c =
-      resolve_contact<Law, D>(pp, n, rs - dist, vrel, wrel, r_eff, m_eff, i_r, s_.time_step, h);
-  f = c.force;
-  // Each particle's own lever arm (PHYSICS.md §1 erratum): −R_i n on i, +R_j n on j.
-  const Rot<D> nxft = cross(n, c.ft);
-  ti = -ri * nxft + c.roll;
-  tj = -rj * nxft - c.roll;
+  const PairForceOf<double, D> c = touching_pair<Law, D>(
+      pair_[pair_index], d, r2, rs, BodyOf<double, D>{p_.v[i], p_.w[i], p_.r[i]},
+      BodyOf<double, D>{p_.v[j], p_.w[j], p_.r[j]}, r_eff, m_eff, i_r, s_.time_step, h);
+  f = c.f;
+  ti = c.ti;
+  tj = c.tj;
   return true;
-}
-
-template <int D>
-void DemSystem<D>::update_species() {
-  // Particles with the same radius, mass, rolling inertia and material are one species (a
-  // mixture of a few diameters has a few); beyond kMaxSpecies the kernel computes per contact.
-  // The table is kept by value: after a reorder each particle is looked up in it (on all
-  // threads), and it is made anew only when a particle matches none of its species.
-  const std::size_t n = p_.size();
-  const auto ni = static_cast<std::int64_t>(n);
-  std::vector<SpeciesKey>& keys = species_key_;
-  auto key_of = [&](std::size_t i) {
-    return SpeciesKey{p_.r[i], p_.m[i], p_.inv_roll[i], p_.mat[i]};
-  };
-  auto find = [&](std::size_t i) {
-    const SpeciesKey k = key_of(i);
-    std::size_t s = 0;
-    while (s < keys.size() && !(keys[s] == k)) ++s;
-    return s;
-  };
-  species_.resize(n);
-  int unknown = n_species_ == 0 || species_materials_ != materials_.size();
-  if (!unknown) {
-#pragma omp parallel for num_threads(threads()) reduction(| : unknown) schedule(static)
-    for (std::int64_t i = 0; i < ni; ++i) {
-      const std::size_t s = find(i);
-      if (s == keys.size())
-        unknown = 1;
-      else
-        species_[i] = static_cast<std::uint8_t>(s);
-    }
-    if (!unknown) return;
-  }
-  keys.clear();
-  n_species_ = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t s = find(i);
-    if (s == keys.size()) {
-      if (keys.size() == kMaxSpecies) return;  // n_species_ = 0: not used
-      keys.push_back(key_of(i));
-    }
-    species_[i] = static_cast<std::uint8_t>(s);
-  }
-  n_species_ = keys.size();
-  species_materials_ = materials_.size();
-  species_pairs_.resize(n_species_ * n_species_);
-  for (std::size_t a = 0; a < n_species_; ++a)
-    for (std::size_t b = 0; b < n_species_; ++b) {
-      SpeciesPair& sp = species_pairs_[a * n_species_ + b];
-      const SpeciesKey& i = keys[a];
-      const SpeciesKey& j = keys[b];
-      sp.rs = i.r + j.r;
-      pair_constants(i.r, j.r, i.m, j.m, i.inv_roll, j.inv_roll, sp.r_eff, sp.m_eff, sp.i_r);
-      sp.pair_index = i.mat * materials_.size() + j.mat;
-    }
 }
 
 template <int D>
@@ -464,15 +290,12 @@ template <int D>
 template <class Law>
 GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t) {
   for_each_touching_wall(i, [&](int, const WallContact<D>& c, ContactHistory<D>& h) {
-    const double ri = p_.r[i];
-    // The wall's velocity at the contact point enters v_rel (R_j ω_j of a particle).
-    const Vec<D> vrel = p_.v[i] - c.velocity - cross(ri * p_.w[i], c.normal);
-    const Rot<D> wrel = p_.w[i] - c.omega;
-    const ContactForce<D> cf =
-        resolve_contact<Law, D>(wall_[p_.mat[i]], c.normal, ri - c.distance, vrel, wrel, ri,
-                                p_.m[i], 1.0 / p_.inv_roll[i], s_.time_step, h);
-    f += cf.force;
-    t += -ri * cross(c.normal, cf.ft) + cf.roll;
+    const PairForceOf<double, D> cf =
+        touching_wall<Law, D>(wall_[p_.mat[i]], c.normal, c.distance, c.velocity, c.omega,
+                              BodyOf<double, D>{p_.v[i], p_.w[i], p_.r[i]}, p_.m[i],
+                              1.0 / p_.inv_roll[i], s_.time_step, h);
+    f += cf.f;
+    t += cf.ti;
   });
 }
 
@@ -482,11 +305,11 @@ void DemSystem<D>::scalar_rows(std::int64_t lo, std::int64_t hi, const ForceSink
   for (std::int64_t i = lo; i < hi; ++i) {
     Vec<D> fi{};
     Rot<D> ti{};
-    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
-      const std::uint32_t j = nbr_[k];
+    for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
+      const std::uint32_t j = list_.nbr[k];
       Vec<D> f;
       Rot<D> a, b;
-      if (pair_force<Law, Periodic, Species>(i, j, hist_[k], f, a, b)) {
+      if (pair_force<Law, Periodic, Species>(i, j, list_.hist[k], f, a, b)) {
         fi += f;
         ti += a;
         sink.template partner<Halo>(j, f, b);
@@ -516,9 +339,8 @@ int DemSystem<D>::lane_width() const {
   static const bool avx2 = __builtin_cpu_supports("avx2");
   static const bool avx512 =
       __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
-  const bool fits = s_.normal == NormalModel::Hertz && !s_.periodic.any() &&
-                    s_.list == ListMode::Half && n_species_ > 0 && species_.size() == p_.size() &&
-                    walls_.count() <= 32;
+  const bool fits = normal_law_has_lanes(s_.normal) && !s_.periodic.any() &&
+                    s_.list == ListMode::Half && species_.active(p_.size()) && walls_.count() <= 32;
   if (!fits) return 0;
   if (s_.lane_width >= 8 && avx512) return 8;
   if (s_.lane_width >= 4 && avx2) return 4;
@@ -547,7 +369,7 @@ int DemSystem<D>::lane_width() const {
 template <int D>
 bool DemSystem<D>::compute_forces(bool kick) {
   const bool periodic = s_.periodic.any();
-  const bool species = n_species_ > 0 && species_.size() == p_.size();
+  const bool species = species_.active(p_.size());
   // The force loop instantiated for this run: normal law, periodic axes, species table.
   const auto with_law = [&]<class Law>() {
     if (periodic)
@@ -556,9 +378,7 @@ bool DemSystem<D>::compute_forces(bool kick) {
     return species ? compute_forces_with<Law, false, true>(kick)
                    : compute_forces_with<Law, false, false>(kick);
   };
-  const bool kicked = s_.normal == NormalModel::Hertz
-                          ? with_law.template operator()<HertzNormal>()
-                          : with_law.template operator()<LinearNormal>();
+  const bool kicked = with_normal_law(s_.normal, with_law);
   forces_valid_ = true;
   return kicked;
 }
@@ -574,10 +394,10 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
     for (std::int64_t i = 0; i < ni; ++i) {
       Vec<D> fi{};
       Rot<D> ti{};
-      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
+      for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
         Vec<D> f;
         Rot<D> a, b;
-        if (pair_force<Law, Periodic, Species>(i, nbr_[k], hist_[k], f, a, b)) {
+        if (pair_force<Law, Periodic, Species>(i, list_.nbr[k], list_.hist[k], f, a, b)) {
           fi += f;
           ti += a;
         }
@@ -588,17 +408,16 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
     }
     return false;  // other rows still read v_i and ω_i: kick afterwards
   }
-  constexpr bool kLaneLaw = std::is_same_v<Law, HertzNormal> && !Periodic && Species;
+  constexpr bool kLaneLaw = Law::kLanes && !Periodic && Species;
   const int width = kLaneLaw ? lane_width() : 0;
   if (width > 0) lane_scratch_.resize(nt);
   // Rows [lo, hi) of the half list, their forces added to `sink`.
   auto rows = [&]<bool Halo>(std::int64_t lo, std::int64_t hi, const ForceSink& sink) {
-    if (width == 8)
-      lane_rows_avx512<Halo>(lo, hi, sink);
-    else if (width == 4)
-      lane_rows_avx2<Halo>(lo, hi, sink);
-    else
-      scalar_rows<Law, Periodic, Species, Halo>(lo, hi, sink);
+    if constexpr (kLaneLaw) {
+      if (width == 8) return lane_rows_avx512<Law, Halo>(lo, hi, sink);
+      if (width == 4) return lane_rows_avx2<Law, Halo>(lo, hi, sink);
+    }
+    scalar_rows<Law, Periodic, Species, Halo>(lo, hi, sink);
   };
   if (nt == 1) {
     std::fill(p_.f.begin(), p_.f.end(), Vec<D>{});
@@ -609,101 +428,38 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
   }
   // Several threads: chunks of rows, each writing its own rows' forces and its reactions on
   // later rows to its halo; then each row adds the halos that reach it, in chunk order, so the
-  // sums do not depend on the threads. Chunks go to threads by ChunkQueue (a slower core does
-  // fewer). A thread finishes (halos and kick) the chunks it computed, where their data is in
-  // its cache, each as soon as the chunks that touch its rows are done: a thread whose chunks
-  // are done early finishes its own while the other computes its last, instead of waiting at a
-  // barrier.
-  if (!chunks_valid_) update_chunks();
-  const int nc = static_cast<int>(chunk_row_.size()) - 1;
-  chunk_queue_.reset(nc, nt);
-  chunk_done_.resize(nc);
-  chunks_taken_.resize(nt);
-  const std::uint64_t epoch = ++force_epoch_;
-  // Chunk c's rows are read (as partners) and written (as reactions) by chunks
-  // first_source_[c] … c only.
-  auto sources_done = [&](int c) {
-    for (int u = first_source_[c]; u <= c; ++u)
-      if (std::atomic_ref<std::uint64_t>(chunk_done_[u]).load(std::memory_order_acquire) != epoch)
-        return false;
-    return true;
-  };
-#pragma omp parallel num_threads(nt)
-  {
-    const int tid = omp_get_thread_num();
-    std::vector<int>& mine = chunks_taken_[tid];
-    mine.clear();
-    for (int c = chunk_queue_.next(tid); c >= 0; c = chunk_queue_.next(tid)) {
-      mine.push_back(c);
-      const std::int64_t lo = chunk_row_[c], hi = chunk_row_[c + 1];
-      std::fill(p_.f.begin() + lo, p_.f.begin() + hi, Vec<D>{});
-      std::fill(p_.t.begin() + lo, p_.t.begin() + hi, Rot<D>{});
-      Vec<D>* hf = halo_f_.data() + halo_at_[c];
-      Rot<D>* ht = halo_t_.data() + halo_at_[c];
-      std::fill(hf, halo_f_.data() + halo_at_[c + 1], Vec<D>{});
-      std::fill(ht, halo_t_.data() + halo_at_[c + 1], Rot<D>{});
-      rows.template operator()<true>(lo, hi, ForceSink{p_.f.data(), p_.t.data(), hi, hf, ht});
-      std::atomic_ref<std::uint64_t>(chunk_done_[c]).store(epoch, std::memory_order_release);
-    }
-    std::sort(mine.begin(), mine.end());
-    for (std::size_t left = mine.size(), before = left + 1; left > 0;) {
-#if defined(__x86_64__)
-      if (left == before) __builtin_ia32_pause();  // waiting for another thread's chunk
-#endif
-      before = left;
-      for (int& c : mine) {
-        if (c < 0 || !sources_done(c)) continue;
-        const std::int64_t lo = chunk_row_[c], hi = chunk_row_[c + 1];
-        for (int u = first_source_[c]; u < c; ++u) {
-          const std::int64_t base = chunk_row_[u + 1] - halo_at_[u];  // row of halo entry 0
-          for (std::int64_t i = lo; i < std::min(hi, chunk_halo_end_[u]); ++i) {
-            p_.f[i] += halo_f_[i - base];
-            p_.t[i] += halo_t_[i - base];
-          }
-        }
+  // sums do not depend on the threads (core/halo_chunks.hpp). A thread kicks the rows of the
+  // chunks it computed as soon as their forces are complete.
+  if (!chunks_.valid()) update_chunks();
+  chunks_.run(
+      nt,
+      [&](int c) {
+        const std::int64_t lo = chunks_.row(c), hi = chunks_.row(c + 1);
+        std::fill(p_.f.begin() + lo, p_.f.begin() + hi, Vec<D>{});
+        std::fill(p_.t.begin() + lo, p_.t.begin() + hi, Rot<D>{});
+        Vec<D>* hf = halo_f_.data() + chunks_.halo_at(c);
+        Rot<D>* ht = halo_t_.data() + chunks_.halo_at(c);
+        std::fill(hf, halo_f_.data() + chunks_.halo_at(c + 1), Vec<D>{});
+        std::fill(ht, halo_t_.data() + chunks_.halo_at(c + 1), Rot<D>{});
+        rows.template operator()<true>(lo, hi, ForceSink{p_.f.data(), p_.t.data(), hi, hf, ht});
+      },
+      [&](std::int64_t i, std::int64_t h) {
+        p_.f[i] += halo_f_[h];
+        p_.t[i] += halo_t_[h];
+      },
+      [&](int c) {
         if (kick)
-          for (std::int64_t i = lo; i < hi; ++i) half_kick(i);
-        c = -1;  // finished
-        --left;
-      }
-    }
-  }
+          for (std::int64_t i = chunks_.row(c); i < chunks_.row(c + 1); ++i) half_kick(i);
+      });
   return kick;
 }
 
 template <int D>
 void DemSystem<D>::update_chunks() {
-  // Chunks of about kChunkRows rows, small enough for the queue to even out the threads' work,
-  // large enough that a halo (about one layer of cells beyond the chunk) stays a fraction of
-  // it; tapered at the end of each half, so that each thread's last chunks are small.
-  const auto n = static_cast<std::int64_t>(p_.size());
-  tapered_chunk_rows(n, kChunkRows, chunk_row_);
-  const auto nc = static_cast<std::int64_t>(chunk_row_.size()) - 1;
-  chunk_halo_end_.resize(nc);
-#pragma omp parallel for num_threads(threads()) schedule(static)
-  for (std::int64_t c = 0; c < nc; ++c) {
-    std::int64_t end = chunk_row_[c + 1];
-    for (std::uint32_t k = offsets_[chunk_row_[c]]; k < offsets_[chunk_row_[c + 1]]; ++k)
-      end = std::max<std::int64_t>(end, std::int64_t{nbr_[k]} + 1);
-    chunk_halo_end_[c] = end;
-  }
-  halo_at_.resize(nc + 1);
-  halo_at_[0] = 0;
-  for (std::int64_t c = 0; c < nc; ++c)
-    halo_at_[c + 1] = halo_at_[c] + (chunk_halo_end_[c] - chunk_row_[c + 1]);
-  halo_f_.resize(halo_at_[nc]);
-  halo_t_.resize(halo_at_[nc]);
-  // The first chunk whose halo reaches chunk c: a binary search in the running maximum of
-  // the halo ends (chunks in between that do not reach it add nothing).
-  std::vector<std::int64_t>& reach = chunk_reach_;
-  reach.resize(nc);
-  for (std::int64_t c = 0; c < nc; ++c)
-    reach[c] = std::max(chunk_halo_end_[c], c > 0 ? reach[c - 1] : std::int64_t{0});
-  first_source_.resize(nc);
-  for (std::int64_t c = 0; c < nc; ++c)
-    first_source_[c] = static_cast<int>(
-        std::upper_bound(reach.begin(), reach.begin() + c, chunk_row_[c]) - reach.begin());
-  chunks_valid_ = true;
+  chunks_.layout(static_cast<std::int64_t>(p_.size()), kChunkRows, list_.offsets.data(),
+                 list_.nbr.data(), threads());
+  halo_f_.resize(chunks_.halo_size());
+  halo_t_.resize(chunks_.halo_size());
 }
 
 template <int D>
@@ -729,9 +485,9 @@ double DemSystem<D>::wall_normal_force(int w) const {
     const double vn = dot(p_.v[i] - c.velocity, c.normal);  // ω × n has no normal part
     const PairParams& pp = wall_[p_.mat[i]];
     const double delta = p_.r[i] - c.distance;
-    total += s_.normal == NormalModel::Hertz
-                 ? HertzNormal::eval(pp.hertz, delta, vn, p_.r[i], p_.m[i]).fn
-                 : LinearNormal::eval(pp.linear, delta, vn, p_.r[i], p_.m[i]).fn;
+    total += with_normal_law(s_.normal, [&]<class Law>() {
+      return Law::eval(normal_params<Law>(pp), delta, vn, p_.r[i], p_.m[i]).fn;
+    });
   }
   return total;
 }
@@ -753,29 +509,19 @@ void DemSystem<D>::check_periodic_lengths() const {
 
 template <int D>
 ContactHistory<D> DemSystem<D>::pair_history(std::uint32_t a, std::uint32_t b) const {
-  if (offsets_.size() != p_.size() + 1) return {};
-  const std::size_t ia = index_of(a), ib = index_of(b);
-  for (std::uint32_t k = offsets_[ia]; k < offsets_[ia + 1]; ++k)
-    if (nbr_id_[k] == b) return hist_[k];
-  for (std::uint32_t k = offsets_[ib]; k < offsets_[ib + 1]; ++k)
-    if (nbr_id_[k] == a) {
-      ContactHistory<D> h = hist_[k];
-      h.xi = -h.xi;
-      h.mk = -h.mk;
-      return h;
-    }
-  return {};
+  if (!list_.covers(p_.size())) return {};
+  return list_.history(index_of(a), a, index_of(b), b);
 }
 
 template <int D>
 ContactStats DemSystem<D>::contact_stats() const {
-  if (offsets_.size() != p_.size() + 1) return {};
+  if (!list_.covers(p_.size())) return {};
   // Rows [lo, hi): their touching pairs (counted once in a half list, twice in a full one),
   // wall contacts, and the first contact of largest overlap in row order.
   auto scan = [&](std::size_t lo, std::size_t hi, ContactStats& s, std::size_t& pairs) {
     for (std::size_t i = lo; i < hi; ++i) {
-      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) {
-        const std::uint32_t j = nbr_[k];
+      for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
+        const std::uint32_t j = list_.nbr[k];
         const double delta = p_.r[i] + p_.r[j] - norm(separation(p_.x[i], p_.x[j]));
         if (delta > 0.0) {
           ++pairs;
@@ -855,13 +601,10 @@ double DemSystem<D>::potential_energy() const {
 template <int D>
 std::size_t DemSystem<D>::memory_bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  std::size_t s = b(p_.x) + b(p_.v) + b(p_.f) + b(p_.w) + b(p_.t) + b(p_.r) + b(p_.m) +
-                  b(p_.inv_m) + b(p_.inv_i) + b(p_.inv_roll) + b(p_.id) + b(p_.mat);
-  s += b(offsets_) + b(nbr_) + b(nbr_id_) + b(old_offsets_) + b(old_nbr_id_) + b(hist_) +
-       b(old_hist_) + b(prev_index_) + b(perm_) + b(x_build_) + b(wall_hist_) + b(halo_f_) +
-       b(halo_t_) + b(scratch_v_) + b(scratch_r_) + b(scratch_d_) + b(scratch_u_) + b(scratch_m_) +
-       b(scratch_h_) + b(wall_mask_) + b(species_) + b(species_pairs_) + b(species_key_);
-  for (const ListPart& q : list_parts_) s += b(q.nbr) + b(q.nbr_id) + b(q.hist);
+  std::size_t s = 0;
+  p_.for_each_field([&](const auto& a) { s += b(a); });
+  s += list_.memory_bytes() + b(prev_index_) + b(perm_) + b(x_build_) + b(wall_hist_) + b(halo_f_) +
+       b(halo_t_) + b(scratch_) + b(scratch_h_) + b(wall_mask_) + species_.memory_bytes();
   return s;
 }
 
@@ -875,23 +618,9 @@ void DemSystem<D>::save_state(BinaryWriter& out) const {
   out.put(next_id_);
   out.put<std::uint8_t>(list_valid_);
   out.put<std::uint8_t>(forces_valid_);
-  out.put(p_.x);
-  out.put(p_.v);
-  out.put(p_.f);
-  out.put(p_.w);
-  out.put(p_.t);
-  out.put(p_.r);
-  out.put(p_.m);
-  out.put(p_.inv_m);
-  out.put(p_.inv_i);
-  out.put(p_.inv_roll);
-  out.put(p_.id);
-  out.put(p_.mat);
+  p_.for_each_field([&](const auto& a) { out.put(a); });
   out.tag("dem_lists");
-  out.put(offsets_);
-  out.put(nbr_);
-  out.put(nbr_id_);
-  out.put(hist_);
+  list_.save(out);
   out.put(x_build_);
   out.put(wall_hist_);
   if (s_.periodic.any()) {  // absent without periodic axes: the format stays as it was
@@ -914,23 +643,9 @@ void DemSystem<D>::load_state(BinaryReader& in) {
   in.get(next_id_);
   list_valid_ = in.get<std::uint8_t>() != 0;
   forces_valid_ = in.get<std::uint8_t>() != 0;
-  in.get(p_.x);
-  in.get(p_.v);
-  in.get(p_.f);
-  in.get(p_.w);
-  in.get(p_.t);
-  in.get(p_.r);
-  in.get(p_.m);
-  in.get(p_.inv_m);
-  in.get(p_.inv_i);
-  in.get(p_.inv_roll);
-  in.get(p_.id);
-  in.get(p_.mat);
+  p_.for_each_field([&](auto& a) { in.get(a); });
   in.expect_tag("dem_lists");
-  in.get(offsets_);
-  in.get(nbr_);
-  in.get(nbr_id_);
-  in.get(hist_);
+  list_.load(in);
   in.get(x_build_);
   in.get(wall_hist_);
   for (auto m : p_.mat)
@@ -939,7 +654,7 @@ void DemSystem<D>::load_state(BinaryReader& in) {
     throw RunError("checkpoint does not match the case's walls");
   update_wall_mask();  // a function of the build positions: the same as before the save
   update_species();
-  chunks_valid_ = false;  // remade from the list, as before the save
+  chunks_.invalidate();  // remade from the list, as before the save
   if (s_.periodic.any()) {
     in.expect_tag("dem_periodic");
     for (int k = 0; k < D; ++k) {
