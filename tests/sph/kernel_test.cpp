@@ -100,3 +100,16 @@ TEST(SphKernel, GradientOfLinearField) {
     EXPECT_NEAR(s.b[0][0], 1.0, ratio == 1.2 ? 0.04 : 0.005);
   }
 }
+
+TEST(SphKernel, PairPointAgreesWithTheDistanceForm) {
+  // The pair loops' W and (∂W/∂r)/r from at(r) equal value(r) and gradient_factor(r) to
+  // round-off (1e-14 relative: another operation order).
+  const WendlandC2<2> k(0.0047);
+  for (double r : {0.0, 0.0005, 0.003, 0.0047, 0.007, 0.0093}) {
+    const auto p = k.at(r);
+    EXPECT_DOUBLE_EQ(p.q, r / k.h);
+    EXPECT_NEAR(k.value(p), k.value(r), 1e-14 * k.value(0.0));
+    EXPECT_NEAR(k.gradient_factor(p), k.gradient_factor(r),
+                1e-14 * std::abs(k.gradient_factor(0.0)));
+  }
+}

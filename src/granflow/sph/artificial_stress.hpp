@@ -3,6 +3,8 @@
 // (PHYSICS.md §2 Artificial stress, with the corrected R^yy).
 #include <cmath>
 
+#include "granflow/core/vec.hpp"
+
 namespace granflow::sph {
 
 struct ArtificialStress {
@@ -31,6 +33,20 @@ inline ArtificialStress artificial_stress(double sxx, double syy, double sxy, do
   r.yy = r1 * ss + r2 * cc;
   r.xy = (r1 - r2) * cs;
   return r;
+}
+
+/// f_ij^n = (W(r_ij)/W(Δx))^n of the pair term, from W(r_ij) and 1/W(Δx).
+inline double artificial_stress_factor(double w, double inv_w_dx, double exponent) {
+  return std::pow(w * inv_w_dx, exponent);
+}
+
+/// The pair's artificial-stress part of the momentum equation (PHYSICS.md §2):
+/// f_ij^n (R_i + R_j)·∇_i W_ij per unit mass of j; antisymmetric in i, j as the stress term.
+inline Vec2 artificial_stress_term(double fn, const ArtificialStress& r_i,
+                                   const ArtificialStress& r_j, const Vec2& g) {
+  const double txx = fn * (r_i.xx + r_j.xx), tyy = fn * (r_i.yy + r_j.yy);
+  const double txy = fn * (r_i.xy + r_j.xy);
+  return {{txx * g[0] + txy * g[1], txy * g[0] + tyy * g[1]}};
 }
 
 }  // namespace granflow::sph

@@ -5,10 +5,9 @@
 
 #include "granflow/core/vec.hpp"
 #include "granflow/sph/drucker_prager.hpp"
+#include "granflow/sph/wall_rule.hpp"
 
 namespace granflow::sph {
-
-enum class WallSlip : std::uint8_t { no_slip, free_slip, coulomb, friction };
 
 struct SphParams {
   double density = 2080.0;                   // reference density ρ0 [kg/m³]

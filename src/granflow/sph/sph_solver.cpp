@@ -9,6 +9,8 @@
 
 #include "granflow/core/error.hpp"
 #include "granflow/sph/artificial_stress.hpp"
+#include "granflow/sph/artificial_viscosity.hpp"
+#include "granflow/sph/pair_terms.hpp"
 
 namespace granflow::sph {
 
@@ -57,6 +59,10 @@ SphSolver::SphSolver(SphScene scene, const SphParams& params)
   skin_ = params_.skin_ratio * kernel_.h;
   cutoff_ = kernel_.support + skin_;
   threads_ = params_.threads > 0 ? params_.threads : omp_get_max_threads();
+  viscosity_ =
+      MonaghanViscosity(kernel_.h, params_.viscosity_alpha, params_.viscosity_beta, sound_speed_);
+  wall_rule_ = {params_.wall_slip, params_.wall_friction,
+                1.0 / std::max(params_.wall_slip_speed, 1e-12)};
 
   u_.resize(n_);
   for (std::size_t i = 0; i < n_; ++i) {
@@ -222,18 +228,36 @@ double SphSolver::next_time_step() const {
   return params_.cfl * kernel_.h / (sound_speed_ + max_speed());
 }
 
+SphSolver::GhostSums SphSolver::ghost_sums(std::size_t b, const SphState& u) const {
+  const std::size_t k = n_ + b;
+  const double xb = px_[k], yb = py_[k];
+  GhostSums s;
+  for (std::uint32_t a = bstart_[b]; a < bstart_[b + 1]; ++a) {
+    const std::uint32_t i = bitems_[a];
+    const double dx = xb - px_[i], dy = yb - py_[i];
+    const double wk = kernel_.value(std::sqrt(dx * dx + dy * dy));
+    if (wk == 0.0) continue;
+    s.w += wk;
+    const double rw = prho_[i] * wk;
+    s.sxx += wk * u.sxx[i];
+    s.syy += wk * u.syy[i];
+    s.sxy += wk * u.sxy[i];
+    s.rho += rw;
+    s.vx += wk * pvx_[i];
+    s.vy += wk * pvy_[i];
+    s.rx += rw * dx;
+    s.ry += rw * dy;
+  }
+  return s;
+}
+
 void SphSolver::boundary_ghosts(const SphState& u, double t) {
   const double w = drum_rate(t);
   const double wdot = (params_.spin_up_time > 0.0 && t < params_.spin_up_time)
                           ? params_.angular_velocity / params_.spin_up_time
                           : 0.0;
   const double gx = params_.gravity[0], gy = params_.gravity[1];
-  const double eps = params_.artificial_stress;
-  const WallSlip slip_rule = params_.wall_slip;
-  const double mu_w = params_.wall_friction;
-  const bool traction = slip_rule == WallSlip::friction;
   const bool visc_normal = params_.wall_viscosity_normal;
-  const double inv_slip = 1.0 / std::max(params_.wall_slip_speed, 1e-12);
 #pragma omp for schedule(static)
   for (std::size_t b = 0; b < nb_; ++b) {
     const std::size_t k = n_ + b;
@@ -245,104 +269,53 @@ void SphSolver::boundary_ghosts(const SphState& u, double t) {
       awx = -w * w * xb - wdot * yb;  // centripetal + tangential acceleration
       awy = -w * w * yb + wdot * xb;
     }
-    double sw = 0.0, sxx = 0.0, syy = 0.0, sxy = 0.0, srho = 0.0, svx = 0.0, svy = 0.0, srx = 0.0,
-           sry = 0.0;
-    for (std::uint32_t a = bstart_[b]; a < bstart_[b + 1]; ++a) {
-      const std::uint32_t i = bitems_[a];
-      const double dx = xb - px_[i], dy = yb - py_[i];
-      const double wk = kernel_.value(std::sqrt(dx * dx + dy * dy));
-      if (wk == 0.0) continue;
-      sw += wk;
-      const double rw = prho_[i] * wk;
-      sxx += wk * u.sxx[i];
-      syy += wk * u.syy[i];
-      sxy += wk * u.sxy[i];
-      srho += rw;
-      svx += wk * pvx_[i];
-      svy += wk * pvy_[i];
-      srx += rw * dx;
-      sry += rw * dy;
-    }
-    double rho = params_.density, bxx = 0.0, byy = 0.0, bxy = 0.0;
-    double vx = vwx, vy = vwy;
+    const GhostSums s = ghost_sums(b, u);
+    // Without material neighbours: σ = 0, ρ = ρ0, v = v_w.
+    double rho = params_.density;
+    GhostStress sigma;
+    Vec2 v{{vwx, vwy}};
     double avt = 0.0;  // tangential velocity of the wall particle in the artificial viscosity
-    if (sw > 0.0) {
-      const double inv = 1.0 / sw;
+    if (s.w > 0.0) {
+      const double inv = 1.0 / s.w;
+      const Vec2 rel{{s.vx * inv - vwx, s.vy * inv - vwy}};  // material velocity rel. wall
       // Viscosity on the wall-normal approach only: the wall particle moves with the material
       // along the wall, so the Monaghan term damps impacts but is no tangential drag ∝ α_Π c
       // (the wall friction is the ghost stress's job; docs/sph.md Run-out sensitivity).
-      if (visc_normal) avt = (svx * inv - vwx) * (-bny_[b]) + (svy * inv - vwy) * bnx_[b];
-      rho = srho * inv;
+      if (visc_normal) avt = rel[0] * (-bny_[b]) + rel[1] * bnx_[b];
+      rho = s.rho * inv;
       // Stress extrapolated from the material with the body force (g − a_w), so that the
       // wall carries the weight above it (PHYSICS.md §2 Boundaries; docs/sph.md).
-      const double corr = ((gx - awx) * srx + (gy - awy) * sry) * inv;
-      bxx = sxx * inv - corr;
-      byy = syy * inv - corr;
-      bxy = sxy * inv;
-      const double nx = bnx_[b], ny = bny_[b];
-      const double ux = svx * inv - vwx, uy = svy * inv - vwy;  // material velocity rel. wall
-      // The wall's shear traction τ, the mean of the material's σ_nt and the ghost's (ghost
-      // σ_nt = 2τ − σ_nt), and whether the material slides along the wall (free-slip ghost
-      // velocity: only the normal relative velocity mirrored) or sticks (no-slip 2 v_w − ṽ,
-      // zero velocity on the wall line). Free-slip: τ = 0, slides. No-slip: τ = σ_nt, sticks.
-      // Coulomb wall (docs/sph.md): τ kept within μ_w |σ_nn|; where the material's σ_nt
-      // exceeds it, τ = ±μ_w |σ_nn| and the wall slides.
-      const double tx = -ny, ty = nx;
-      const double snt = nx * tx * bxx + (nx * ty + ny * tx) * bxy + ny * ty * byy;
-      double tau = snt;
-      bool slide = slip_rule == WallSlip::free_slip;
-      if (slide) {
-        tau = 0.0;
-      } else if (slip_rule != WallSlip::no_slip) {
-        const double snn = nx * nx * bxx + 2.0 * nx * ny * bxy + ny * ny * byy;
-        // The friction wall's normal traction is the mean of material and ghost (the wall
-        // line), not the ghost's, which is deeper by the body-force extrapolation.
-        const double limit = mu_w * std::max(-(traction ? snn + 0.5 * corr : snn), 0.0);
-        if (traction) {
-          // Friction wall: the slip u_t of the material next to the wall meets the Coulomb
-          // traction, σ_nt of the wall with the sign of u_t (resisting), on top of the
-          // material's own shear; a stress-free (cracked) toe particle has none of its own.
-          const double ut = ux * tx + uy * ty;
-          tau += limit * std::clamp(ut * inv_slip, -1.0, 1.0);
-        }
-        if (std::abs(tau) > limit) {
-          slide = true;
-          tau = std::copysign(limit, tau);
-        }
-      }
-      if (tau != snt) {
-        const double d = 2.0 * (snt - tau);
-        bxx -= d * (2.0 * nx * tx);
-        byy -= d * (2.0 * ny * ty);
-        bxy -= d * (nx * ty + ny * tx);
-      }
-      if (slide) {
-        const double un = ux * nx + uy * ny;
-        vx = vwx + ux - 2.0 * un * nx;
-        vy = vwy + uy - 2.0 * un * ny;
-      } else {
-        vx = vwx - ux;
-        vy = vwy - uy;
-      }
+      const double corr = ((gx - awx) * s.rx + (gy - awy) * s.ry) * inv;
+      sigma = {s.sxx * inv - corr, s.syy * inv - corr, s.sxy * inv};
+      const WallGhost g = wall_rule(wall_rule_, sigma, corr, rel, v, {{bnx_[b], bny_[b]}});
+      sigma = g.stress;
+      v = g.velocity;
     }
-    pvx_[k] = vx;
-    pvy_[k] = vy;
-    cvx_[k] = vwx;  // continuity sees the wall's own velocity (the viscosity too, unless normal)
-    cvy_[k] = vwy;
-    avx_[k] = vwx + avt * (-bny_[b]);  // + the material's slip along the wall if only the
-    avy_[k] = vwy + avt * bnx_[b];     // normal approach is damped (wall_viscosity_normal)
-    prho_[k] = rho;
-    pvol_[k] = mass_ / rho;
-    const double ir2 = 1.0 / (rho * rho);
-    mxx_[k] = bxx * ir2;
-    myy_[k] = byy * ir2;
-    mxy_[k] = myx_[k] = bxy * ir2;
-    const ArtificialStress r = artificial_stress(bxx, byy, bxy, rho, eps);
-    rxx_[k] = r.xx;
-    ryy_[k] = r.yy;
-    rxy_[k] = r.xy;
-    has_r_[k] = r.active();
+    prepare_boundary(b, rho, sigma, v, {{vwx, vwy}}, avt);
   }
+}
+
+void SphSolver::prepare_boundary(std::size_t b, double rho, const GhostStress& sigma, const Vec2& v,
+                                 const Vec2& v_wall, double slip) {
+  const std::size_t k = n_ + b;
+  pvx_[k] = v[0];
+  pvy_[k] = v[1];
+  cvx_[k] = v_wall[0];  // continuity sees the wall's own velocity (the viscosity too, unless
+  cvy_[k] = v_wall[1];  // only the normal approach is damped: + the material's slip along it)
+  avx_[k] = v_wall[0] + slip * (-bny_[b]);
+  avy_[k] = v_wall[1] + slip * bnx_[b];
+  prho_[k] = rho;
+  pvol_[k] = mass_ / rho;
+  const double ir2 = 1.0 / (rho * rho);
+  mxx_[k] = sigma.xx * ir2;
+  myy_[k] = sigma.yy * ir2;
+  mxy_[k] = myx_[k] = sigma.xy * ir2;
+  const ArtificialStress r =
+      artificial_stress(sigma.xx, sigma.yy, sigma.xy, rho, params_.artificial_stress);
+  rxx_[k] = r.xx;
+  ryy_[k] = r.yy;
+  rxy_[k] = r.xy;
+  has_r_[k] = r.active();
 }
 
 void SphSolver::prepare_material(const SphState& u, bool with_stress) {
@@ -410,49 +383,40 @@ void SphSolver::kinematic_pairs_impl(int thread, int threads) {
   const std::size_t np = pair_i_.size();
   const std::size_t p0 = np * static_cast<std::size_t>(thread) / threads;
   const std::size_t p1 = np * static_cast<std::size_t>(thread + 1) / threads;
-  const double inv_h = kernel_.inv_h, sup2 = kernel_.support * kernel_.support;
-  const double fcoef = -5.0 * kernel_.alpha * inv_h * inv_h;  // (∂W/∂r)/r = fcoef (1 − q/2)³
+  const double sup2 = kernel_.support * kernel_.support;
   const double m = mass_;
   const std::uint32_t* pi = pair_i_.data();
   const std::uint32_t* pj = pair_j_.data();
   const double *x = px_.data(), *y = py_.data(), *vx = pvx_.data(), *vy = pvy_.data();
   const double *cx = cvx_.data(), *cy = cvy_.data();
   const double* vol = pvol_.data();
+  const auto add = [](double* xx, double* xy, double* yx, double* yy, std::uint32_t k,
+                      const VelocityGradient& t) {
+    xx[k] += t.xx;
+    xy[k] += t.xy;
+    yx[k] += t.yx;
+    yy[k] += t.yy;
+  };
   for (std::size_t p = p0; p < p1; ++p) {
     const std::uint32_t i = pi[p], j = pj[p];
     const double dx = x[i] - x[j], dy = y[i] - y[j];
     const double r2 = dx * dx + dy * dy;
     if (r2 >= sup2) continue;
-    const double a = 1.0 - 0.5 * std::sqrt(r2) * inv_h;
-    const double f = fcoef * a * a * a;
-    const double gx = dx * f, gy = dy * f;  // ∇_i W_ij (PHYSICS.md §2 Kernel)
-    const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j];
-    // Continuity (PHYSICS.md §2): dρ_i/dt = Σ m_j v_ij·∇_i W_ij, same sign for j (a wall
-    // particle enters with the wall velocity: no spurious compression by the ghost shear).
-    const double vg = (cx[i] - cx[j]) * gx + (cy[i] - cy[j]) * gy;
-    drho[i] += m * vg;
-    drho[j] += m * vg;
-    // Velocity gradient (PHYSICS.md §2): L_i += (m_j/ρ_j)(v_j − v_i) ⊗ ∇_i W_ij, and the
-    // renormalisation B_i += (m_j/ρ_j)(x_j − x_i) ⊗ ∇_i W_ij (same form with x for v).
-    const double vi = vol[i], vj = vol[j];
-    const double wx = vj * gx, wy = vj * gy, ux = vi * gx, uy = vi * gy;
-    lxx[i] -= dvx * wx;
-    lxy[i] -= dvx * wy;
-    lyx[i] -= dvy * wx;
-    lyy[i] -= dvy * wy;
-    lxx[j] -= dvx * ux;
-    lxy[j] -= dvx * uy;
-    lyx[j] -= dvy * ux;
-    lyy[j] -= dvy * uy;
+    const double f = kernel_.gradient_factor(kernel_.at(std::sqrt(r2)));
+    const Vec2 g{{dx * f, dy * f}};  // ∇_i W_ij (PHYSICS.md §2 Kernel)
+    // Continuity, the same for i and j; a wall particle enters with the wall velocity (no
+    // spurious compression by the ghost shear).
+    const double c = continuity_term(m, {{cx[i] - cx[j], cy[i] - cy[j]}}, g);
+    drho[i] += c;
+    drho[j] += c;
+    // Velocity gradient and the renormalisation B (the same form with x for v).
+    const Vec2 v_ij{{vx[i] - vx[j], vy[i] - vy[j]}}, x_ij{{dx, dy}};
+    const Vec2 gj{{vol[j] * g[0], vol[j] * g[1]}}, gi{{vol[i] * g[0], vol[i] * g[1]}};
+    add(lxx, lxy, lyx, lyy, i, velocity_gradient_term(v_ij, gj));
+    add(lxx, lxy, lyx, lyy, j, velocity_gradient_term(v_ij, gi));
     if constexpr (kWithB) {
-      bxx[i] -= dx * wx;
-      bxy[i] -= dx * wy;
-      byx[i] -= dy * wx;
-      byy[i] -= dy * wy;
-      bxx[j] -= dx * ux;
-      bxy[j] -= dx * uy;
-      byx[j] -= dy * ux;
-      byy[j] -= dy * uy;
+      add(bxx, bxy, byx, byy, i, velocity_gradient_term(x_ij, gj));
+      add(bxx, bxy, byx, byy, j, velocity_gradient_term(x_ij, gi));
     }
   }
 }
@@ -465,11 +429,7 @@ void SphSolver::momentum_pairs(int thread, int threads) {
   const std::size_t np = pair_i_.size();
   const std::size_t p0 = np * static_cast<std::size_t>(thread) / threads;
   const std::size_t p1 = np * static_cast<std::size_t>(thread + 1) / threads;
-  const double h = kernel_.h, inv_h = kernel_.inv_h;
   const double sup2 = kernel_.support * kernel_.support;
-  const double fcoef = -5.0 * kernel_.alpha * inv_h * inv_h;
-  const double eta2 = 0.01 * h * h;
-  const double ac = params_.viscosity_alpha * sound_speed_, beta = params_.viscosity_beta;
   const double nexp = params_.artificial_stress_exponent, inv_wdp = 1.0 / w_dp_;
   const double m = mass_;
   const std::uint32_t* pi = pair_i_.data();
@@ -483,34 +443,23 @@ void SphSolver::momentum_pairs(int thread, int threads) {
     const double dx = x[i] - x[j], dy = y[i] - y[j];
     const double r2 = dx * dx + dy * dy;
     if (r2 >= sup2) continue;
-    const double q = std::sqrt(r2) * inv_h;
-    const double a = 1.0 - 0.5 * q;
-    const double f = fcoef * a * a * a;
-    const double gx = dx * f, gy = dy * f;
-    // Monaghan artificial viscosity (PHYSICS.md §2).
-    double visc = 0.0;
+    const WendlandC2<2>::Point kp = kernel_.at(std::sqrt(r2));
+    const double f = kernel_.gradient_factor(kp);
+    const Vec2 g{{dx * f, dy * f}};
     const double vr = (vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy;
-    if (vr < 0.0) {
-      const double phi = h * vr / (r2 + eta2);
-      visc = (-ac * phi + beta * phi * phi) / (0.5 * (rho[i] + rho[j]));
-    }
-    // Momentum (PHYSICS.md §2, erratum σ_j/ρ_j²): (σ_i/ρ_i² + σ_j/ρ_j² − Π I + f^n (R_i + R_j))
-    // · ∇_i W_ij, the stress terms with each particle's renormalised gradient B⁻ᵀ ∇W (still
-    // antisymmetric in i, j: momentum is conserved exactly).
-    double fx = (mxx[i] + mxx[j] - visc) * gx + (mxy[i] + mxy[j]) * gy;
-    double fy = (myx[i] + myx[j]) * gx + (myy[i] + myy[j] - visc) * gy;
+    const double visc = monaghan_viscosity(viscosity_, vr, r2, rho[i], rho[j]);
+    // Momentum (PHYSICS.md §2) with each particle's M = (σ/ρ²) B⁻ᵀ (the renormalised
+    // gradient), and the artificial stress where either particle carries one.
+    Vec2 fp =
+        stress_term({mxx[i], mxy[i], myx[i], myy[i]}, {mxx[j], mxy[j], myx[j], myy[j]}, visc, g);
     if (hr[i] | hr[j]) {
-      const double wk = kernel_.alpha * a * a * a * a * (2.0 * q + 1.0);
-      const double fn = std::pow(wk * inv_wdp, nexp);
-      const double txx = fn * (rxx_[i] + rxx_[j]), tyy = fn * (ryy_[i] + ryy_[j]);
-      const double txy = fn * (rxy_[i] + rxy_[j]);
-      fx += txx * gx + txy * gy;
-      fy += txy * gx + tyy * gy;
+      const double fn = artificial_stress_factor(kernel_.value(kp), inv_wdp, nexp);
+      fp += artificial_stress_term(fn, {rxx_[i], ryy_[i], rxy_[i]}, {rxx_[j], ryy_[j], rxy_[j]}, g);
     }
-    ax[i] += m * fx;
-    ay[i] += m * fy;
-    ax[j] -= m * fx;
-    ay[j] -= m * fy;
+    ax[i] += m * fp[0];
+    ay[i] += m * fp[1];
+    ax[j] -= m * fp[0];
+    ay[j] -= m * fp[1];
   }
 }
 

@@ -10,9 +10,11 @@
 #include "granflow/core/binary_io.hpp"
 #include "granflow/core/vec.hpp"
 #include "granflow/neighbor/cell_grid.hpp"
+#include "granflow/sph/artificial_viscosity.hpp"
 #include "granflow/sph/drucker_prager.hpp"
 #include "granflow/sph/sph_params.hpp"
 #include "granflow/sph/sph_scene.hpp"
+#include "granflow/sph/wall_rule.hpp"
 #include "granflow/sph/wendland_kernel.hpp"
 
 namespace granflow::sph {
@@ -91,7 +93,22 @@ class SphSolver {
   void reduce_accelerations(std::size_t i, int threads);
   /// x, v, ρ (or F) and σ of particle i over Δt from the midpoint kinematics, then the return.
   void advance_particle(std::size_t i, double dt);
-  void boundary_ghosts(const SphState& u, double t);  // inside a parallel region
+  /// Kernel-weighted sums over the material neighbours of a boundary particle: Σ W and the
+  /// Shepard numerators Σ W f of σ, ρ and v, and Σ W ρ (x_b − x_i) for the body-force
+  /// extrapolation of the stress.
+  struct GhostSums {
+    double w = 0.0, sxx = 0.0, syy = 0.0, sxy = 0.0, rho = 0.0, vx = 0.0, vy = 0.0, rx = 0.0,
+           ry = 0.0;
+  };
+  GhostSums ghost_sums(std::size_t b, const SphState& u) const;
+  /// The boundary particles' values from the material at state u (Shepard averages, the
+  /// body-force extrapolation, the wall rule); inside a parallel region.
+  void boundary_ghosts(const SphState& u, double t);
+  /// The pair-loop inputs of boundary particle b: density, ghost stress, ghost velocity (in the
+  /// velocity gradient), wall velocity (continuity, viscosity) and the material's slip along the
+  /// wall (viscosity on the normal approach only).
+  void prepare_boundary(std::size_t b, double rho, const GhostStress& sigma, const Vec2& v,
+                        const Vec2& v_wall, double slip);
   void kinematic_pairs(int thread, int threads);
   template <bool kWithB>
   void kinematic_pairs_impl(int thread, int threads);
@@ -107,6 +124,8 @@ class SphSolver {
   SphScene scene_;
   SphParams params_;
   WendlandC2<2> kernel_;
+  MonaghanViscosity viscosity_;
+  WallRule wall_rule_;
   std::size_t n_ = 0, nb_ = 0, nt_ = 0;
   double mass_ = 0.0, sound_speed_ = 0.0, w_dp_ = 1.0, skin_ = 0.0, cutoff_ = 0.0;
   int threads_ = 1;

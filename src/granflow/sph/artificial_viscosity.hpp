@@ -1,0 +1,31 @@
+#pragma once
+// Monaghan artificial viscosity (PHYSICS.md §2 Artificial viscosity).
+
+namespace granflow::sph {
+
+/// The constants of Π_ij, precomputed once: h, η² = 0.01 h², α_Π c and β_Π.
+struct MonaghanViscosity {
+  double h = 0.0;
+  double eta2 = 0.0;
+  double alpha_c = 0.0;  // α_Π c
+  double beta = 0.0;     // β_Π
+
+  MonaghanViscosity() = default;
+  MonaghanViscosity(double smoothing_length, double alpha, double beta_pi, double sound_speed)
+      : h(smoothing_length),
+        eta2(0.01 * smoothing_length * smoothing_length),
+        alpha_c(alpha * sound_speed),
+        beta(beta_pi) {}
+};
+
+/// Π_ij = (−α_Π c φ_ij + β_Π φ_ij²)/ρ̄_ij with φ_ij = h v_ij·x_ij/(r² + η²) and
+/// ρ̄_ij = (ρ_i + ρ_j)/2 for approaching particles (v_ij·x_ij < 0), 0 for separating ones.
+/// `vr` = v_ij·x_ij, `r2` = |x_ij|².
+inline double monaghan_viscosity(const MonaghanViscosity& p, double vr, double r2, double rho_i,
+                                 double rho_j) {
+  if (!(vr < 0.0)) return 0.0;
+  const double phi = p.h * vr / (r2 + p.eta2);
+  return (-p.alpha_c * phi + p.beta * phi * phi) / (0.5 * (rho_i + rho_j));
+}
+
+}  // namespace granflow::sph
