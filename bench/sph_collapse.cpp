@@ -1,6 +1,7 @@
 // Throughput of the SPH solver on the paper's column collapse (PHYSICS.md §3): N = 1326
-// (51 × 26, ψ = 5°, matched potential) for 1 s of physical time on 1 and 2 threads, and N ≈ 1e5
-// (447 × 224) for a short run, to show the cost per particle-step at scale. Run:
+// (51 × 26, ψ = 5°, matched potential) for 1 s of physical time on 1 and 2 threads, and
+// N = 20 000 (200 × 100) and N ≈ 1e5 (447 × 224) for short runs, to show the cost per
+// particle-step and the threads' speed-up at scale. Run:
 //   build/sph_collapse --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
@@ -48,6 +49,8 @@ BENCHMARK(BM_SphCollapse)
     ->ArgNames({"threads", "across", "ms"})
     ->Args({1, 51, 1000})
     ->Args({2, 51, 1000})
+    ->Args({1, 200, 0})
+    ->Args({2, 200, 0})
     ->Args({1, 447, 0})
     ->Args({2, 447, 0})
     ->Iterations(1)

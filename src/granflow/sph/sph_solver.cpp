@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
+#include "granflow/core/chunk_layout.hpp"
 #include "granflow/core/error.hpp"
 #include "granflow/sph/artificial_stress.hpp"
 #include "granflow/sph/artificial_viscosity.hpp"
@@ -20,6 +22,21 @@ constexpr double kMinDet = 0.2;  // below: no renormalisation of the velocity gr
 // h = 1.2Δx) still inverts well; only a particle without a neighbouring quadrant falls below.
 constexpr double kMinDetReference = 0.05;
 constexpr int kFields = 9;  // kinematic pass: drho, Lxx, Lxy, Lyx, Lyy, Bxx, Bxy, Byx, Byy
+// Rows per chunk of the pair loops: small enough for two or three threads to split the chunks
+// evenly at N ≈ 10³, large enough that a halo (the rows within the cut-off beyond the chunk,
+// about two layers) stays comparable to the chunk.
+constexpr std::int64_t kChunkRows = 96;
+// A row's particle work (stress update, return, pair inputs) in pairs' worth, for the split of
+// the chunks to the threads.
+constexpr double kRowCost = 6.0;
+
+// a[k] = a[perm[k]] for k < perm.size() (a may be longer: the rest is kept).
+template <class T>
+void permute(std::vector<T>& a, const std::vector<std::uint32_t>& perm, std::vector<T>& scratch) {
+  scratch.resize(perm.size());
+  for (std::size_t k = 0; k < perm.size(); ++k) scratch[k] = a[perm[k]];
+  std::copy(scratch.begin(), scratch.end(), a.begin());
+}
 }  // namespace
 
 void SphState::resize(std::size_t n) {
@@ -92,7 +109,10 @@ SphSolver::SphSolver(SphScene scene, const SphParams& params)
   has_r_.assign(nt_, 0);
   bnx_.assign(nb_, 0.0);
   bny_.assign(nb_, 0.0);
-  acc_.assign(static_cast<std::size_t>(threads_) * kFields * nt_, 0.0);
+  acc_.assign(kFields * n_, 0.0);
+  id_.resize(n_);
+  for (std::size_t i = 0; i < n_; ++i) id_[i] = static_cast<std::uint32_t>(i);
+  clamped_ = scene_.clamped;
   rate_rho_.assign(n_, 0.0);
   ax_.assign(n_, 0.0);
   ay_.assign(n_, 0.0);
@@ -162,7 +182,34 @@ void SphSolver::rebuild_pairs() {
     x_build_[k] = px_[k];
     y_build_[k] = py_[k];
   }
+  reorder();
   build_from_reference();
+}
+
+void SphSolver::reorder() {
+  // Total-Lagrangian: the pairs and the order of the initial configuration, for good.
+  if (params_.total_lagrangian) return;
+  by_id_valid_ = false;
+  order_points_.resize(n_);
+  for (std::size_t s = 0; s < n_; ++s) order_points_[id_[s]] = {{x_build_[s], y_build_[s]}};
+  // Layers half a cut-off wide: a row's later partners then lie within about 1.5 cut-offs of
+  // layers, which bounds the chunks' halos; the grid bins by id, so the order depends on the
+  // positions alone.
+  order_grid_.build(order_points_, 0.5 * cutoff_);
+  order_grid_.points_in_layer_order(order_);
+  slot_of_.resize(n_);
+  for (std::size_t s = 0; s < n_; ++s) slot_of_[id_[s]] = static_cast<std::uint32_t>(s);
+  perm_.resize(n_);
+  for (std::size_t k = 0; k < n_; ++k) perm_[k] = slot_of_[order_[k]];
+  for (auto* v : {&u_.x, &u_.y, &u_.vx, &u_.vy, &u_.rho, &u_.sxx, &u_.syy, &u_.szz, &u_.sxy,
+                  &eps_p_, &opening_, &x_build_, &y_build_, &ax_, &ay_})
+    permute(*v, perm_, scratch_d_);
+  permute(yielding_, perm_, scratch_u8_);
+  permute(clamped_, perm_, scratch_u8_);
+  permute(vel_grad_, perm_, scratch_t_);
+  permute(binv_, perm_, scratch_t_);
+  permute(def_grad_, perm_, scratch_t_);
+  id_.assign(order_.begin(), order_.end());
 }
 
 void SphSolver::build_from_reference() {
@@ -175,7 +222,8 @@ void SphSolver::build_from_reference() {
     grid_index_.push_back(static_cast<std::uint32_t>(k));
   }
   grid_.build(grid_points_, cutoff_);
-  pair_i_.clear();
+  row_start_.resize(n_ + 1);
+  row_start_[0] = 0;
   pair_j_.clear();
   const double cut2 = cutoff_ * cutoff_;
   for (std::size_t i = 0; i < n_; ++i) {
@@ -185,20 +233,58 @@ void SphSolver::build_from_reference() {
       if (j < n_ && j <= i) return;
       const double dx = p[0] - x_build_[j], dy = p[1] - y_build_[j];
       if (dx * dx + dy * dy >= cut2) return;
-      pair_i_.push_back(static_cast<std::uint32_t>(i));
       pair_j_.push_back(j);
     });
+    row_start_[i + 1] = static_cast<std::uint32_t>(pair_j_.size());
   }
   // Boundary -> material neighbours (transposed), for the ghost values.
   std::fill(bstart_.begin(), bstart_.end(), 0u);
-  for (std::size_t p = 0; p < pair_j_.size(); ++p)
-    if (pair_j_[p] >= n_) ++bstart_[pair_j_[p] - n_ + 1];
+  for (std::uint32_t j : pair_j_)
+    if (j >= n_) ++bstart_[j - n_ + 1];
   for (std::size_t b = 0; b < nb_; ++b) bstart_[b + 1] += bstart_[b];
   bitems_.resize(bstart_[nb_]);
   cursor_.assign(bstart_.begin(), bstart_.end() - 1);
-  for (std::size_t p = 0; p < pair_j_.size(); ++p)
-    if (pair_j_[p] >= n_) bitems_[cursor_[pair_j_[p] - n_]++] = pair_i_[p];
+  for (std::size_t i = 0; i < n_; ++i)
+    for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p)
+      if (pair_j_[p] >= n_) bitems_[cursor_[pair_j_[p] - n_]++] = static_cast<std::uint32_t>(i);
+  ghost_list_.clear();
+  for (std::size_t b = 0; b < nb_; ++b)
+    if (bstart_[b + 1] > bstart_[b]) ghost_list_.push_back(static_cast<std::uint32_t>(b));
+  update_chunks();
   ++rebuilds_;
+}
+
+void SphSolver::update_chunks() {
+  const auto n = static_cast<std::int64_t>(n_);
+  const std::int64_t nc = chunk_count(n, kChunkRows);
+  chunk_row_.resize(nc + 1);
+  for (std::int64_t c = 0; c <= nc; ++c) chunk_row_[c] = chunk_row(n, nc, c);
+  chunk_reach_.resize(nc);
+  chunk_cost_.resize(nc + 1);
+  chunk_cost_[0] = 0.0;
+  for (std::int64_t c = 0; c < nc; ++c) {
+    const std::int64_t lo = chunk_row_[c], hi = chunk_row_[c + 1];
+    std::int64_t reach = hi;
+    for (std::uint32_t p = row_start_[lo]; p < row_start_[hi]; ++p)
+      if (pair_j_[p] < n_) reach = std::max<std::int64_t>(reach, pair_j_[p] + 1);
+    chunk_reach_[c] = reach;
+    chunk_cost_[c + 1] = chunk_cost_[c] + static_cast<double>(row_start_[hi] - row_start_[lo]) +
+                         kRowCost * static_cast<double>(hi - lo);
+  }
+  halos_.build(chunk_row_, chunk_reach_);
+  halo_.resize(kFields * static_cast<std::size_t>(halos_.size()));
+}
+
+std::pair<int, int> SphSolver::thread_chunks(int tid, int threads) const {
+  const int nc = static_cast<int>(chunk_row_.size()) - 1;
+  const auto bound = [&](int t) {
+    if (t <= 0) return 0;
+    if (t >= threads) return nc;
+    const double target = chunk_cost_.back() * t / threads;
+    return static_cast<int>(std::lower_bound(chunk_cost_.begin(), chunk_cost_.end(), target) -
+                            chunk_cost_.begin());
+  };
+  return {std::min(bound(tid), nc), std::min(bound(tid + 1), nc)};
 }
 
 void SphSolver::maybe_rebuild(double dt) {
@@ -258,8 +344,11 @@ void SphSolver::boundary_ghosts(const SphState& u, double t) {
                           : 0.0;
   const double gx = params_.gravity[0], gy = params_.gravity[1];
   const bool visc_normal = params_.wall_viscosity_normal;
+  // Only boundary particles with listed material neighbours enter a pair.
+  const auto ng = static_cast<std::int64_t>(ghost_list_.size());
 #pragma omp for schedule(static)
-  for (std::size_t b = 0; b < nb_; ++b) {
+  for (std::int64_t q = 0; q < ng; ++q) {
+    const std::size_t b = ghost_list_[q];
     const std::size_t k = n_ + b;
     const double xb = px_[k], yb = py_[k];
     double vwx = 0.0, vwy = 0.0, awx = 0.0, awy = 0.0;
@@ -318,17 +407,12 @@ void SphSolver::prepare_boundary(std::size_t b, double rho, const GhostStress& s
   has_r_[k] = r.active();
 }
 
-void SphSolver::prepare_material(const SphState& u, bool with_stress) {
-#pragma omp for schedule(static)
-  for (std::size_t i = 0; i < n_; ++i) prepare_particle(i, u, with_stress);
-}
-
 void SphSolver::prepare_particle(std::size_t i, const SphState& u, bool with_stress) {
   const double m = mass_, eps = params_.artificial_stress;
   const bool tl = params_.total_lagrangian;
   // Total-Lagrangian: kernel sums over the initial configuration with the reference density.
-  px_[i] = tl ? scene_.position[i][0] : u.x[i];
-  py_[i] = tl ? scene_.position[i][1] : u.y[i];
+  px_[i] = tl ? scene_.position[id_[i]][0] : u.x[i];
+  py_[i] = tl ? scene_.position[id_[i]][1] : u.y[i];
   pvx_[i] = cvx_[i] = avx_[i] = u.vx[i];
   pvy_[i] = cvy_[i] = avy_[i] = u.vy[i];
   const double rho = tl ? params_.density : u.rho[i];
@@ -360,132 +444,188 @@ void SphSolver::prepare_particle(std::size_t i, const SphState& u, bool with_str
   has_r_[i] = r.active();
 }
 
-void SphSolver::kinematic_pairs(int thread, int threads) {
+void SphSolver::kinematic_chunk(int c) {
   if (params_.gradient_correction)
-    kinematic_pairs_impl<true>(thread, threads);
+    kinematic_chunk_impl<true>(c);
   else
-    kinematic_pairs_impl<false>(thread, threads);
+    kinematic_chunk_impl<false>(c);
 }
 
 template <bool kWithB>
-void SphSolver::kinematic_pairs_impl(int thread, int threads) {
-  double* acc = acc_.data() + static_cast<std::size_t>(thread) * kFields * nt_;
-  double* drho = acc;
-  double* lxx = acc + nt_;
-  double* lxy = acc + 2 * nt_;
-  double* lyx = acc + 3 * nt_;
-  double* lyy = acc + 4 * nt_;
-  double* bxx = acc + 5 * nt_;
-  double* bxy = acc + 6 * nt_;
-  double* byx = acc + 7 * nt_;
-  double* byy = acc + 8 * nt_;
-  std::fill(acc, acc + (kWithB ? kFields : 5) * nt_, 0.0);
-  const std::size_t np = pair_i_.size();
-  const std::size_t p0 = np * static_cast<std::size_t>(thread) / threads;
-  const std::size_t p1 = np * static_cast<std::size_t>(thread + 1) / threads;
+void SphSolver::kinematic_chunk_impl(int c) {
+  constexpr int nf = kWithB ? kFields : 5;
+  const std::size_t lo = chunk_begin(c), hi = chunk_begin(c + 1);
+  const auto hn = static_cast<std::size_t>(halos_.size());
+  const auto h0 = static_cast<std::size_t>(halos_.at[c]);
+  const auto hs = static_cast<std::size_t>(halos_.at[c + 1]) - h0;
+  // Field f of row j: own[f][j] for j in the chunk, halo[f][j − hi] beyond it.
+  double* own[kFields];
+  double* halo[kFields];
+  for (int f = 0; f < nf; ++f) {
+    own[f] = acc_.data() + f * n_;
+    halo[f] = halo_.data() + f * hn + h0;
+    std::fill(own[f] + lo, own[f] + hi, 0.0);
+    std::fill(halo[f], halo[f] + hs, 0.0);
+  }
   const double sup2 = kernel_.support * kernel_.support;
   const double m = mass_;
-  const std::uint32_t* pi = pair_i_.data();
   const std::uint32_t* pj = pair_j_.data();
   const double *x = px_.data(), *y = py_.data(), *vx = pvx_.data(), *vy = pvy_.data();
   const double *cx = cvx_.data(), *cy = cvy_.data();
   const double* vol = pvol_.data();
-  const auto add = [](double* xx, double* xy, double* yx, double* yy, std::uint32_t k,
-                      const VelocityGradient& t) {
-    xx[k] += t.xx;
-    xy[k] += t.xy;
-    yx[k] += t.yx;
-    yy[k] += t.yy;
-  };
-  for (std::size_t p = p0; p < p1; ++p) {
-    const std::uint32_t i = pi[p], j = pj[p];
-    const double dx = x[i] - x[j], dy = y[i] - y[j];
-    const double r2 = dx * dx + dy * dy;
-    if (r2 >= sup2) continue;
-    const double f = kernel_.gradient_factor(kernel_.at(std::sqrt(r2)));
-    const Vec2 g{{dx * f, dy * f}};  // ∇_i W_ij (PHYSICS.md §2 Kernel)
-    // Continuity, the same for i and j; a wall particle enters with the wall velocity (no
-    // spurious compression by the ghost shear).
-    const double c = continuity_term(m, {{cx[i] - cx[j], cy[i] - cy[j]}}, g);
-    drho[i] += c;
-    drho[j] += c;
-    // Velocity gradient and the renormalisation B (the same form with x for v).
-    const Vec2 v_ij{{vx[i] - vx[j], vy[i] - vy[j]}}, x_ij{{dx, dy}};
-    const Vec2 gj{{vol[j] * g[0], vol[j] * g[1]}}, gi{{vol[i] * g[0], vol[i] * g[1]}};
-    add(lxx, lxy, lyx, lyy, i, velocity_gradient_term(v_ij, gj));
-    add(lxx, lxy, lyx, lyy, j, velocity_gradient_term(v_ij, gi));
-    if constexpr (kWithB) {
-      add(bxx, bxy, byx, byy, i, velocity_gradient_term(x_ij, gj));
-      add(bxx, bxy, byx, byy, j, velocity_gradient_term(x_ij, gi));
+  for (std::size_t i = lo; i < hi; ++i) {
+    // Row i's sums in registers, from what the earlier rows of the chunk added to it.
+    double si[kFields];
+    for (int f = 0; f < nf; ++f) si[f] = own[f][i];
+    for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+      const std::uint32_t j = pj[p];
+      const double dx = x[i] - x[j], dy = y[i] - y[j];
+      const double r2 = dx * dx + dy * dy;
+      if (r2 >= sup2) continue;
+      const double f = kernel_.gradient_factor(kernel_.at(std::sqrt(r2)));
+      const Vec2 g{{dx * f, dy * f}};  // ∇_i W_ij (PHYSICS.md §2 Kernel)
+      // Continuity, the same for i and j; a wall particle enters with the wall velocity (no
+      // spurious compression by the ghost shear).
+      const double cr = continuity_term(m, {{cx[i] - cx[j], cy[i] - cy[j]}}, g);
+      // Velocity gradient and the renormalisation B (the same form with x for v).
+      const Vec2 v_ij{{vx[i] - vx[j], vy[i] - vy[j]}}, x_ij{{dx, dy}};
+      const Vec2 gj{{vol[j] * g[0], vol[j] * g[1]}};
+      const VelocityGradient li = velocity_gradient_term(v_ij, gj);
+      si[0] += cr;
+      si[1] += li.xx;
+      si[2] += li.xy;
+      si[3] += li.yx;
+      si[4] += li.yy;
+      if constexpr (kWithB) {
+        const VelocityGradient bi = velocity_gradient_term(x_ij, gj);
+        si[5] += bi.xx;
+        si[6] += bi.xy;
+        si[7] += bi.yx;
+        si[8] += bi.yy;
+      }
+      if (j >= n_) continue;  // a boundary particle's sums are not used
+      double* const* dst = own;
+      std::size_t k = j;
+      if (j >= hi) {
+        dst = halo;
+        k = j - hi;
+      }
+      const Vec2 gi{{vol[i] * g[0], vol[i] * g[1]}};
+      const VelocityGradient lj = velocity_gradient_term(v_ij, gi);
+      dst[0][k] += cr;
+      dst[1][k] += lj.xx;
+      dst[2][k] += lj.xy;
+      dst[3][k] += lj.yx;
+      dst[4][k] += lj.yy;
+      if constexpr (kWithB) {
+        const VelocityGradient bj = velocity_gradient_term(x_ij, gi);
+        dst[5][k] += bj.xx;
+        dst[6][k] += bj.xy;
+        dst[7][k] += bj.yx;
+        dst[8][k] += bj.yy;
+      }
     }
+    for (int f = 0; f < nf; ++f) own[f][i] = si[f];
   }
 }
 
-void SphSolver::momentum_pairs(int thread, int threads) {
-  double* acc = acc_.data() + static_cast<std::size_t>(thread) * kFields * nt_;
-  double* ax = acc;
-  double* ay = acc + nt_;
-  std::fill(acc, acc + 2 * nt_, 0.0);
-  const std::size_t np = pair_i_.size();
-  const std::size_t p0 = np * static_cast<std::size_t>(thread) / threads;
-  const std::size_t p1 = np * static_cast<std::size_t>(thread + 1) / threads;
+void SphSolver::momentum_chunk(int c) {
+  const std::size_t lo = chunk_begin(c), hi = chunk_begin(c + 1);
+  const auto hn = static_cast<std::size_t>(halos_.size());
+  const auto h0 = static_cast<std::size_t>(halos_.at[c]);
+  const auto hs = static_cast<std::size_t>(halos_.at[c + 1]) - h0;
+  double* own_x = acc_.data();
+  double* own_y = acc_.data() + n_;
+  double* halo_x = halo_.data() + h0;
+  double* halo_y = halo_.data() + hn + h0;
+  std::fill(own_x + lo, own_x + hi, 0.0);
+  std::fill(own_y + lo, own_y + hi, 0.0);
+  std::fill(halo_x, halo_x + hs, 0.0);
+  std::fill(halo_y, halo_y + hs, 0.0);
   const double sup2 = kernel_.support * kernel_.support;
   const double nexp = params_.artificial_stress_exponent, inv_wdp = 1.0 / w_dp_;
   const double m = mass_;
-  const std::uint32_t* pi = pair_i_.data();
   const std::uint32_t* pj = pair_j_.data();
   const double *x = px_.data(), *y = py_.data(), *vx = avx_.data(), *vy = avy_.data();
   const double* rho = prho_.data();
   const double *mxx = mxx_.data(), *mxy = mxy_.data(), *myx = myx_.data(), *myy = myy_.data();
   const std::uint8_t* hr = has_r_.data();
-  for (std::size_t p = p0; p < p1; ++p) {
-    const std::uint32_t i = pi[p], j = pj[p];
-    const double dx = x[i] - x[j], dy = y[i] - y[j];
-    const double r2 = dx * dx + dy * dy;
-    if (r2 >= sup2) continue;
-    const WendlandC2<2>::Point kp = kernel_.at(std::sqrt(r2));
-    const double f = kernel_.gradient_factor(kp);
-    const Vec2 g{{dx * f, dy * f}};
-    const double vr = (vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy;
-    const double visc = monaghan_viscosity(viscosity_, vr, r2, rho[i], rho[j]);
-    // Momentum (PHYSICS.md §2) with each particle's M = (σ/ρ²) B⁻ᵀ (the renormalised
-    // gradient), and the artificial stress where either particle carries one.
-    Vec2 fp =
-        stress_term({mxx[i], mxy[i], myx[i], myy[i]}, {mxx[j], mxy[j], myx[j], myy[j]}, visc, g);
-    if (hr[i] | hr[j]) {
-      const double fn = artificial_stress_factor(kernel_.value(kp), inv_wdp, nexp);
-      fp += artificial_stress_term(fn, {rxx_[i], ryy_[i], rxy_[i]}, {rxx_[j], ryy_[j], rxy_[j]}, g);
+  for (std::size_t i = lo; i < hi; ++i) {
+    double ax = own_x[i], ay = own_y[i];
+    const VelocityGradient mi{mxx[i], mxy[i], myx[i], myy[i]};
+    for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+      const std::uint32_t j = pj[p];
+      const double dx = x[i] - x[j], dy = y[i] - y[j];
+      const double r2 = dx * dx + dy * dy;
+      if (r2 >= sup2) continue;
+      const WendlandC2<2>::Point kp = kernel_.at(std::sqrt(r2));
+      const double f = kernel_.gradient_factor(kp);
+      const Vec2 g{{dx * f, dy * f}};
+      const double vr = (vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy;
+      const double visc = monaghan_viscosity(viscosity_, vr, r2, rho[i], rho[j]);
+      // Momentum (PHYSICS.md §2) with each particle's M = (σ/ρ²) B⁻ᵀ (the renormalised
+      // gradient), and the artificial stress where either particle carries one.
+      Vec2 fp = stress_term(mi, {mxx[j], mxy[j], myx[j], myy[j]}, visc, g);
+      if (hr[i] | hr[j]) {
+        const double fn = artificial_stress_factor(kernel_.value(kp), inv_wdp, nexp);
+        fp +=
+            artificial_stress_term(fn, {rxx_[i], ryy_[i], rxy_[i]}, {rxx_[j], ryy_[j], rxy_[j]}, g);
+      }
+      ax += m * fp[0];
+      ay += m * fp[1];
+      if (j >= n_) continue;  // a boundary particle's acceleration is not used
+      if (j < hi) {
+        own_x[j] -= m * fp[0];
+        own_y[j] -= m * fp[1];
+      } else {
+        halo_x[j - hi] -= m * fp[0];
+        halo_y[j - hi] -= m * fp[1];
+      }
     }
-    ax[i] += m * fp[0];
-    ay[i] += m * fp[1];
-    ax[j] -= m * fp[0];
-    ay[j] -= m * fp[1];
+    own_x[i] = ax;
+    own_y[i] = ay;
+  }
+}
+
+void SphSolver::add_halos(int c, int fields) {
+  const std::int64_t lo = chunk_row_[c], hi = chunk_row_[c + 1];
+  const auto hn = static_cast<std::size_t>(halos_.size());
+  for (int u = halos_.first_source[c]; u < c; ++u) {
+    const std::int64_t base = chunk_row_[u + 1] - halos_.at[u];  // row of halo entry 0
+    const std::int64_t end = std::min(hi, halos_.end[u]);
+    for (int f = 0; f < fields; ++f) {
+      double* own = acc_.data() + f * n_;
+      const double* halo = halo_.data() + f * hn;
+      for (std::int64_t i = lo; i < end; ++i) own[i] += halo[i - base];
+    }
   }
 }
 
 void SphSolver::kinematics(const SphState& u, double t) {
   update_boundary_positions(t);
+  const int nf = params_.gradient_correction ? kFields : 5;
 #pragma omp parallel num_threads(threads_) if (threads_ > 1)
   {
-    const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
-    prepare_material(u, false);
-    boundary_ghosts(u, t);
-    kinematic_pairs(tid, nth);
+    int c0, c1;
+    std::tie(c0, c1) = thread_chunks(omp_get_thread_num(), omp_get_num_threads());
+    for (std::size_t i = chunk_begin(c0); i < chunk_begin(c1); ++i) prepare_particle(i, u, false);
 #pragma omp barrier
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n_; ++i) reduce_kinematics(i, nth);
+    boundary_ghosts(u, t);
+    for (int c = c0; c < c1; ++c) kinematic_chunk(c);
+#pragma omp barrier
+    for (int c = c0; c < c1; ++c) {
+      add_halos(c, nf);
+      for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) reduce_kinematics(i);
+    }
   }
 }
 
-void SphSolver::reduce_kinematics(std::size_t i, int nth) {
+void SphSolver::reduce_kinematics(std::size_t i) {
   const bool correct = params_.gradient_correction;
   const double min_det = params_.total_lagrangian ? kMinDetReference : kMinDet;
   double s[kFields] = {};
   const int nf = correct ? kFields : 5;
-  for (int th = 0; th < nth; ++th) {
-    const double* acc = acc_.data() + static_cast<std::size_t>(th) * kFields * nt_;
-    for (int f = 0; f < nf; ++f) s[f] += acc[f * nt_ + i];
-  }
+  for (int f = 0; f < nf; ++f) s[f] = acc_[f * n_ + i];
   rate_rho_[i] = s[0];
   VelocityGradient l{s[1], s[2], s[3], s[4]};
   VelocityGradient c{1.0, 0.0, 0.0, 1.0};
@@ -508,43 +648,46 @@ void SphSolver::accelerations(const SphState& u, double t) {
   update_boundary_positions(t);
 #pragma omp parallel num_threads(threads_) if (threads_ > 1)
   {
-    const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
-    prepare_material(u, true);
-    boundary_ghosts(u, t);
-    momentum_pairs(tid, nth);
+    int c0, c1;
+    std::tie(c0, c1) = thread_chunks(omp_get_thread_num(), omp_get_num_threads());
+    for (std::size_t i = chunk_begin(c0); i < chunk_begin(c1); ++i) prepare_particle(i, u, true);
 #pragma omp barrier
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n_; ++i) reduce_accelerations(i, nth);
+    boundary_ghosts(u, t);
+    for (int c = c0; c < c1; ++c) momentum_chunk(c);
+#pragma omp barrier
+    for (int c = c0; c < c1; ++c) {
+      add_halos(c, 2);
+      for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) reduce_accelerations(i);
+    }
   }
 }
 
-void SphSolver::reduce_accelerations(std::size_t i, int nth) {
-  double sx = params_.gravity[0], sy = params_.gravity[1];
-  for (int th = 0; th < nth; ++th) {
-    const double* acc = acc_.data() + static_cast<std::size_t>(th) * kFields * nt_;
-    sx += acc[i];
-    sy += acc[nt_ + i];
-  }
-  ax_[i] = sx;
-  ay_[i] = sy;
+void SphSolver::reduce_accelerations(std::size_t i) {
+  ax_[i] = params_.gravity[0] + acc_[i];
+  ay_[i] = params_.gravity[1] + acc_[n_ + i];
 }
 
 void SphSolver::step() {
   const double dt = next_time_step(), half = 0.5 * dt;
+  by_id_valid_ = false;
   update_boundary_positions(time_);
   maybe_rebuild(dt);
   update_boundary_positions(time_ + half);
-  const std::uint8_t* clamped = scene_.clamped.data();
+  const std::uint8_t* clamped = clamped_.data();
+  const int nf = params_.gradient_correction ? kFields : 5;
+  bool rebuilt = false;
   // Kick–drift–kick leapfrog (PHYSICS.md §2 Time integration; docs/sph.md): predictor
   // v^{n+½} = vⁿ + Δt/2 aⁿ, x^{n+½} = xⁿ + Δt/2 v^{n+½}; ρ and σ advanced over Δt with the
   // velocity gradient of (x^{n+½}, v^{n+½}); corrector v^{n+1} = v^{n+½} + Δt/2 a^{n+1}.
-  // One parallel region per step; each particle loop also does the per-particle work of the
+  // One parallel region per step; each thread runs the particle loops on the rows of its
+  // chunks of the pair loops, and each particle loop also does the per-particle work of the
   // next phase, so that the step has one barrier per dependency (docs/sph.md Threads).
 #pragma omp parallel num_threads(threads_) if (threads_ > 1)
   {
     const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n_; ++i) {
+    int c0, c1;
+    std::tie(c0, c1) = thread_chunks(tid, nth);
+    for (std::size_t i = chunk_begin(c0); i < chunk_begin(c1); ++i) {
       if (clamped[i]) {
         mid_.vx[i] = mid_.vy[i] = 0.0;
       } else {
@@ -561,15 +704,19 @@ void SphSolver::step() {
       mid_.sxy[i] = u_.sxy[i];
       prepare_particle(i, mid_, false);
     }
-    boundary_ghosts(mid_, time_ + half);
-    kinematic_pairs(tid, nth);
 #pragma omp barrier
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n_; ++i) {
-      reduce_kinematics(i, nth);
-      advance_particle(i, dt);
-      prepare_particle(i, u_, true);
+    boundary_ghosts(mid_, time_ + half);
+    for (int c = c0; c < c1; ++c) kinematic_chunk(c);
+#pragma omp barrier
+    for (int c = c0; c < c1; ++c) {
+      add_halos(c, nf);
+      for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+        reduce_kinematics(i);
+        advance_particle(i, dt);
+        prepare_particle(i, u_, true);
+      }
     }
+#pragma omp barrier
 #pragma omp single
     {
       time_ += dt;
@@ -580,18 +727,26 @@ void SphSolver::step() {
         filter_density();
       if (gate_present_ && time_ >= params_.gate_removal_time) {
         gate_present_ = false;
-        rebuild_pairs();
+        rebuild_pairs();  // reorders: the pair inputs are prepared again below
+        rebuilt = true;
       }
     }
-    boundary_ghosts(u_, time_);
-    momentum_pairs(tid, nth);
+    if (rebuilt) {
+      std::tie(c0, c1) = thread_chunks(tid, nth);
+      for (std::size_t i = chunk_begin(c0); i < chunk_begin(c1); ++i) prepare_particle(i, u_, true);
 #pragma omp barrier
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n_; ++i) {
-      reduce_accelerations(i, nth);
-      if (clamped[i]) continue;
-      u_.vx[i] += half * ax_[i];
-      u_.vy[i] += half * ay_[i];
+    }
+    boundary_ghosts(u_, time_);
+    for (int c = c0; c < c1; ++c) momentum_chunk(c);
+#pragma omp barrier
+    for (int c = c0; c < c1; ++c) {
+      add_halos(c, 2);
+      for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+        reduce_accelerations(i);
+        if (clamped[i]) continue;
+        u_.vx[i] += half * ax_[i];
+        u_.vy[i] += half * ay_[i];
+      }
     }
   }
 }
@@ -609,17 +764,18 @@ void SphSolver::filter_density() {
     filter_num_[i] = w0;  // m cancels: equal masses
     filter_den_[i] = w0 / u_.rho[i];
   }
-  for (std::size_t p = 0; p < pair_i_.size(); ++p) {
-    const std::uint32_t i = pair_i_[p], j = pair_j_[p];
-    if (j >= n_) continue;
-    const double dx = u_.x[i] - u_.x[j], dy = u_.y[i] - u_.y[j];
-    const double w = kernel_.value(std::sqrt(dx * dx + dy * dy));
-    if (w == 0.0) continue;
-    filter_num_[i] += w;
-    filter_num_[j] += w;
-    filter_den_[i] += w / u_.rho[j];
-    filter_den_[j] += w / u_.rho[i];
-  }
+  for (std::size_t i = 0; i < n_; ++i)
+    for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+      const std::uint32_t j = pair_j_[p];
+      if (j >= n_) continue;
+      const double dx = u_.x[i] - u_.x[j], dy = u_.y[i] - u_.y[j];
+      const double w = kernel_.value(std::sqrt(dx * dx + dy * dy));
+      if (w == 0.0) continue;
+      filter_num_[i] += w;
+      filter_num_[j] += w;
+      filter_den_[i] += w / u_.rho[j];
+      filter_den_[j] += w / u_.rho[i];
+    }
   for (std::size_t i = 0; i < n_; ++i) u_.rho[i] = filter_num_[i] / filter_den_[i];
 }
 
@@ -716,8 +872,8 @@ Vec2 SphSolver::total_momentum() const {
 
 std::optional<std::string> SphSolver::health_problem() const {
   const auto where = [&](std::size_t i) {
-    return fmt::format("step {}, t = {:.6g} s, particle {} at ({:.6g}, {:.6g})", step_, time_, i,
-                       u_.x[i], u_.y[i]);
+    return fmt::format("step {}, t = {:.6g} s, particle {} at ({:.6g}, {:.6g})", step_, time_,
+                       id_[i], u_.x[i], u_.y[i]);
   };
   for (std::size_t i = 0; i < n_; ++i) {
     const double vals[] = {u_.x[i],   u_.y[i],   u_.vx[i],  u_.vy[i], u_.rho[i],
@@ -752,15 +908,53 @@ void SphSolver::save_state(BinaryWriter& out) const {
   out.put(step_);
   out.put(last_dt_);
   out.put<std::uint8_t>(gate_present_);
+  // By particle id: the solver's order follows from the reference positions (reorder).
   for (const auto* v : {&u_.x, &u_.y, &u_.vx, &u_.vy, &u_.rho, &u_.sxx, &u_.syy, &u_.szz, &u_.sxy,
                         &eps_p_, &opening_, &x_build_, &y_build_})
-    out.put(*v);
-  out.put(yielding_);
-  out.put(binv_);
-  out.put(def_grad_);
-  out.put(ax_);
-  out.put(ay_);
+    out.put(in_id_order(*v));
+  out.put(in_id_order(yielding_));
+  out.put(in_id_order(binv_));
+  out.put(in_id_order(def_grad_));
+  out.put(in_id_order(ax_));
+  out.put(in_id_order(ay_));
   out.put(rebuilds_);
+}
+
+template <class T>
+std::vector<T> SphSolver::in_id_order(const std::vector<T>& v) const {
+  std::vector<T> out(v);  // a longer array (x_build_: boundary after material) keeps its tail
+  for (std::size_t s = 0; s < n_; ++s) out[id_[s]] = v[s];
+  return out;
+}
+
+const SphSolver::ByIdView& SphSolver::by_id() const {
+  if (by_id_valid_) return by_id_;
+  ByIdView& b = by_id_;
+  b.u.resize(n_);
+  b.eps_p.resize(n_);
+  b.opening.resize(n_);
+  b.yielding.resize(n_);
+  b.vel_grad.resize(n_);
+  b.def_grad.resize(n_);
+  for (std::size_t s = 0; s < n_; ++s) {
+    const std::size_t k = id_[s];
+    b.u.x[k] = u_.x[s];
+    b.u.y[k] = u_.y[s];
+    b.u.vx[k] = u_.vx[s];
+    b.u.vy[k] = u_.vy[s];
+    b.u.rho[k] = u_.rho[s];
+    b.u.sxx[k] = u_.sxx[s];
+    b.u.syy[k] = u_.syy[s];
+    b.u.szz[k] = u_.szz[s];
+    b.u.sxy[k] = u_.sxy[s];
+    b.eps_p[k] = eps_p_[s];
+    b.opening[k] = opening_[s];
+    b.yielding[k] = yielding_[s];
+    b.vel_grad[k] = vel_grad_[s];
+    b.def_grad[k] = def_grad_[s];
+  }
+  by_id_valid_ = true;
+  return b;
 }
 
 void SphSolver::load_state(BinaryReader& in) {
@@ -791,9 +985,14 @@ void SphSolver::load_state(BinaryReader& in) {
   in.get(ay_);
   if (ax_.size() != n_ || ay_.size() != n_) throw RunError("SPH checkpoint is damaged: a");
   in.get(rebuilds_);
-  // Rebuild the pair list from the saved reference positions: identical list, identical sums.
+  // The arrays are by id; the order and the pair list follow from the saved reference
+  // positions as in the run that wrote them: identical order, list and sums.
+  for (std::size_t i = 0; i < n_; ++i) id_[i] = static_cast<std::uint32_t>(i);
+  clamped_ = scene_.clamped;
+  by_id_valid_ = false;
   update_boundary_positions(time_);
   const std::int64_t rebuilds = rebuilds_;
+  reorder();
   build_from_reference();
   rebuilds_ = rebuilds;
 }

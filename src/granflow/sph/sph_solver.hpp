@@ -1,13 +1,17 @@
 #pragma once
 // The 2D plane-strain elasto-plastic SPH solver (Bui et al. 2008; PHYSICS.md §2): structure of
 // arrays, a half pair list with a skin rebuilt from a CellGrid, and kick–drift–kick leapfrog
-// (predictor–corrector) time stepping on x, v, ρ, σ.
+// (predictor–corrector) time stepping on x, v, ρ, σ. The particles are stored in layers across
+// the longest axis, reordered at each list rebuild; the pair loops run by chunks of rows with
+// halos (core/chunk_halos.hpp), summed in chunk order: the same bits on any number of threads.
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "granflow/core/binary_io.hpp"
+#include "granflow/core/chunk_halos.hpp"
 #include "granflow/core/vec.hpp"
 #include "granflow/neighbor/cell_grid.hpp"
 #include "granflow/sph/artificial_viscosity.hpp"
@@ -53,15 +57,17 @@ class SphSolver {
   double drum_angle(double t) const;
   double drum_rate(double t) const;
 
-  const SphState& state() const { return u_; }
-  const std::vector<double>& plastic_strain() const { return eps_p_; }
+  // Per-particle values by particle id (the scene's order), whatever the solver's own order;
+  // gathered on the first call after a step (not while another thread steps the solver).
+  const SphState& state() const { return by_id().u; }
+  const std::vector<double>& plastic_strain() const { return by_id().eps_p; }
   /// Open crack volumetric strain of each particle (0 unless it cracked and has not closed).
-  const std::vector<double>& opening() const { return opening_; }
-  const std::vector<std::uint8_t>& yielding() const { return yielding_; }
+  const std::vector<double>& opening() const { return by_id().opening; }
+  const std::vector<std::uint8_t>& yielding() const { return by_id().yielding; }
   /// The velocity gradient of the last step (at x^{n+½}, v^{n+½}).
-  const std::vector<VelocityGradient>& velocity_gradient() const { return vel_grad_; }
+  const std::vector<VelocityGradient>& velocity_gradient() const { return by_id().vel_grad; }
   /// Deformation gradient of each particle (total-Lagrangian formulation; identity otherwise).
-  const std::vector<VelocityGradient>& deformation_gradient() const { return def_grad_; }
+  const std::vector<VelocityGradient>& deformation_gradient() const { return by_id().def_grad; }
   /// Current boundary particle positions (rotated for the drum) and whether each is active.
   Vec2 boundary_position(std::size_t b) const;
   bool boundary_active(std::size_t b) const;
@@ -71,7 +77,7 @@ class SphSolver {
   double max_density_deviation() const;  // max |ρ/ρ0 − 1|
   double yielding_fraction() const;
   Vec2 total_momentum() const;
-  std::size_t pair_count() const { return pair_i_.size(); }
+  std::size_t pair_count() const { return pair_j_.size(); }
   std::int64_t rebuild_count() const { return rebuilds_; }
 
   std::optional<std::string> health_problem() const;
@@ -80,17 +86,35 @@ class SphSolver {
   void load_state(BinaryReader& in);
 
  private:
-  void rebuild_pairs();         // takes the current positions as the reference, then builds
-  void build_from_reference();  // builds the pair list from x_build_, y_build_
+  struct ByIdView {
+    SphState u;
+    std::vector<double> eps_p, opening;
+    std::vector<std::uint8_t> yielding;
+    std::vector<VelocityGradient> vel_grad, def_grad;
+  };
+  const ByIdView& by_id() const;
+  /// Slot values in id order.
+  template <class T>
+  std::vector<T> in_id_order(const std::vector<T>& v) const;
+
+  void rebuild_pairs();  // takes the current positions as the reference, reorders, builds
+  /// Stores the particles in layers across the longest axis of their reference positions, by
+  /// id within a cell: a function of the reference positions only, so that a restart finds the
+  /// order of the run it continues.
+  void reorder();
+  void build_from_reference();  // builds the pair list and its chunks from x_build_, y_build_
+  void update_chunks();
   void maybe_rebuild(double dt);
-  void prepare_material(const SphState& u, bool with_stress);  // inside a parallel region
+  /// The chunks [first, last) of thread `tid` of `threads`: contiguous, about equal in cost.
+  std::pair<int, int> thread_chunks(int tid, int threads) const;
+  std::size_t chunk_begin(int c) const { return static_cast<std::size_t>(chunk_row_[c]); }
   /// The pair-loop inputs of material particle i (positions, velocities, ρ, and with_stress:
   /// M = (σ/ρ²) B⁻ᵀ and the artificial stress).
   void prepare_particle(std::size_t i, const SphState& u, bool with_stress);
-  /// Sums the threads' kinematic accumulators of particle i into ρ̇, L and B⁻¹.
-  void reduce_kinematics(std::size_t i, int threads);
-  /// Sums the threads' momentum accumulators of particle i into a (with gravity).
-  void reduce_accelerations(std::size_t i, int threads);
+  /// The kinematic sums of particle i (halos added) into ρ̇, L and B⁻¹.
+  void reduce_kinematics(std::size_t i);
+  /// The momentum sums of particle i (halos added) into a (with gravity).
+  void reduce_accelerations(std::size_t i);
   /// x, v, ρ (or F) and σ of particle i over Δt from the midpoint kinematics, then the return.
   void advance_particle(std::size_t i, double dt);
   /// Kernel-weighted sums over the material neighbours of a boundary particle: Σ W and the
@@ -103,16 +127,20 @@ class SphSolver {
   GhostSums ghost_sums(std::size_t b, const SphState& u) const;
   /// The boundary particles' values from the material at state u (Shepard averages, the
   /// body-force extrapolation, the wall rule); inside a parallel region.
-  void boundary_ghosts(const SphState& u, double t);
+  void boundary_ghosts(const SphState& u, double t);  // the listed ones
   /// The pair-loop inputs of boundary particle b: density, ghost stress, ghost velocity (in the
   /// velocity gradient), wall velocity (continuity, viscosity) and the material's slip along the
   /// wall (viscosity on the normal approach only).
   void prepare_boundary(std::size_t b, double rho, const GhostStress& sigma, const Vec2& v,
                         const Vec2& v_wall, double slip);
-  void kinematic_pairs(int thread, int threads);
+  /// The pairs of chunk c's rows: the rates on its rows, its reactions on later ones in its halo.
+  void kinematic_chunk(int c);
   template <bool kWithB>
-  void kinematic_pairs_impl(int thread, int threads);
-  void momentum_pairs(int thread, int threads);
+  void kinematic_chunk_impl(int c);
+  void momentum_chunk(int c);
+  /// Adds to chunk c's rows the halos of the earlier chunks that reach them, in chunk order
+  /// (the first `fields` accumulators).
+  void add_halos(int c, int fields);
   /// Continuity rate, velocity gradient and B⁻¹ at state u (positions, velocities).
   void kinematics(const SphState& u, double t);
   /// Accelerations a = momentum equation + g at state u (positions, velocities, ρ, σ).
@@ -142,15 +170,35 @@ class SphSolver {
   std::vector<std::uint8_t> yielding_;
   std::vector<double> x_build_, y_build_;  // positions at the last pair-list build (material
                                            // then boundary)
+  std::vector<std::uint32_t> id_;          // slot → particle id (the scene's index)
+  std::vector<std::uint8_t> clamped_;      // by slot
   std::int64_t rebuilds_ = 0;
 
-  // Pair list (half list: material–material with i < j, and material–boundary).
+  // Pair list (half list: material–material with i < j, and material–boundary) by rows:
+  // row i's partners are pair_j_[row_start_[i] … row_start_[i + 1]).
   CellGrid<2> grid_;
   std::vector<Vec2> grid_points_;
   std::vector<std::uint32_t> grid_index_;  // grid point -> combined index
-  std::vector<std::uint32_t> pair_i_, pair_j_;
+  std::vector<std::uint32_t> row_start_, pair_j_;
   std::vector<std::uint32_t> bstart_, bitems_;  // boundary -> material neighbours (CSR)
   std::vector<std::uint32_t> cursor_;
+  std::vector<std::uint32_t> ghost_list_;  // boundary particles with material neighbours
+  // Chunks of rows (a function of the list, not of the threads): chunk c is rows
+  // [chunk_row_[c], chunk_row_[c + 1]); its reactions on later rows go to its halo. A thread
+  // takes a contiguous run of chunks (thread_chunks, by chunk_cost_, the running cost) and the
+  // same rows in the particle loops.
+  std::vector<std::int64_t> chunk_row_, chunk_reach_;
+  std::vector<double> chunk_cost_;
+  ChunkHalos halos_;
+  // Reordering.
+  CellGrid<2> order_grid_;
+  std::vector<Vec2> order_points_;
+  std::vector<std::uint32_t> order_, perm_, slot_of_;
+  std::vector<double> scratch_d_;
+  std::vector<std::uint8_t> scratch_u8_;
+  std::vector<VelocityGradient> scratch_t_;
+  mutable ByIdView by_id_;
+  mutable bool by_id_valid_ = false;
 
   // Combined per-particle inputs of the pair loop (material 0..n−1, boundary n..nt−1).
   // m = (σ/ρ²) B⁻ᵀ (4 components), r = artificial stress.
@@ -160,8 +208,9 @@ class SphSolver {
       myy_, rxx_, ryy_, rxy_;
   std::vector<std::uint8_t> has_r_;
   std::vector<double> bnx_, bny_;  // current boundary normals
-  // Accumulators per thread: 9 fields × nt (kinematic pass: drho, L, B; momentum: ax, ay).
-  std::vector<double> acc_;
+  // Accumulators of the pair loops, 9 fields × n (kinematic pass: drho, L, B; momentum: ax,
+  // ay), and of the halos, 9 fields × halos_.size().
+  std::vector<double> acc_, halo_;
   // Rates of the material.
   std::vector<double> rate_rho_;
   std::vector<double> filter_num_, filter_den_;  // Shepard filter sums
