@@ -4,8 +4,10 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <thread>
 #include <tuple>
 
 #include "granflow/core/chunk_layout.hpp"
@@ -273,6 +275,33 @@ void SphSolver::update_chunks() {
   }
   halos_.build(chunk_row_, chunk_reach_);
   halo_.resize(kFields * static_cast<std::size_t>(halos_.size()));
+  chunk_done_.assign(nc, 0);
+}
+
+void SphSolver::mark_done(int c, std::uint64_t pass) {
+  std::atomic_ref<std::uint64_t>(chunk_done_[c]).store(pass, std::memory_order_release);
+}
+
+template <class Finish>
+void SphSolver::finish_chunks(int c0, int c1, std::uint64_t pass, Finish&& finish) {
+  // Chunk c's rows are read (as partners) and added to (halos) by chunks first_source[c] … c
+  // only. Those of this thread are done; so first the chunks reached by no other thread's,
+  // then the others, each once the other threads' chunks that reach it are done.
+  for (int c = c0; c < c1; ++c)
+    if (halos_.first_source[c] >= c0) finish(c);
+  for (int c = c0; c < c1; ++c) {
+    if (halos_.first_source[c] >= c0) continue;
+    for (int u = halos_.first_source[c]; u < c0; ++u)
+      for (int spin = 1;
+           std::atomic_ref<std::uint64_t>(chunk_done_[u]).load(std::memory_order_acquire) != pass;
+           ++spin) {
+        if (spin % 1024 == 0) std::this_thread::yield();  // the other thread may be descheduled
+#if defined(__x86_64__)
+        __builtin_ia32_pause();
+#endif
+      }
+    finish(c);
+  }
 }
 
 std::pair<int, int> SphSolver::thread_chunks(int tid, int threads) const {
@@ -676,12 +705,14 @@ void SphSolver::step() {
   const std::uint8_t* clamped = clamped_.data();
   const int nf = params_.gradient_correction ? kFields : 5;
   bool rebuilt = false;
+  const std::uint64_t kinematic_pass = ++pass_, momentum_pass = ++pass_;
   // Kick–drift–kick leapfrog (PHYSICS.md §2 Time integration; docs/sph.md): predictor
   // v^{n+½} = vⁿ + Δt/2 aⁿ, x^{n+½} = xⁿ + Δt/2 v^{n+½}; ρ and σ advanced over Δt with the
   // velocity gradient of (x^{n+½}, v^{n+½}); corrector v^{n+1} = v^{n+½} + Δt/2 a^{n+1}.
   // One parallel region per step; each thread runs the particle loops on the rows of its
   // chunks of the pair loops, and each particle loop also does the per-particle work of the
-  // next phase, so that the step has one barrier per dependency (docs/sph.md Threads).
+  // next phase; a thread finishes (reduction, particle work) each of its chunks as soon as the
+  // chunks that reach its rows are done, instead of waiting at a barrier (docs/sph.md Threads).
 #pragma omp parallel num_threads(threads_) if (threads_ > 1)
   {
     const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
@@ -706,16 +737,19 @@ void SphSolver::step() {
     }
 #pragma omp barrier
     boundary_ghosts(mid_, time_ + half);
-    for (int c = c0; c < c1; ++c) kinematic_chunk(c);
-#pragma omp barrier
-    for (int c = c0; c < c1; ++c) {
+    // The last chunks first: they are the ones the next thread's rows wait for.
+    for (int c = c1 - 1; c >= c0; --c) {
+      kinematic_chunk(c);
+      mark_done(c, kinematic_pass);
+    }
+    finish_chunks(c0, c1, kinematic_pass, [&](int c) {
       add_halos(c, nf);
       for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
         reduce_kinematics(i);
         advance_particle(i, dt);
         prepare_particle(i, u_, true);
       }
-    }
+    });
 #pragma omp barrier
 #pragma omp single
     {
@@ -737,9 +771,11 @@ void SphSolver::step() {
 #pragma omp barrier
     }
     boundary_ghosts(u_, time_);
-    for (int c = c0; c < c1; ++c) momentum_chunk(c);
-#pragma omp barrier
-    for (int c = c0; c < c1; ++c) {
+    for (int c = c1 - 1; c >= c0; --c) {
+      momentum_chunk(c);
+      mark_done(c, momentum_pass);
+    }
+    finish_chunks(c0, c1, momentum_pass, [&](int c) {
       add_halos(c, 2);
       for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
         reduce_accelerations(i);
@@ -747,7 +783,7 @@ void SphSolver::step() {
         u_.vx[i] += half * ax_[i];
         u_.vy[i] += half * ay_[i];
       }
-    }
+    });
   }
 }
 

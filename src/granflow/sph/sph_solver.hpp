@@ -141,6 +141,12 @@ class SphSolver {
   /// Adds to chunk c's rows the halos of the earlier chunks that reach them, in chunk order
   /// (the first `fields` accumulators).
   void add_halos(int c, int fields);
+  /// Chunk c of pass `pass` is computed (its rows' own sums and its halo written).
+  void mark_done(int c, std::uint64_t pass);
+  /// Calls finish(c) for this thread's chunks [c0, c1) of pass `pass`, each once every chunk
+  /// that reaches its rows is done.
+  template <class Finish>
+  void finish_chunks(int c0, int c1, std::uint64_t pass, Finish&& finish);
   /// Continuity rate, velocity gradient and B⁻¹ at state u (positions, velocities).
   void kinematics(const SphState& u, double t);
   /// Accelerations a = momentum equation + g at state u (positions, velocities, ρ, σ).
@@ -190,6 +196,8 @@ class SphSolver {
   std::vector<std::int64_t> chunk_row_, chunk_reach_;
   std::vector<double> chunk_cost_;
   ChunkHalos halos_;
+  std::vector<std::uint64_t> chunk_done_;  // the last pass each chunk finished
+  std::uint64_t pass_ = 0;                 // pair passes started
   // Reordering.
   CellGrid<2> order_grid_;
   std::vector<Vec2> order_points_;
