@@ -496,7 +496,9 @@ void SphSolver::kinematic_chunk_impl(int c) {
     std::fill(own[f] + lo, own[f] + hi, 0.0);
     std::fill(halo[f], halo[f] + hs, 0.0);
   }
-  const double sup2 = kernel_.support * kernel_.support;
+  // Local copies: the stores to the accumulators cannot change them, so they stay in registers.
+  const WendlandC2<2> kernel = kernel_;
+  const double sup2 = kernel.support * kernel.support;
   const double m = mass_;
   const std::uint32_t* pj = pair_j_.data();
   const double *x = px_.data(), *y = py_.data(), *vx = pvx_.data(), *vy = pvy_.data();
@@ -511,7 +513,7 @@ void SphSolver::kinematic_chunk_impl(int c) {
       const double dx = x[i] - x[j], dy = y[i] - y[j];
       const double r2 = dx * dx + dy * dy;
       if (r2 >= sup2) continue;
-      const double f = kernel_.gradient_factor(kernel_.at(std::sqrt(r2)));
+      const double f = kernel.gradient_factor(kernel.at(std::sqrt(r2)));
       const Vec2 g{{dx * f, dy * f}};  // ∇_i W_ij (PHYSICS.md §2 Kernel)
       // Continuity, the same for i and j; a wall particle enters with the wall velocity (no
       // spurious compression by the ghost shear).
@@ -571,7 +573,10 @@ void SphSolver::momentum_chunk(int c) {
   std::fill(own_y + lo, own_y + hi, 0.0);
   std::fill(halo_x, halo_x + hs, 0.0);
   std::fill(halo_y, halo_y + hs, 0.0);
-  const double sup2 = kernel_.support * kernel_.support;
+  // Local copies: the stores to the accumulators cannot change them, so they stay in registers.
+  const WendlandC2<2> kernel = kernel_;
+  const MonaghanViscosity viscosity = viscosity_;
+  const double sup2 = kernel.support * kernel.support;
   const double nexp = params_.artificial_stress_exponent, inv_wdp = 1.0 / w_dp_;
   const double m = mass_;
   const std::uint32_t* pj = pair_j_.data();
@@ -581,22 +586,22 @@ void SphSolver::momentum_chunk(int c) {
   const std::uint8_t* hr = has_r_.data();
   for (std::size_t i = lo; i < hi; ++i) {
     double ax = own_x[i], ay = own_y[i];
-    const VelocityGradient mi{mxx[i], mxy[i], myx[i], myy[i]};
     for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
       const std::uint32_t j = pj[p];
       const double dx = x[i] - x[j], dy = y[i] - y[j];
       const double r2 = dx * dx + dy * dy;
       if (r2 >= sup2) continue;
-      const WendlandC2<2>::Point kp = kernel_.at(std::sqrt(r2));
-      const double f = kernel_.gradient_factor(kp);
+      const WendlandC2<2>::Point kp = kernel.at(std::sqrt(r2));
+      const double f = kernel.gradient_factor(kp);
       const Vec2 g{{dx * f, dy * f}};
       const double vr = (vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy;
-      const double visc = monaghan_viscosity(viscosity_, vr, r2, rho[i], rho[j]);
+      const double visc = monaghan_viscosity(viscosity, vr, r2, rho[i], rho[j]);
       // Momentum (PHYSICS.md §2) with each particle's M = (σ/ρ²) B⁻ᵀ (the renormalised
       // gradient), and the artificial stress where either particle carries one.
-      Vec2 fp = stress_term(mi, {mxx[j], mxy[j], myx[j], myy[j]}, visc, g);
+      Vec2 fp =
+          stress_term({mxx[i], mxy[i], myx[i], myy[i]}, {mxx[j], mxy[j], myx[j], myy[j]}, visc, g);
       if (hr[i] | hr[j]) {
-        const double fn = artificial_stress_factor(kernel_.value(kp), inv_wdp, nexp);
+        const double fn = artificial_stress_factor(kernel.value(kp), inv_wdp, nexp);
         fp +=
             artificial_stress_term(fn, {rxx_[i], ryy_[i], rxy_[i]}, {rxx_[j], ryy_[j], rxy_[j]}, g);
       }
