@@ -7,7 +7,6 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
-#include <thread>
 #include <tuple>
 
 #include "granflow/core/chunk_layout.hpp"
@@ -279,7 +278,9 @@ void SphSolver::update_chunks() {
 }
 
 void SphSolver::mark_done(int c, std::uint64_t pass) {
-  std::atomic_ref<std::uint64_t>(chunk_done_[c]).store(pass, std::memory_order_release);
+  const std::atomic_ref<std::uint64_t> done(chunk_done_[c]);
+  done.store(pass, std::memory_order_release);
+  done.notify_all();  // no system call unless a thread waits
 }
 
 template <class Finish>
@@ -291,15 +292,14 @@ void SphSolver::finish_chunks(int c0, int c1, std::uint64_t pass, Finish&& finis
     if (halos_.first_source[c] >= c0) finish(c);
   for (int c = c0; c < c1; ++c) {
     if (halos_.first_source[c] >= c0) continue;
-    for (int u = halos_.first_source[c]; u < c0; ++u)
-      for (int spin = 1;
-           std::atomic_ref<std::uint64_t>(chunk_done_[u]).load(std::memory_order_acquire) != pass;
-           ++spin) {
-        if (spin % 1024 == 0) std::this_thread::yield();  // the other thread may be descheduled
-#if defined(__x86_64__)
-        __builtin_ia32_pause();
-#endif
-      }
+    for (int u = halos_.first_source[c]; u < c0; ++u) {
+      // Spins a little, then sleeps until mark_done (a busy machine may have descheduled the
+      // other thread).
+      const std::atomic_ref<std::uint64_t> done(chunk_done_[u]);
+      for (std::uint64_t v = done.load(std::memory_order_acquire); v != pass;
+           v = done.load(std::memory_order_acquire))
+        done.wait(v, std::memory_order_acquire);
+    }
     finish(c);
   }
 }

@@ -86,6 +86,7 @@ class SphSolver {
   void load_state(BinaryReader& in);
 
  private:
+  /// The per-particle outputs in id order (the accessors' view).
   struct ByIdView {
     SphState u;
     std::vector<double> eps_p, opening;
@@ -165,7 +166,7 @@ class SphSolver {
   int threads_ = 1;
   bool has_rotating_ = false, boundaries_placed_ = false;
 
-  // State.
+  // State, per particle by slot (the solver's order; id_ maps a slot to its particle).
   double time_ = 0.0;
   std::int64_t step_ = 0;
   double last_dt_ = 0.0;
@@ -188,7 +189,7 @@ class SphSolver {
   std::vector<std::uint32_t> row_start_, pair_j_;
   std::vector<std::uint32_t> bstart_, bitems_;  // boundary -> material neighbours (CSR)
   std::vector<std::uint32_t> cursor_;
-  std::vector<std::uint32_t> ghost_list_;  // boundary particles with material neighbours
+  std::vector<std::uint32_t> ghost_list_;  // boundary particles in a pair (listed neighbours)
   // Chunks of rows (a function of the list, not of the threads): chunk c is rows
   // [chunk_row_[c], chunk_row_[c + 1]); its reactions on later rows go to its halo. A thread
   // takes a contiguous run of chunks (thread_chunks, by chunk_cost_, the running cost) and the
