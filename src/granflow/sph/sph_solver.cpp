@@ -23,9 +23,9 @@ constexpr double kMinDet = 0.2;  // below: no renormalisation of the velocity gr
 // h = 1.2Δx) still inverts well; only a particle without a neighbouring quadrant falls below.
 constexpr double kMinDetReference = 0.05;
 constexpr int kFields = 9;  // kinematic pass: drho, Lxx, Lxy, Lyx, Lyy, Bxx, Bxy, Byx, Byy
-// Rows per chunk of the pair loops: small enough for two or three threads to split the chunks
-// evenly at N ≈ 10³, large enough that a halo (the rows within the cut-off beyond the chunk,
-// about two layers) stays comparable to the chunk.
+// Rows per chunk of the pair loops at least (update_chunks): small enough for two or three
+// threads to split the chunks evenly at N ≈ 10³, where a halo (the rows within the cut-off
+// beyond the chunk, about three layers) is about one chunk.
 constexpr std::int64_t kChunkRows = 96;
 // A row's particle work (stress update, return, pair inputs) in pairs' worth, for the split of
 // the chunks to the threads.
@@ -257,7 +257,15 @@ void SphSolver::build_from_reference() {
 
 void SphSolver::update_chunks() {
   const auto n = static_cast<std::int64_t>(n_);
-  const std::int64_t nc = chunk_count(n, kChunkRows);
+  // Chunks of at least twice the list's bandwidth (the farthest later partner of a row), so
+  // that a row gets about one halo, and at least 16 for the split to the threads: the layers
+  // hold more particles as N grows.
+  std::int64_t band = 0;
+  for (std::int64_t i = 0; i < n; ++i)
+    for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p)
+      if (pair_j_[p] < n_) band = std::max<std::int64_t>(band, pair_j_[p] - i);
+  const std::int64_t rows = std::max(kChunkRows, std::min(2 * band, n / 16));
+  const std::int64_t nc = chunk_count(n, rows);
   chunk_row_.resize(nc + 1);
   for (std::int64_t c = 0; c <= nc; ++c) chunk_row_[c] = chunk_row(n, nc, c);
   chunk_reach_.resize(nc);
