@@ -4,11 +4,16 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
+#include "granflow/core/chunk_layout.hpp"
 #include "granflow/core/error.hpp"
 #include "granflow/sph/artificial_stress.hpp"
+#include "granflow/sph/artificial_viscosity.hpp"
+#include "granflow/sph/pair_terms.hpp"
 
 namespace granflow::sph {
 
@@ -18,6 +23,21 @@ constexpr double kMinDet = 0.2;  // below: no renormalisation of the velocity gr
 // h = 1.2Δx) still inverts well; only a particle without a neighbouring quadrant falls below.
 constexpr double kMinDetReference = 0.05;
 constexpr int kFields = 9;  // kinematic pass: drho, Lxx, Lxy, Lyx, Lyy, Bxx, Bxy, Byx, Byy
+// Rows per chunk of the pair loops at least (update_chunks): small enough for two or three
+// threads to split the chunks evenly at N ≈ 10³, where a halo (the rows within the cut-off
+// beyond the chunk, about three layers) is about one chunk.
+constexpr std::int64_t kChunkRows = 96;
+// A row's particle work (stress update, return, pair inputs) in pairs' worth, for the split of
+// the chunks to the threads.
+constexpr double kRowCost = 6.0;
+
+// a[k] = a[perm[k]] for k < perm.size() (a may be longer: the rest is kept).
+template <class T>
+void permute(std::vector<T>& a, const std::vector<std::uint32_t>& perm, std::vector<T>& scratch) {
+  scratch.resize(perm.size());
+  for (std::size_t k = 0; k < perm.size(); ++k) scratch[k] = a[perm[k]];
+  std::copy(scratch.begin(), scratch.end(), a.begin());
+}
 }  // namespace
 
 void SphState::resize(std::size_t n) {
@@ -57,6 +77,10 @@ SphSolver::SphSolver(SphScene scene, const SphParams& params)
   skin_ = params_.skin_ratio * kernel_.h;
   cutoff_ = kernel_.support + skin_;
   threads_ = params_.threads > 0 ? params_.threads : omp_get_max_threads();
+  viscosity_ =
+      MonaghanViscosity(kernel_.h, params_.viscosity_alpha, params_.viscosity_beta, sound_speed_);
+  wall_rule_ = {params_.wall_slip, params_.wall_friction,
+                1.0 / std::max(params_.wall_slip_speed, 1e-12)};
 
   u_.resize(n_);
   for (std::size_t i = 0; i < n_; ++i) {
@@ -87,7 +111,10 @@ SphSolver::SphSolver(SphScene scene, const SphParams& params)
   has_r_.assign(nt_, 0);
   bnx_.assign(nb_, 0.0);
   bny_.assign(nb_, 0.0);
-  acc_.assign(static_cast<std::size_t>(threads_) * kFields * nt_, 0.0);
+  acc_.assign(kFields * n_, 0.0);
+  id_.resize(n_);
+  for (std::size_t i = 0; i < n_; ++i) id_[i] = static_cast<std::uint32_t>(i);
+  clamped_ = scene_.clamped;
   rate_rho_.assign(n_, 0.0);
   ax_.assign(n_, 0.0);
   ay_.assign(n_, 0.0);
@@ -157,7 +184,34 @@ void SphSolver::rebuild_pairs() {
     x_build_[k] = px_[k];
     y_build_[k] = py_[k];
   }
+  reorder();
   build_from_reference();
+}
+
+void SphSolver::reorder() {
+  // Total-Lagrangian: the pairs and the order of the initial configuration, for good.
+  if (params_.total_lagrangian) return;
+  by_id_valid_ = false;
+  order_points_.resize(n_);
+  for (std::size_t s = 0; s < n_; ++s) order_points_[id_[s]] = {{x_build_[s], y_build_[s]}};
+  // Layers half a cut-off wide: a row's later partners then lie within about 1.5 cut-offs of
+  // layers, which bounds the chunks' halos; the grid bins by id, so the order depends on the
+  // positions alone.
+  order_grid_.build(order_points_, 0.5 * cutoff_);
+  order_grid_.points_in_layer_order(order_);
+  slot_of_.resize(n_);
+  for (std::size_t s = 0; s < n_; ++s) slot_of_[id_[s]] = static_cast<std::uint32_t>(s);
+  perm_.resize(n_);
+  for (std::size_t k = 0; k < n_; ++k) perm_[k] = slot_of_[order_[k]];
+  for (auto* v : {&u_.x, &u_.y, &u_.vx, &u_.vy, &u_.rho, &u_.sxx, &u_.syy, &u_.szz, &u_.sxy,
+                  &eps_p_, &opening_, &contact_rho_, &x_build_, &y_build_, &ax_, &ay_})
+    permute(*v, perm_, scratch_d_);
+  permute(yielding_, perm_, scratch_u8_);
+  permute(clamped_, perm_, scratch_u8_);
+  permute(vel_grad_, perm_, scratch_t_);
+  permute(binv_, perm_, scratch_t_);
+  permute(def_grad_, perm_, scratch_t_);
+  id_.assign(order_.begin(), order_.end());
 }
 
 void SphSolver::build_from_reference() {
@@ -170,7 +224,8 @@ void SphSolver::build_from_reference() {
     grid_index_.push_back(static_cast<std::uint32_t>(k));
   }
   grid_.build(grid_points_, cutoff_);
-  pair_i_.clear();
+  row_start_.resize(n_ + 1);
+  row_start_[0] = 0;
   pair_j_.clear();
   const double cut2 = cutoff_ * cutoff_;
   for (std::size_t i = 0; i < n_; ++i) {
@@ -180,20 +235,94 @@ void SphSolver::build_from_reference() {
       if (j < n_ && j <= i) return;
       const double dx = p[0] - x_build_[j], dy = p[1] - y_build_[j];
       if (dx * dx + dy * dy >= cut2) return;
-      pair_i_.push_back(static_cast<std::uint32_t>(i));
       pair_j_.push_back(j);
     });
+    row_start_[i + 1] = static_cast<std::uint32_t>(pair_j_.size());
   }
   // Boundary -> material neighbours (transposed), for the ghost values.
   std::fill(bstart_.begin(), bstart_.end(), 0u);
-  for (std::size_t p = 0; p < pair_j_.size(); ++p)
-    if (pair_j_[p] >= n_) ++bstart_[pair_j_[p] - n_ + 1];
+  for (std::uint32_t j : pair_j_)
+    if (j >= n_) ++bstart_[j - n_ + 1];
   for (std::size_t b = 0; b < nb_; ++b) bstart_[b + 1] += bstart_[b];
   bitems_.resize(bstart_[nb_]);
   cursor_.assign(bstart_.begin(), bstart_.end() - 1);
-  for (std::size_t p = 0; p < pair_j_.size(); ++p)
-    if (pair_j_[p] >= n_) bitems_[cursor_[pair_j_[p] - n_]++] = pair_i_[p];
+  for (std::size_t i = 0; i < n_; ++i)
+    for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p)
+      if (pair_j_[p] >= n_) bitems_[cursor_[pair_j_[p] - n_]++] = static_cast<std::uint32_t>(i);
+  ghost_list_.clear();
+  for (std::size_t b = 0; b < nb_; ++b)
+    if (bstart_[b + 1] > bstart_[b]) ghost_list_.push_back(static_cast<std::uint32_t>(b));
+  update_chunks();
   ++rebuilds_;
+}
+
+void SphSolver::update_chunks() {
+  const auto n = static_cast<std::int64_t>(n_);
+  // Chunks of at least twice the list's bandwidth (the farthest later partner of a row), so
+  // that a row gets about one halo, and at least 16 for the split to the threads: the layers
+  // hold more particles as N grows.
+  std::int64_t band = 0;
+  for (std::int64_t i = 0; i < n; ++i)
+    for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p)
+      if (pair_j_[p] < n_) band = std::max<std::int64_t>(band, pair_j_[p] - i);
+  const std::int64_t rows = std::max(kChunkRows, std::min(2 * band, n / 16));
+  const std::int64_t nc = chunk_count(n, rows);
+  chunk_row_.resize(nc + 1);
+  for (std::int64_t c = 0; c <= nc; ++c) chunk_row_[c] = chunk_row(n, nc, c);
+  chunk_reach_.resize(nc);
+  chunk_cost_.resize(nc + 1);
+  chunk_cost_[0] = 0.0;
+  for (std::int64_t c = 0; c < nc; ++c) {
+    const std::int64_t lo = chunk_row_[c], hi = chunk_row_[c + 1];
+    std::int64_t reach = hi;
+    for (std::uint32_t p = row_start_[lo]; p < row_start_[hi]; ++p)
+      if (pair_j_[p] < n_) reach = std::max<std::int64_t>(reach, pair_j_[p] + 1);
+    chunk_reach_[c] = reach;
+    chunk_cost_[c + 1] = chunk_cost_[c] + static_cast<double>(row_start_[hi] - row_start_[lo]) +
+                         kRowCost * static_cast<double>(hi - lo);
+  }
+  halos_.build(chunk_row_, chunk_reach_);
+  halo_.resize(kFields * static_cast<std::size_t>(halos_.size()));
+  chunk_done_.assign(nc, 0);
+}
+
+void SphSolver::mark_done(int c, std::uint64_t pass) {
+  const std::atomic_ref<std::uint64_t> done(chunk_done_[c]);
+  done.store(pass, std::memory_order_release);
+  done.notify_all();  // no system call unless a thread waits
+}
+
+template <class Finish>
+void SphSolver::finish_chunks(int c0, int c1, std::uint64_t pass, Finish&& finish) {
+  // Chunk c's rows are read (as partners) and added to (halos) by chunks first_source[c] … c
+  // only. Those of this thread are done; so first the chunks reached by no other thread's,
+  // then the others, each once the other threads' chunks that reach it are done.
+  for (int c = c0; c < c1; ++c)
+    if (halos_.first_source[c] >= c0) finish(c);
+  for (int c = c0; c < c1; ++c) {
+    if (halos_.first_source[c] >= c0) continue;
+    for (int u = halos_.first_source[c]; u < c0; ++u) {
+      // Spins a little, then sleeps until mark_done (a busy machine may have descheduled the
+      // other thread).
+      const std::atomic_ref<std::uint64_t> done(chunk_done_[u]);
+      for (std::uint64_t v = done.load(std::memory_order_acquire); v != pass;
+           v = done.load(std::memory_order_acquire))
+        done.wait(v, std::memory_order_acquire);
+    }
+    finish(c);
+  }
+}
+
+std::pair<int, int> SphSolver::thread_chunks(int tid, int threads) const {
+  const int nc = static_cast<int>(chunk_row_.size()) - 1;
+  const auto bound = [&](int t) {
+    if (t <= 0) return 0;
+    if (t >= threads) return nc;
+    const double target = chunk_cost_.back() * t / threads;
+    return static_cast<int>(std::lower_bound(chunk_cost_.begin(), chunk_cost_.end(), target) -
+                            chunk_cost_.begin());
+  };
+  return {std::min(bound(tid), nc), std::min(bound(tid + 1), nc)};
 }
 
 void SphSolver::maybe_rebuild(double dt) {
@@ -223,20 +352,41 @@ double SphSolver::next_time_step() const {
   return params_.cfl * kernel_.h / (sound_speed_ + max_speed());
 }
 
+SphSolver::GhostSums SphSolver::ghost_sums(std::size_t b, const SphState& u) const {
+  const std::size_t k = n_ + b;
+  const double xb = px_[k], yb = py_[k];
+  GhostSums s;
+  for (std::uint32_t a = bstart_[b]; a < bstart_[b + 1]; ++a) {
+    const std::uint32_t i = bitems_[a];
+    const double dx = xb - px_[i], dy = yb - py_[i];
+    const double wk = kernel_.value(std::sqrt(dx * dx + dy * dy));
+    if (wk == 0.0) continue;
+    s.w += wk;
+    const double rw = prho_[i] * wk;
+    s.sxx += wk * u.sxx[i];
+    s.syy += wk * u.syy[i];
+    s.sxy += wk * u.sxy[i];
+    s.rho += rw;
+    s.vx += wk * pvx_[i];
+    s.vy += wk * pvy_[i];
+    s.rx += rw * dx;
+    s.ry += rw * dy;
+  }
+  return s;
+}
+
 void SphSolver::boundary_ghosts(const SphState& u, double t) {
   const double w = drum_rate(t);
   const double wdot = (params_.spin_up_time > 0.0 && t < params_.spin_up_time)
                           ? params_.angular_velocity / params_.spin_up_time
                           : 0.0;
   const double gx = params_.gravity[0], gy = params_.gravity[1];
-  const double eps = params_.artificial_stress;
-  const WallSlip slip_rule = params_.wall_slip;
-  const double mu_w = params_.wall_friction;
-  const bool traction = slip_rule == WallSlip::friction;
   const bool visc_normal = params_.wall_viscosity_normal;
-  const double inv_slip = 1.0 / std::max(params_.wall_slip_speed, 1e-12);
+  // Only boundary particles with listed material neighbours enter a pair.
+  const auto ng = static_cast<std::int64_t>(ghost_list_.size());
 #pragma omp for schedule(static)
-  for (std::size_t b = 0; b < nb_; ++b) {
+  for (std::int64_t q = 0; q < ng; ++q) {
+    const std::size_t b = ghost_list_[q];
     const std::size_t k = n_ + b;
     const double xb = px_[k], yb = py_[k];
     double vwx = 0.0, vwy = 0.0, awx = 0.0, awy = 0.0;
@@ -246,117 +396,61 @@ void SphSolver::boundary_ghosts(const SphState& u, double t) {
       awx = -w * w * xb - wdot * yb;  // centripetal + tangential acceleration
       awy = -w * w * yb + wdot * xb;
     }
-    double sw = 0.0, sxx = 0.0, syy = 0.0, sxy = 0.0, srho = 0.0, svx = 0.0, svy = 0.0, srx = 0.0,
-           sry = 0.0;
-    for (std::uint32_t a = bstart_[b]; a < bstart_[b + 1]; ++a) {
-      const std::uint32_t i = bitems_[a];
-      const double dx = xb - px_[i], dy = yb - py_[i];
-      const double wk = kernel_.value(std::sqrt(dx * dx + dy * dy));
-      if (wk == 0.0) continue;
-      sw += wk;
-      const double rw = prho_[i] * wk;
-      sxx += wk * u.sxx[i];
-      syy += wk * u.syy[i];
-      sxy += wk * u.sxy[i];
-      srho += rw;
-      svx += wk * pvx_[i];
-      svy += wk * pvy_[i];
-      srx += rw * dx;
-      sry += rw * dy;
-    }
-    double rho = params_.density, bxx = 0.0, byy = 0.0, bxy = 0.0;
-    double vx = vwx, vy = vwy;
+    const GhostSums s = ghost_sums(b, u);
+    // Without material neighbours: σ = 0, ρ = ρ0, v = v_w.
+    double rho = params_.density;
+    GhostStress sigma;
+    Vec2 v{{vwx, vwy}};
     double avt = 0.0;  // tangential velocity of the wall particle in the artificial viscosity
-    if (sw > 0.0) {
-      const double inv = 1.0 / sw;
+    if (s.w > 0.0) {
+      const double inv = 1.0 / s.w;
+      const Vec2 rel{{s.vx * inv - vwx, s.vy * inv - vwy}};  // material velocity rel. wall
       // Viscosity on the wall-normal approach only: the wall particle moves with the material
       // along the wall, so the Monaghan term damps impacts but is no tangential drag ∝ α_Π c
       // (the wall friction is the ghost stress's job; docs/sph.md Run-out sensitivity).
-      if (visc_normal) avt = (svx * inv - vwx) * (-bny_[b]) + (svy * inv - vwy) * bnx_[b];
-      rho = srho * inv;
+      if (visc_normal) avt = rel[0] * (-bny_[b]) + rel[1] * bnx_[b];
+      rho = s.rho * inv;
       // Stress extrapolated from the material with the body force (g − a_w), so that the
       // wall carries the weight above it (PHYSICS.md §2 Boundaries; docs/sph.md).
-      const double corr = ((gx - awx) * srx + (gy - awy) * sry) * inv;
-      bxx = sxx * inv - corr;
-      byy = syy * inv - corr;
-      bxy = sxy * inv;
-      const double nx = bnx_[b], ny = bny_[b];
-      const double ux = svx * inv - vwx, uy = svy * inv - vwy;  // material velocity rel. wall
-      // The wall's shear traction τ, the mean of the material's σ_nt and the ghost's (ghost
-      // σ_nt = 2τ − σ_nt), and whether the material slides along the wall (free-slip ghost
-      // velocity: only the normal relative velocity mirrored) or sticks (no-slip 2 v_w − ṽ,
-      // zero velocity on the wall line). Free-slip: τ = 0, slides. No-slip: τ = σ_nt, sticks.
-      // Coulomb wall (docs/sph.md): τ kept within μ_w |σ_nn|; where the material's σ_nt
-      // exceeds it, τ = ±μ_w |σ_nn| and the wall slides.
-      const double tx = -ny, ty = nx;
-      const double snt = nx * tx * bxx + (nx * ty + ny * tx) * bxy + ny * ty * byy;
-      double tau = snt;
-      bool slide = slip_rule == WallSlip::free_slip;
-      if (slide) {
-        tau = 0.0;
-      } else if (slip_rule != WallSlip::no_slip) {
-        const double snn = nx * nx * bxx + 2.0 * nx * ny * bxy + ny * ny * byy;
-        // The friction wall's normal traction is the mean of material and ghost (the wall
-        // line), not the ghost's, which is deeper by the body-force extrapolation.
-        const double limit = mu_w * std::max(-(traction ? snn + 0.5 * corr : snn), 0.0);
-        if (traction) {
-          // Friction wall: the slip u_t of the material next to the wall meets the Coulomb
-          // traction, σ_nt of the wall with the sign of u_t (resisting), on top of the
-          // material's own shear; a stress-free (cracked) toe particle has none of its own.
-          const double ut = ux * tx + uy * ty;
-          tau += limit * std::clamp(ut * inv_slip, -1.0, 1.0);
-        }
-        if (std::abs(tau) > limit) {
-          slide = true;
-          tau = std::copysign(limit, tau);
-        }
-      }
-      if (tau != snt) {
-        const double d = 2.0 * (snt - tau);
-        bxx -= d * (2.0 * nx * tx);
-        byy -= d * (2.0 * ny * ty);
-        bxy -= d * (nx * ty + ny * tx);
-      }
-      if (slide) {
-        const double un = ux * nx + uy * ny;
-        vx = vwx + ux - 2.0 * un * nx;
-        vy = vwy + uy - 2.0 * un * ny;
-      } else {
-        vx = vwx - ux;
-        vy = vwy - uy;
-      }
+      const double corr = ((gx - awx) * s.rx + (gy - awy) * s.ry) * inv;
+      sigma = {s.sxx * inv - corr, s.syy * inv - corr, s.sxy * inv};
+      const WallGhost g = wall_rule(wall_rule_, sigma, corr, rel, v, {{bnx_[b], bny_[b]}});
+      sigma = g.stress;
+      v = g.velocity;
     }
-    pvx_[k] = vx;
-    pvy_[k] = vy;
-    cvx_[k] = vwx;  // continuity sees the wall's own velocity (the viscosity too, unless normal)
-    cvy_[k] = vwy;
-    avx_[k] = vwx + avt * (-bny_[b]);  // + the material's slip along the wall if only the
-    avy_[k] = vwy + avt * bnx_[b];     // normal approach is damped (wall_viscosity_normal)
-    prho_[k] = rho;
-    pvol_[k] = mass_ / rho;
-    const double ir2 = 1.0 / (rho * rho);
-    mxx_[k] = bxx * ir2;
-    myy_[k] = byy * ir2;
-    mxy_[k] = myx_[k] = bxy * ir2;
-    const ArtificialStress r = artificial_stress(bxx, byy, bxy, rho, eps);
-    rxx_[k] = r.xx;
-    ryy_[k] = r.yy;
-    rxy_[k] = r.xy;
-    has_r_[k] = r.active();
+    prepare_boundary(b, rho, sigma, v, {{vwx, vwy}}, avt);
   }
 }
 
-void SphSolver::prepare_material(const SphState& u, bool with_stress) {
-#pragma omp for schedule(static)
-  for (std::size_t i = 0; i < n_; ++i) prepare_particle(i, u, with_stress);
+void SphSolver::prepare_boundary(std::size_t b, double rho, const GhostStress& sigma, const Vec2& v,
+                                 const Vec2& v_wall, double slip) {
+  const std::size_t k = n_ + b;
+  pvx_[k] = v[0];
+  pvy_[k] = v[1];
+  cvx_[k] = v_wall[0];  // continuity sees the wall's own velocity (the viscosity too, unless
+  cvy_[k] = v_wall[1];  // only the normal approach is damped: + the material's slip along it)
+  avx_[k] = v_wall[0] + slip * (-bny_[b]);
+  avy_[k] = v_wall[1] + slip * bnx_[b];
+  prho_[k] = rho;
+  pvol_[k] = mass_ / rho;
+  const double ir2 = 1.0 / (rho * rho);
+  mxx_[k] = sigma.xx * ir2;
+  myy_[k] = sigma.yy * ir2;
+  mxy_[k] = myx_[k] = sigma.xy * ir2;
+  const ArtificialStress r =
+      artificial_stress(sigma.xx, sigma.yy, sigma.xy, rho, params_.artificial_stress);
+  rxx_[k] = r.xx;
+  ryy_[k] = r.yy;
+  rxy_[k] = r.xy;
+  has_r_[k] = r.active();
 }
 
 void SphSolver::prepare_particle(std::size_t i, const SphState& u, bool with_stress) {
   const double m = mass_, eps = params_.artificial_stress;
   const bool tl = params_.total_lagrangian;
   // Total-Lagrangian: kernel sums over the initial configuration with the reference density.
-  px_[i] = tl ? scene_.position[i][0] : u.x[i];
-  py_[i] = tl ? scene_.position[i][1] : u.y[i];
+  px_[i] = tl ? scene_.position[id_[i]][0] : u.x[i];
+  py_[i] = tl ? scene_.position[id_[i]][1] : u.y[i];
   pvx_[i] = cvx_[i] = avx_[i] = u.vx[i];
   pvy_[i] = cvy_[i] = avy_[i] = u.vy[i];
   const double rho = tl ? params_.density : u.rho[i];
@@ -388,156 +482,193 @@ void SphSolver::prepare_particle(std::size_t i, const SphState& u, bool with_str
   has_r_[i] = r.active();
 }
 
-void SphSolver::kinematic_pairs(int thread, int threads) {
+void SphSolver::kinematic_chunk(int c) {
   if (params_.gradient_correction)
-    kinematic_pairs_impl<true>(thread, threads);
+    kinematic_chunk_impl<true>(c);
   else
-    kinematic_pairs_impl<false>(thread, threads);
+    kinematic_chunk_impl<false>(c);
 }
 
 template <bool kWithB>
-void SphSolver::kinematic_pairs_impl(int thread, int threads) {
-  double* acc = acc_.data() + static_cast<std::size_t>(thread) * kFields * nt_;
-  double* drho = acc;
-  double* lxx = acc + nt_;
-  double* lxy = acc + 2 * nt_;
-  double* lyx = acc + 3 * nt_;
-  double* lyy = acc + 4 * nt_;
-  double* bxx = acc + 5 * nt_;
-  double* bxy = acc + 6 * nt_;
-  double* byx = acc + 7 * nt_;
-  double* byy = acc + 8 * nt_;
-  std::fill(acc, acc + (kWithB ? kFields : 5) * nt_, 0.0);
-  const std::size_t np = pair_i_.size();
-  const std::size_t p0 = np * static_cast<std::size_t>(thread) / threads;
-  const std::size_t p1 = np * static_cast<std::size_t>(thread + 1) / threads;
-  const double inv_h = kernel_.inv_h, sup2 = kernel_.support * kernel_.support;
-  const double fcoef = -5.0 * kernel_.alpha * inv_h * inv_h;  // (∂W/∂r)/r = fcoef (1 − q/2)³
+void SphSolver::kinematic_chunk_impl(int c) {
+  constexpr int nf = kWithB ? kFields : 5;
+  const std::size_t lo = chunk_begin(c), hi = chunk_begin(c + 1);
+  const auto hn = static_cast<std::size_t>(halos_.size());
+  const auto h0 = static_cast<std::size_t>(halos_.at[c]);
+  const auto hs = static_cast<std::size_t>(halos_.at[c + 1]) - h0;
+  // Field f of row j: own[f][j] for j in the chunk, halo[f][j − hi] beyond it.
+  double* own[kFields];
+  double* halo[kFields];
+  for (int f = 0; f < nf; ++f) {
+    own[f] = acc_.data() + f * n_;
+    halo[f] = halo_.data() + f * hn + h0;
+    std::fill(own[f] + lo, own[f] + hi, 0.0);
+    std::fill(halo[f], halo[f] + hs, 0.0);
+  }
+  // Local copies: the stores to the accumulators cannot change them, so they stay in registers.
+  const WendlandC2<2> kernel = kernel_;
+  const double sup2 = kernel.support * kernel.support;
   const double m = mass_;
-  const std::uint32_t* pi = pair_i_.data();
   const std::uint32_t* pj = pair_j_.data();
   const double *x = px_.data(), *y = py_.data(), *vx = pvx_.data(), *vy = pvy_.data();
   const double *cx = cvx_.data(), *cy = cvy_.data();
   const double* vol = pvol_.data();
-  for (std::size_t p = p0; p < p1; ++p) {
-    const std::uint32_t i = pi[p], j = pj[p];
-    const double dx = x[i] - x[j], dy = y[i] - y[j];
-    const double r2 = dx * dx + dy * dy;
-    if (r2 >= sup2) continue;
-    const double a = 1.0 - 0.5 * std::sqrt(r2) * inv_h;
-    const double f = fcoef * a * a * a;
-    const double gx = dx * f, gy = dy * f;  // ∇_i W_ij (PHYSICS.md §2 Kernel)
-    const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j];
-    // Continuity (PHYSICS.md §2): dρ_i/dt = Σ m_j v_ij·∇_i W_ij, same sign for j (a wall
-    // particle enters with the wall velocity: no spurious compression by the ghost shear).
-    const double vg = (cx[i] - cx[j]) * gx + (cy[i] - cy[j]) * gy;
-    drho[i] += m * vg;
-    drho[j] += m * vg;
-    // Velocity gradient (PHYSICS.md §2): L_i += (m_j/ρ_j)(v_j − v_i) ⊗ ∇_i W_ij, and the
-    // renormalisation B_i += (m_j/ρ_j)(x_j − x_i) ⊗ ∇_i W_ij (same form with x for v).
-    const double vi = vol[i], vj = vol[j];
-    const double wx = vj * gx, wy = vj * gy, ux = vi * gx, uy = vi * gy;
-    lxx[i] -= dvx * wx;
-    lxy[i] -= dvx * wy;
-    lyx[i] -= dvy * wx;
-    lyy[i] -= dvy * wy;
-    lxx[j] -= dvx * ux;
-    lxy[j] -= dvx * uy;
-    lyx[j] -= dvy * ux;
-    lyy[j] -= dvy * uy;
-    if constexpr (kWithB) {
-      bxx[i] -= dx * wx;
-      bxy[i] -= dx * wy;
-      byx[i] -= dy * wx;
-      byy[i] -= dy * wy;
-      bxx[j] -= dx * ux;
-      bxy[j] -= dx * uy;
-      byx[j] -= dy * ux;
-      byy[j] -= dy * uy;
+  for (std::size_t i = lo; i < hi; ++i) {
+    // Row i's sums in registers, from what the earlier rows of the chunk added to it.
+    double si[kFields];
+    for (int f = 0; f < nf; ++f) si[f] = own[f][i];
+    for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+      const std::uint32_t j = pj[p];
+      const double dx = x[i] - x[j], dy = y[i] - y[j];
+      const double r2 = dx * dx + dy * dy;
+      if (r2 >= sup2) continue;
+      const double f = kernel.gradient_factor(kernel.at(std::sqrt(r2)));
+      const Vec2 g{{dx * f, dy * f}};  // ∇_i W_ij (PHYSICS.md §2 Kernel)
+      // Continuity, the same for i and j; a wall particle enters with the wall velocity (no
+      // spurious compression by the ghost shear).
+      const double cr = continuity_term(m, {{cx[i] - cx[j], cy[i] - cy[j]}}, g);
+      // Velocity gradient and the renormalisation B (the same form with x for v).
+      const Vec2 v_ij{{vx[i] - vx[j], vy[i] - vy[j]}}, x_ij{{dx, dy}};
+      const Vec2 gj{{vol[j] * g[0], vol[j] * g[1]}};
+      const VelocityGradient li = velocity_gradient_term(v_ij, gj);
+      si[0] += cr;
+      si[1] += li.xx;
+      si[2] += li.xy;
+      si[3] += li.yx;
+      si[4] += li.yy;
+      if constexpr (kWithB) {
+        const VelocityGradient bi = velocity_gradient_term(x_ij, gj);
+        si[5] += bi.xx;
+        si[6] += bi.xy;
+        si[7] += bi.yx;
+        si[8] += bi.yy;
+      }
+      if (j >= n_) continue;  // a boundary particle's sums are not used
+      double* const* dst = own;
+      std::size_t k = j;
+      if (j >= hi) {
+        dst = halo;
+        k = j - hi;
+      }
+      const Vec2 gi{{vol[i] * g[0], vol[i] * g[1]}};
+      const VelocityGradient lj = velocity_gradient_term(v_ij, gi);
+      dst[0][k] += cr;
+      dst[1][k] += lj.xx;
+      dst[2][k] += lj.xy;
+      dst[3][k] += lj.yx;
+      dst[4][k] += lj.yy;
+      if constexpr (kWithB) {
+        const VelocityGradient bj = velocity_gradient_term(x_ij, gi);
+        dst[5][k] += bj.xx;
+        dst[6][k] += bj.xy;
+        dst[7][k] += bj.yx;
+        dst[8][k] += bj.yy;
+      }
     }
+    for (int f = 0; f < nf; ++f) own[f][i] = si[f];
   }
 }
 
-void SphSolver::momentum_pairs(int thread, int threads) {
-  double* acc = acc_.data() + static_cast<std::size_t>(thread) * kFields * nt_;
-  double* ax = acc;
-  double* ay = acc + nt_;
-  std::fill(acc, acc + 2 * nt_, 0.0);
-  const std::size_t np = pair_i_.size();
-  const std::size_t p0 = np * static_cast<std::size_t>(thread) / threads;
-  const std::size_t p1 = np * static_cast<std::size_t>(thread + 1) / threads;
-  const double h = kernel_.h, inv_h = kernel_.inv_h;
-  const double sup2 = kernel_.support * kernel_.support;
-  const double fcoef = -5.0 * kernel_.alpha * inv_h * inv_h;
-  const double eta2 = 0.01 * h * h;
-  const double ac = params_.viscosity_alpha * sound_speed_, beta = params_.viscosity_beta;
+void SphSolver::momentum_chunk(int c) {
+  const std::size_t lo = chunk_begin(c), hi = chunk_begin(c + 1);
+  const auto hn = static_cast<std::size_t>(halos_.size());
+  const auto h0 = static_cast<std::size_t>(halos_.at[c]);
+  const auto hs = static_cast<std::size_t>(halos_.at[c + 1]) - h0;
+  double* own_x = acc_.data();
+  double* own_y = acc_.data() + n_;
+  double* halo_x = halo_.data() + h0;
+  double* halo_y = halo_.data() + hn + h0;
+  std::fill(own_x + lo, own_x + hi, 0.0);
+  std::fill(own_y + lo, own_y + hi, 0.0);
+  std::fill(halo_x, halo_x + hs, 0.0);
+  std::fill(halo_y, halo_y + hs, 0.0);
+  // Local copies: the stores to the accumulators cannot change them, so they stay in registers.
+  const WendlandC2<2> kernel = kernel_;
+  const MonaghanViscosity viscosity = viscosity_;
+  const double sup2 = kernel.support * kernel.support;
   const double nexp = params_.artificial_stress_exponent, inv_wdp = 1.0 / w_dp_;
   const double m = mass_;
-  const std::uint32_t* pi = pair_i_.data();
   const std::uint32_t* pj = pair_j_.data();
   const double *x = px_.data(), *y = py_.data(), *vx = avx_.data(), *vy = avy_.data();
   const double* rho = prho_.data();
   const double *mxx = mxx_.data(), *mxy = mxy_.data(), *myx = myx_.data(), *myy = myy_.data();
   const std::uint8_t* hr = has_r_.data();
-  for (std::size_t p = p0; p < p1; ++p) {
-    const std::uint32_t i = pi[p], j = pj[p];
-    const double dx = x[i] - x[j], dy = y[i] - y[j];
-    const double r2 = dx * dx + dy * dy;
-    if (r2 >= sup2) continue;
-    const double q = std::sqrt(r2) * inv_h;
-    const double a = 1.0 - 0.5 * q;
-    const double f = fcoef * a * a * a;
-    const double gx = dx * f, gy = dy * f;
-    // Monaghan artificial viscosity (PHYSICS.md §2).
-    double visc = 0.0;
-    const double vr = (vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy;
-    if (vr < 0.0) {
-      const double phi = h * vr / (r2 + eta2);
-      visc = (-ac * phi + beta * phi * phi) / (0.5 * (rho[i] + rho[j]));
+  for (std::size_t i = lo; i < hi; ++i) {
+    double ax = own_x[i], ay = own_y[i];
+    for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+      const std::uint32_t j = pj[p];
+      const double dx = x[i] - x[j], dy = y[i] - y[j];
+      const double r2 = dx * dx + dy * dy;
+      if (r2 >= sup2) continue;
+      const WendlandC2<2>::Point kp = kernel.at(std::sqrt(r2));
+      const double f = kernel.gradient_factor(kp);
+      const Vec2 g{{dx * f, dy * f}};
+      const double vr = (vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy;
+      const double visc = monaghan_viscosity(viscosity, vr, r2, rho[i], rho[j]);
+      // Momentum (PHYSICS.md §2) with each particle's M = (σ/ρ²) B⁻ᵀ (the renormalised
+      // gradient), and the artificial stress where either particle carries one.
+      Vec2 fp =
+          stress_term({mxx[i], mxy[i], myx[i], myy[i]}, {mxx[j], mxy[j], myx[j], myy[j]}, visc, g);
+      if (hr[i] | hr[j]) {
+        const double fn = artificial_stress_factor(kernel.value(kp), inv_wdp, nexp);
+        fp +=
+            artificial_stress_term(fn, {rxx_[i], ryy_[i], rxy_[i]}, {rxx_[j], ryy_[j], rxy_[j]}, g);
+      }
+      ax += m * fp[0];
+      ay += m * fp[1];
+      if (j >= n_) continue;  // a boundary particle's acceleration is not used
+      if (j < hi) {
+        own_x[j] -= m * fp[0];
+        own_y[j] -= m * fp[1];
+      } else {
+        halo_x[j - hi] -= m * fp[0];
+        halo_y[j - hi] -= m * fp[1];
+      }
     }
-    // Momentum (PHYSICS.md §2, erratum σ_j/ρ_j²): (σ_i/ρ_i² + σ_j/ρ_j² − Π I + f^n (R_i + R_j))
-    // · ∇_i W_ij, the stress terms with each particle's renormalised gradient B⁻ᵀ ∇W (still
-    // antisymmetric in i, j: momentum is conserved exactly).
-    double fx = (mxx[i] + mxx[j] - visc) * gx + (mxy[i] + mxy[j]) * gy;
-    double fy = (myx[i] + myx[j]) * gx + (myy[i] + myy[j] - visc) * gy;
-    if (hr[i] | hr[j]) {
-      const double wk = kernel_.alpha * a * a * a * a * (2.0 * q + 1.0);
-      const double fn = std::pow(wk * inv_wdp, nexp);
-      const double txx = fn * (rxx_[i] + rxx_[j]), tyy = fn * (ryy_[i] + ryy_[j]);
-      const double txy = fn * (rxy_[i] + rxy_[j]);
-      fx += txx * gx + txy * gy;
-      fy += txy * gx + tyy * gy;
+    own_x[i] = ax;
+    own_y[i] = ay;
+  }
+}
+
+void SphSolver::add_halos(int c, int fields) {
+  const std::int64_t lo = chunk_row_[c], hi = chunk_row_[c + 1];
+  const auto hn = static_cast<std::size_t>(halos_.size());
+  for (int u = halos_.first_source[c]; u < c; ++u) {
+    const std::int64_t base = chunk_row_[u + 1] - halos_.at[u];  // row of halo entry 0
+    const std::int64_t end = std::min(hi, halos_.end[u]);
+    for (int f = 0; f < fields; ++f) {
+      double* own = acc_.data() + f * n_;
+      const double* halo = halo_.data() + f * hn;
+      for (std::int64_t i = lo; i < end; ++i) own[i] += halo[i - base];
     }
-    ax[i] += m * fx;
-    ay[i] += m * fy;
-    ax[j] -= m * fx;
-    ay[j] -= m * fy;
   }
 }
 
 void SphSolver::kinematics(const SphState& u, double t) {
   update_boundary_positions(t);
+  const int nf = params_.gradient_correction ? kFields : 5;
 #pragma omp parallel num_threads(threads_) if (threads_ > 1)
   {
-    const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
-    prepare_material(u, false);
-    boundary_ghosts(u, t);
-    kinematic_pairs(tid, nth);
+    int c0, c1;
+    std::tie(c0, c1) = thread_chunks(omp_get_thread_num(), omp_get_num_threads());
+    for (std::size_t i = chunk_begin(c0); i < chunk_begin(c1); ++i) prepare_particle(i, u, false);
 #pragma omp barrier
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n_; ++i) reduce_kinematics(i, nth);
+    boundary_ghosts(u, t);
+    for (int c = c0; c < c1; ++c) kinematic_chunk(c);
+#pragma omp barrier
+    for (int c = c0; c < c1; ++c) {
+      add_halos(c, nf);
+      for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) reduce_kinematics(i);
+    }
   }
 }
 
-void SphSolver::reduce_kinematics(std::size_t i, int nth) {
+void SphSolver::reduce_kinematics(std::size_t i) {
   const bool correct = params_.gradient_correction;
   const double min_det = params_.total_lagrangian ? kMinDetReference : kMinDet;
   double s[kFields] = {};
   const int nf = correct ? kFields : 5;
-  for (int th = 0; th < nth; ++th) {
-    const double* acc = acc_.data() + static_cast<std::size_t>(th) * kFields * nt_;
-    for (int f = 0; f < nf; ++f) s[f] += acc[f * nt_ + i];
-  }
+  for (int f = 0; f < nf; ++f) s[f] = acc_[f * n_ + i];
   rate_rho_[i] = s[0];
   VelocityGradient l{s[1], s[2], s[3], s[4]};
   VelocityGradient c{1.0, 0.0, 0.0, 1.0};
@@ -560,43 +691,48 @@ void SphSolver::accelerations(const SphState& u, double t) {
   update_boundary_positions(t);
 #pragma omp parallel num_threads(threads_) if (threads_ > 1)
   {
-    const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
-    prepare_material(u, true);
-    boundary_ghosts(u, t);
-    momentum_pairs(tid, nth);
+    int c0, c1;
+    std::tie(c0, c1) = thread_chunks(omp_get_thread_num(), omp_get_num_threads());
+    for (std::size_t i = chunk_begin(c0); i < chunk_begin(c1); ++i) prepare_particle(i, u, true);
 #pragma omp barrier
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n_; ++i) reduce_accelerations(i, nth);
+    boundary_ghosts(u, t);
+    for (int c = c0; c < c1; ++c) momentum_chunk(c);
+#pragma omp barrier
+    for (int c = c0; c < c1; ++c) {
+      add_halos(c, 2);
+      for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) reduce_accelerations(i);
+    }
   }
 }
 
-void SphSolver::reduce_accelerations(std::size_t i, int nth) {
-  double sx = params_.gravity[0], sy = params_.gravity[1];
-  for (int th = 0; th < nth; ++th) {
-    const double* acc = acc_.data() + static_cast<std::size_t>(th) * kFields * nt_;
-    sx += acc[i];
-    sy += acc[nt_ + i];
-  }
-  ax_[i] = sx;
-  ay_[i] = sy;
+void SphSolver::reduce_accelerations(std::size_t i) {
+  ax_[i] = params_.gravity[0] + acc_[i];
+  ay_[i] = params_.gravity[1] + acc_[n_ + i];
 }
 
 void SphSolver::step() {
   const double dt = next_time_step(), half = 0.5 * dt;
+  by_id_valid_ = false;
   update_boundary_positions(time_);
   maybe_rebuild(dt);
   update_boundary_positions(time_ + half);
-  const std::uint8_t* clamped = scene_.clamped.data();
+  const std::uint8_t* clamped = clamped_.data();
+  const int nf = params_.gradient_correction ? kFields : 5;
+  bool rebuilt = false;
+  const std::uint64_t kinematic_pass = ++pass_, momentum_pass = ++pass_;
   // Kick–drift–kick leapfrog (PHYSICS.md §2 Time integration; docs/sph.md): predictor
   // v^{n+½} = vⁿ + Δt/2 aⁿ, x^{n+½} = xⁿ + Δt/2 v^{n+½}; ρ and σ advanced over Δt with the
   // velocity gradient of (x^{n+½}, v^{n+½}); corrector v^{n+1} = v^{n+½} + Δt/2 a^{n+1}.
-  // One parallel region per step; each particle loop also does the per-particle work of the
-  // next phase, so that the step has one barrier per dependency (docs/sph.md Threads).
+  // One parallel region per step; each thread runs the particle loops on the rows of its
+  // chunks of the pair loops, and each particle loop also does the per-particle work of the
+  // next phase; a thread finishes (reduction, particle work) each of its chunks as soon as the
+  // chunks that reach its rows are done, instead of waiting at a barrier (docs/sph.md Threads).
 #pragma omp parallel num_threads(threads_) if (threads_ > 1)
   {
     const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n_; ++i) {
+    int c0, c1;
+    std::tie(c0, c1) = thread_chunks(tid, nth);
+    for (std::size_t i = chunk_begin(c0); i < chunk_begin(c1); ++i) {
       if (clamped[i]) {
         mid_.vx[i] = mid_.vy[i] = 0.0;
       } else {
@@ -613,15 +749,22 @@ void SphSolver::step() {
       mid_.sxy[i] = u_.sxy[i];
       prepare_particle(i, mid_, false);
     }
-    boundary_ghosts(mid_, time_ + half);
-    kinematic_pairs(tid, nth);
 #pragma omp barrier
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n_; ++i) {
-      reduce_kinematics(i, nth);
-      advance_particle(i, dt);
-      prepare_particle(i, u_, true);
+    boundary_ghosts(mid_, time_ + half);
+    // The last chunks first: they are the ones the next thread's rows wait for.
+    for (int c = c1 - 1; c >= c0; --c) {
+      kinematic_chunk(c);
+      mark_done(c, kinematic_pass);
     }
+    finish_chunks(c0, c1, kinematic_pass, [&](int c) {
+      add_halos(c, nf);
+      for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+        reduce_kinematics(i);
+        advance_particle(i, dt);
+        prepare_particle(i, u_, true);
+      }
+    });
+#pragma omp barrier
 #pragma omp single
     {
       time_ += dt;
@@ -632,19 +775,29 @@ void SphSolver::step() {
         filter_density();
       if (gate_present_ && time_ >= params_.gate_removal_time) {
         gate_present_ = false;
-        rebuild_pairs();
+        rebuild_pairs();  // reorders: the pair inputs are prepared again below
+        rebuilt = true;
       }
     }
-    boundary_ghosts(u_, time_);
-    momentum_pairs(tid, nth);
+    if (rebuilt) {
+      std::tie(c0, c1) = thread_chunks(tid, nth);
+      for (std::size_t i = chunk_begin(c0); i < chunk_begin(c1); ++i) prepare_particle(i, u_, true);
 #pragma omp barrier
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n_; ++i) {
-      reduce_accelerations(i, nth);
-      if (clamped[i]) continue;
-      u_.vx[i] += half * ax_[i];
-      u_.vy[i] += half * ay_[i];
     }
+    boundary_ghosts(u_, time_);
+    for (int c = c1 - 1; c >= c0; --c) {
+      momentum_chunk(c);
+      mark_done(c, momentum_pass);
+    }
+    finish_chunks(c0, c1, momentum_pass, [&](int c) {
+      add_halos(c, 2);
+      for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
+        reduce_accelerations(i);
+        if (clamped[i]) continue;
+        u_.vx[i] += half * ax_[i];
+        u_.vy[i] += half * ay_[i];
+      }
+    });
   }
 }
 
@@ -661,17 +814,18 @@ void SphSolver::filter_density() {
     filter_num_[i] = w0;  // m cancels: equal masses
     filter_den_[i] = w0 / u_.rho[i];
   }
-  for (std::size_t p = 0; p < pair_i_.size(); ++p) {
-    const std::uint32_t i = pair_i_[p], j = pair_j_[p];
-    if (j >= n_) continue;
-    const double dx = u_.x[i] - u_.x[j], dy = u_.y[i] - u_.y[j];
-    const double w = kernel_.value(std::sqrt(dx * dx + dy * dy));
-    if (w == 0.0) continue;
-    filter_num_[i] += w;
-    filter_num_[j] += w;
-    filter_den_[i] += w / u_.rho[j];
-    filter_den_[j] += w / u_.rho[i];
-  }
+  for (std::size_t i = 0; i < n_; ++i)
+    for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+      const std::uint32_t j = pair_j_[p];
+      if (j >= n_) continue;
+      const double dx = u_.x[i] - u_.x[j], dy = u_.y[i] - u_.y[j];
+      const double w = kernel_.value(std::sqrt(dx * dx + dy * dy));
+      if (w == 0.0) continue;
+      filter_num_[i] += w;
+      filter_num_[j] += w;
+      filter_den_[i] += w / u_.rho[j];
+      filter_den_[j] += w / u_.rho[i];
+    }
   for (std::size_t i = 0; i < n_; ++i) u_.rho[i] = filter_num_[i] / filter_den_[i];
 }
 
@@ -770,8 +924,8 @@ Vec2 SphSolver::total_momentum() const {
 
 std::optional<std::string> SphSolver::health_problem() const {
   const auto where = [&](std::size_t i) {
-    return fmt::format("step {}, t = {:.6g} s, particle {} at ({:.6g}, {:.6g})", step_, time_, i,
-                       u_.x[i], u_.y[i]);
+    return fmt::format("step {}, t = {:.6g} s, particle {} at ({:.6g}, {:.6g})", step_, time_,
+                       id_[i], u_.x[i], u_.y[i]);
   };
   for (std::size_t i = 0; i < n_; ++i) {
     const double vals[] = {u_.x[i],   u_.y[i],   u_.vx[i],  u_.vy[i], u_.rho[i],
@@ -806,15 +960,53 @@ void SphSolver::save_state(BinaryWriter& out) const {
   out.put(step_);
   out.put(last_dt_);
   out.put<std::uint8_t>(gate_present_);
+  // By particle id: the solver's order follows from the reference positions (reorder).
   for (const auto* v : {&u_.x, &u_.y, &u_.vx, &u_.vy, &u_.rho, &u_.sxx, &u_.syy, &u_.szz, &u_.sxy,
                         &eps_p_, &opening_, &contact_rho_, &x_build_, &y_build_})
-    out.put(*v);
-  out.put(yielding_);
-  out.put(binv_);
-  out.put(def_grad_);
-  out.put(ax_);
-  out.put(ay_);
+    out.put(in_id_order(*v));
+  out.put(in_id_order(yielding_));
+  out.put(in_id_order(binv_));
+  out.put(in_id_order(def_grad_));
+  out.put(in_id_order(ax_));
+  out.put(in_id_order(ay_));
   out.put(rebuilds_);
+}
+
+template <class T>
+std::vector<T> SphSolver::in_id_order(const std::vector<T>& v) const {
+  std::vector<T> out(v);  // a longer array (x_build_: boundary after material) keeps its tail
+  for (std::size_t s = 0; s < n_; ++s) out[id_[s]] = v[s];
+  return out;
+}
+
+const SphSolver::ByIdView& SphSolver::by_id() const {
+  if (by_id_valid_) return by_id_;
+  ByIdView& b = by_id_;
+  b.u.resize(n_);
+  b.eps_p.resize(n_);
+  b.opening.resize(n_);
+  b.yielding.resize(n_);
+  b.vel_grad.resize(n_);
+  b.def_grad.resize(n_);
+  for (std::size_t s = 0; s < n_; ++s) {
+    const std::size_t k = id_[s];
+    b.u.x[k] = u_.x[s];
+    b.u.y[k] = u_.y[s];
+    b.u.vx[k] = u_.vx[s];
+    b.u.vy[k] = u_.vy[s];
+    b.u.rho[k] = u_.rho[s];
+    b.u.sxx[k] = u_.sxx[s];
+    b.u.syy[k] = u_.syy[s];
+    b.u.szz[k] = u_.szz[s];
+    b.u.sxy[k] = u_.sxy[s];
+    b.eps_p[k] = eps_p_[s];
+    b.opening[k] = opening_[s];
+    b.yielding[k] = yielding_[s];
+    b.vel_grad[k] = vel_grad_[s];
+    b.def_grad[k] = def_grad_[s];
+  }
+  by_id_valid_ = true;
+  return b;
 }
 
 void SphSolver::load_state(BinaryReader& in) {
@@ -845,9 +1037,14 @@ void SphSolver::load_state(BinaryReader& in) {
   in.get(ay_);
   if (ax_.size() != n_ || ay_.size() != n_) throw RunError("SPH checkpoint is damaged: a");
   in.get(rebuilds_);
-  // Rebuild the pair list from the saved reference positions: identical list, identical sums.
+  // The arrays are by id; the order and the pair list follow from the saved reference
+  // positions as in the run that wrote them: identical order, list and sums.
+  for (std::size_t i = 0; i < n_; ++i) id_[i] = static_cast<std::uint32_t>(i);
+  clamped_ = scene_.clamped;
+  by_id_valid_ = false;
   update_boundary_positions(time_);
   const std::int64_t rebuilds = rebuilds_;
+  reorder();
   build_from_reference();
   rebuilds_ = rebuilds;
 }
