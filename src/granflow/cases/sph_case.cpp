@@ -114,8 +114,8 @@ class SphSimulation final : public Simulation {
     f.extents.assign(n, extent_);
     f.half_widths.assign(n, half_width_);
     f.volumes.resize(n);
-    // Solid volume (docs/measures.md): the mass over the packed density, so that a dilated parcel's coarse-grained
-    // fraction falls with its density (m/ρ would fill any dilation back up to 1).
+    // Solid volume (docs/measures.md): the mass over the packed density, so that a dilated parcel's
+    // coarse-grained fraction falls with its density (m/ρ would fill any dilation back up to 1).
     for (std::size_t i = 0; i < n; ++i)
       f.volumes[i] = solver_.particle_mass() / solver_.params().density;
     Field vel{"velocity", 3, std::vector<double>(3 * n, 0.0)};
