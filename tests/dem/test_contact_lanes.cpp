@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "dem_test_util.hpp"
+#include "granflow/dem/contact/contact_lanes.hpp"
 #include "granflow/dem/packing.hpp"
 
 namespace granflow::dem::test {
@@ -110,11 +111,13 @@ static void check_width(int lane_width) {
 }
 
 TEST(ContactLanes, FourLanesBitIdenticalToScalarKernel) {
+  if (!GRANFLOW_HAS_LANES) GTEST_SKIP() << "a clang build runs the one-contact loop only";
   if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "no AVX2: the scalar kernel always runs";
   check_width(4);
 }
 
 TEST(ContactLanes, EightLanesBitIdenticalToScalarKernel) {
+  if (!GRANFLOW_HAS_LANES) GTEST_SKIP() << "a clang build runs the one-contact loop only";
   if (!__builtin_cpu_supports("avx512f") || !__builtin_cpu_supports("avx512dq"))
     GTEST_SKIP() << "no AVX-512: at most four lanes run";
   check_width(8);

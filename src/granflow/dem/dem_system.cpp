@@ -341,13 +341,14 @@ int DemSystem<D>::lane_width() const {
       __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
   const bool fits = normal_law_has_lanes(s_.normal) && !s_.periodic.any() &&
                     s_.list == ListMode::Half && species_.active(p_.size()) && walls_.count() <= 32;
-  if (!fits) return 0;
+  if (!fits || !GRANFLOW_HAS_LANES) return 0;
   if (s_.lane_width >= 8 && avx512) return 8;
   if (s_.lane_width >= 4 && avx2) return 4;
   return 0;
 }
 
 // The lane loops (lane_rows.inc), four contacts at a time with AVX2 and eight with AVX-512.
+#if GRANFLOW_HAS_LANES
 #define GRANFLOW_LANE_ROWS lane_rows_avx2
 #define GRANFLOW_LANE_NAMESPACE lanes4
 #define GRANFLOW_LANE_TARGET "avx2"
@@ -365,6 +366,7 @@ int DemSystem<D>::lane_width() const {
 #undef GRANFLOW_LANE_NAMESPACE
 #undef GRANFLOW_LANE_TARGET
 #pragma GCC diagnostic pop
+#endif
 
 template <int D>
 bool DemSystem<D>::compute_forces(bool kick) {
@@ -414,8 +416,10 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
   // Rows [lo, hi) of the half list, their forces added to `sink`.
   auto rows = [&]<bool Halo>(std::int64_t lo, std::int64_t hi, const ForceSink& sink) {
     if constexpr (kLaneLaw) {
+#if GRANFLOW_HAS_LANES
       if (width == 8) return lane_rows_avx512<Law, Halo>(lo, hi, sink);
       if (width == 4) return lane_rows_avx2<Law, Halo>(lo, hi, sink);
+#endif
     }
     scalar_rows<Law, Periodic, Species, Halo>(lo, hi, sink);
   };

@@ -14,6 +14,17 @@
 #include "granflow/dem/contact/contact.hpp"
 #include "granflow/dem/contact/rot_ops.hpp"
 
+// Clang refuses vector arguments wider than the default target in the laws' templates, which
+// carry no target of their own (GCC warns only, and inlines them into the kernels with the
+// target): a clang build (the sanitizer build) runs the one-contact loop only.
+#if defined(__clang__)
+#define GRANFLOW_HAS_LANES 0
+#else
+#define GRANFLOW_HAS_LANES 1
+#endif
+
+#if GRANFLOW_HAS_LANES
+
 #define GRANFLOW_LANE_NAMESPACE lanes4
 #define GRANFLOW_LANE_WIDTH 4
 #define GRANFLOW_LANE_TARGET "avx2"
@@ -32,3 +43,4 @@
 #undef GRANFLOW_LANE_WIDTH
 #undef GRANFLOW_LANE_TARGET
 #pragma GCC diagnostic pop
+#endif
