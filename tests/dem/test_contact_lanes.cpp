@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "dem_test_util.hpp"
-#include "granflow/dem/contact/contact_lanes.hpp"
+#include "granflow/dem/contact/lanes_available.hpp"
 #include "granflow/dem/packing.hpp"
 
 namespace granflow::dem::test {

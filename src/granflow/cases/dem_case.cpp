@@ -20,7 +20,6 @@
 #include "granflow/dem/restitution.hpp"
 #include "granflow/dem/static_overlap.hpp"
 #include "granflow/io/atomic_file.hpp"
-#include "granflow/sph/scene_builders.hpp"
 
 namespace granflow {
 
@@ -434,7 +433,7 @@ dem::StaticOverlap static_overlap(const Config& cfg, const DemInputs& in, int di
   s.dimension = dim;
   if (in.drum) {
     const double r = cfg.real("drum.radius");
-    s.depth = sph::drum_fill_level(r, cfg.real("drum.fill_fraction")) + r;
+    s.depth = dem::circle_fill_level(r, cfg.real("drum.fill_fraction") * M_PI * r * r) + r;
   } else {
     s.depth = cfg.real("column.height");
   }
@@ -442,10 +441,7 @@ dem::StaticOverlap static_overlap(const Config& cfg, const DemInputs& in, int di
   s.packing_fraction = dim == 2 ? kDensePacking2d : kDensePacking3d;
   s.diameter = in.d_min;
   s.rod_length = cfg.real("dem.rod_length");
-  const auto compliance = [](const Material& m) {
-    return (1.0 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus;
-  };
-  s.e_star = 1.0 / (compliance(in.material) + compliance(in.wall_material));
+  s.e_star = dem::effective_youngs_modulus(in.material, in.wall_material);
   const bool linear = cfg.string("dem.normal_model") == "linear";
   if (linear) s.linear_stiffness = in.run_pp.linear_stiffness;
   const dem::StaticOverlap o = dem::estimate_static_overlap(s);
@@ -456,11 +452,11 @@ dem::StaticOverlap static_overlap(const Config& cfg, const DemInputs& in, int di
     cfg.fail(linear ? "dem.linear_stiffness" : "material.youngs_modulus",
              fmt::format("gives grains too soft for this case: a bed {:.3g} m deep presses the "
                          "smallest grains ({:.3g} m) into the floor by an estimated {:.0f} % of "
-                         "their diameter (Hertz at {:.0f} x the mean weight per grain), above "
+                         "their diameter ({} law at {:.0f} x the mean weight per grain), above "
                          "dem.max_overlap = {}, where the run stops; use a {} of at least {:.3g} "
                          "{}, or set dem.accept_overlap = true",
-                         s.depth, s.diameter, 100.0 * o.ratio, dem::kPeakForceRatio, limit,
-                         linear ? "stiffness" : "Young's modulus",
+                         s.depth, s.diameter, 100.0 * o.ratio, linear ? "linear" : "Hertz",
+                         dem::kPeakForceRatio, limit, linear ? "stiffness" : "Young's modulus",
                          factor * (linear ? s.linear_stiffness : in.material.youngs_modulus),
                          linear ? "N/m" : "Pa"));
   }

@@ -113,11 +113,9 @@ class SphSimulation final : public Simulation {
     f.positions.resize(n);
     f.extents.assign(n, extent_);
     f.half_widths.assign(n, half_width_);
-    f.volumes.resize(n);
     // Solid volume (docs/measures.md): the mass over the packed density, so that a dilated parcel's
     // coarse-grained fraction falls with its density (m/ρ would fill any dilation back up to 1).
-    for (std::size_t i = 0; i < n; ++i)
-      f.volumes[i] = solver_.particle_mass() / solver_.params().density;
+    f.volumes.assign(n, solver_.particle_mass() / solver_.params().density);
     Field vel{"velocity", 3, std::vector<double>(3 * n, 0.0)};
     Field rho{"density", 1, u.rho};
     Field p{"pressure", 1, std::vector<double>(n)};

@@ -15,19 +15,26 @@
 
 namespace granflow::dem {
 
+namespace {
+// PHYSICS.md §1 Effective properties (an infinite modulus contributes nothing).
+double inv_e(const Material& m) {
+  return std::isinf(m.youngs_modulus)
+             ? 0.0
+             : (1.0 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus;
+}
+}  // namespace
+
+double effective_youngs_modulus(const Material& a, const Material& b) {
+  return 1.0 / (inv_e(a) + inv_e(b));
+}
+
 PairParams make_pair_params(const Material& a, const Material& b, const ContactSettings& s) {
-  // PHYSICS.md §1 Effective properties (an infinite modulus contributes nothing).
-  auto inv_e = [](const Material& m) {
-    return std::isinf(m.youngs_modulus)
-               ? 0.0
-               : (1.0 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus;
-  };
   auto inv_g = [](const Material& m) {
     return std::isinf(m.youngs_modulus)
                ? 0.0
                : 2.0 * (2.0 - m.poisson_ratio) * (1.0 + m.poisson_ratio) / m.youngs_modulus;
   };
-  const double e_star = 1.0 / (inv_e(a) + inv_e(b));
+  const double e_star = effective_youngs_modulus(a, b);
   const double g_star = 1.0 / (inv_g(a) + inv_g(b));
   PairParams p;
   [&]<std::size_t... I>(std::index_sequence<I...>) {  // each law of the table makes its own

@@ -51,6 +51,8 @@ struct Material {
 
 /// PHYSICS.md §1 Effective properties: E*, G* from both materials (an infinite E drops out).
 PairParams make_pair_params(const Material& a, const Material& b, const ContactSettings& s);
+/// PHYSICS.md §1 Effective properties: E* = 1/((1 − ν_a²)/E_a + (1 − ν_b²)/E_b).
+double effective_youngs_modulus(const Material& a, const Material& b);
 
 template <int D>
 struct DemSettings {
