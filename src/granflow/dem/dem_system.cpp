@@ -74,12 +74,15 @@ void DemSystem<D>::step() {
   const auto n = static_cast<std::int64_t>(p_.size());
   const double half_skin2 = 0.25 * s_.skin * s_.skin;
   const bool periodic = s_.periodic.any();
+  const bool turn = shaped();  // orientations matter (and are integrated) for shaped grains
   int moved = 0;
   // Half kick and drift (velocity Verlet, PHYSICS.md §1), and the displacement check; on
   // periodic axes the drift wraps the position and the displacement is the minimum image.
 #pragma omp parallel for num_threads(threads()) reduction(| : moved) schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
     half_kick(i);
+    if constexpr (D == 2)
+      if (turn) p_.q[i] += p_.w[i] * dt;
     if (periodic) {
       s_.periodic.drift(p_.x[i], p_.v[i] * dt);
       if (list_valid_ && norm2(separation(p_.x[i], x_build_[i])) > half_skin2) moved = 1;
@@ -115,7 +118,7 @@ void DemSystem<D>::reorder() {
   // Locality: particles sorted by cell (PHYSICS-independent; ids stay stable).
   double rmax = 0.0;
   for (double r : p_.r) rmax = std::max(rmax, r);
-  grid_.build(p_.x, 2.0 * rmax + s_.skin, s_.periodic);
+  grid_.build(p_.x, 2.0 * rmax * reach_factor() + s_.skin, s_.periodic);
   // For the half list on several threads, layers across the longest axis: a row's partners
   // then lie within about one layer of later rows, which keeps the chunks' halos small
   // (update_chunks). Otherwise the grid's order, a little faster on one thread (and the full
@@ -154,7 +157,8 @@ void DemSystem<D>::rebuild() {
   }
   double rmax = 0.0;
   for (double r : p_.r) rmax = std::max(rmax, r);
-  grid_.build(p_.x, 2.0 * rmax + s_.skin, s_.periodic);
+  const double reach = reach_factor();
+  grid_.build(p_.x, 2.0 * rmax * reach + s_.skin, s_.periodic);
   const bool half = s_.list == ListMode::Half;
   const double skin = s_.skin;
   // Calls f(j) for each list partner j of i: within R_i + R_j + skin, each pair once (half) or
@@ -164,7 +168,7 @@ void DemSystem<D>::rebuild() {
     const double ri = p_.r[i];
     grid_.for_each_near(xi, [&](std::uint32_t j) {
       if (half ? j <= i : j == i) return;
-      const double cut = ri + p_.r[j] + skin;
+      const double cut = (ri + p_.r[j]) * reach + skin;
       if (norm2(separation(xi, p_.x[j])) < cut * cut) f(j);
     });
   };
@@ -203,11 +207,12 @@ void DemSystem<D>::update_wall_mask() {
     if (crosses) always_walls_ |= std::uint32_t{1} << w;
   }
   const double skin = s_.skin;
+  const double factor = reach_factor();
   const auto ni = static_cast<std::int64_t>(n);
 #pragma omp parallel for num_threads(threads()) schedule(static)
   for (std::int64_t i = 0; i < ni; ++i) {
     const Vec<D>& xb = x_build_[i];
-    const double reach = p_.r[i] + skin;
+    const double reach = p_.r[i] * factor + skin;
     std::uint32_t m = 0;
     for (int w = 0; w < nw; ++w) {
       bool near = true;
@@ -227,7 +232,57 @@ void DemSystem<D>::update_wall_mask() {
 }
 
 template <int D>
-template <class Law, bool Periodic, bool Species>
+void DemSystem<D>::count_solve(const SectionContact& c) const {
+  if (c.iterations == 0 && !c.fallback) return;  // rejected by the bounding boxes
+  ShapeSolveStats& s = shape_counts_[omp_get_thread_num()].s;
+  ++s.solves;
+  s.iterations += c.iterations;
+  s.fallbacks += c.fallback ? 1 : 0;
+  s.unresolved += c.resolved ? 0 : 1;
+}
+
+template <int D>
+ShapeSolveStats DemSystem<D>::shape_solve_stats() const {
+  ShapeSolveStats t;
+  for (const auto& c : shape_counts_) {
+    t.solves += c.s.solves;
+    t.iterations += c.s.iterations;
+    t.fallbacks += c.s.fallbacks;
+    t.unresolved += c.s.unresolved;
+  }
+  return t;
+}
+
+template <int D>
+SectionContact DemSystem<D>::shaped_pair_geometry(std::size_t i, std::size_t j,
+                                                  const Vec<D>& d) const {
+  if constexpr (D == 2) {
+    const Superellipse si = s_.section.scaled(p_.r[i]), sj = s_.section.scaled(p_.r[j]);
+    return section_pair_contact(PlacedSection{&si, p_.x[i], p_.q[i]},
+                                PlacedSection{&sj, p_.x[i] - d, p_.q[j]});
+  } else {
+    (void)i, (void)j, (void)d;
+    return {};
+  }
+}
+
+template <int D>
+SectionContact DemSystem<D>::shaped_wall_geometry(std::size_t i, int w,
+                                                  const WallContact<D>& c) const {
+  if constexpr (D == 2) {
+    const Superellipse si = s_.section.scaled(p_.r[i]);
+    const PlacedSection g{&si, p_.x[i], p_.q[i]};
+    if (w < static_cast<int>(walls_.planes().size()))
+      return section_plane_contact(g, p_.x[i] - c.distance * c.normal, c.normal);
+    return section_circle_contact(g, walls_.drum().radius);
+  } else {
+    (void)i, (void)w, (void)c;
+    return {};
+  }
+}
+
+template <int D>
+template <class Law, bool Periodic, bool Species, bool Shaped>
 GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
                                                   ContactHistory<D>& h, Vec<D>& f, Rot<D>& ti,
                                                   Rot<D>& tj) const {
@@ -235,6 +290,30 @@ GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
   // (the minimum image of x_i − x_j on periodic axes).
   Vec<D> d = p_.x[i] - p_.x[j];
   if constexpr (Periodic) s_.periodic.minimum_image(d);
+  if constexpr (Shaped) {
+    // Shaped grains (docs/dem.md "Shaped grains"): the contact solve gives n, δ and the arms;
+    // R* from the area-equivalent radii.
+    const SectionContact g = shaped_pair_geometry(i, j, d);
+    count_solve(g);
+    if (!g.touching) {
+      h = ContactHistory<D>{};
+      return false;
+    }
+    const double q = equivalent_radius_factor();
+    double r_eff, m_eff, i_r;
+    dem::pair_constants(p_.r[i] * q, p_.r[j] * q, p_.m[i], p_.m[j], p_.inv_roll[i], p_.inv_roll[j],
+                        r_eff, m_eff, i_r);
+    if constexpr (D == 2) {
+      const PairForceOf<double, D> c = touching_shaped_pair<Law, D>(
+          pair_[p_.mat[i] * materials_.size() + p_.mat[j]], g.normal, g.overlap, g.arm_i, g.arm_j,
+          BodyOf<double, D>{p_.v[i], p_.w[i], p_.r[i]},
+          BodyOf<double, D>{p_.v[j], p_.w[j], p_.r[j]}, r_eff, m_eff, i_r, s_.time_step, h);
+      f = c.f;
+      ti = c.ti;
+      tj = c.tj;
+    }
+    return true;
+  }
   const double r2 = norm2(d);
   // The pair's constants: from the species table (the same expressions of the same values,
   // evaluated once per species pair: bit-identical), or per contact.
@@ -277,7 +356,7 @@ GRANFLOW_DEM_INLINE void DemSystem<D>::for_each_touching_wall(std::size_t i, F&&
   auto one = [&](int w) GRANFLOW_DEM_INLINE_LAMBDA {
     ContactHistory<D>& h = wall_hist_[i * nw + w];
     WallContact<D> c;
-    if (!walls_.query(w, p_.x[i], p_.r[i], time_, c)) {
+    if (!walls_.query(w, p_.x[i], p_.r[i] * reach_factor(), time_, c)) {
       h = ContactHistory<D>{};
       return;
     }
@@ -294,8 +373,27 @@ GRANFLOW_DEM_INLINE void DemSystem<D>::for_each_touching_wall(std::size_t i, F&&
 }
 
 template <int D>
-template <class Law>
+template <class Law, bool Shaped>
 GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t) {
+  if constexpr (Shaped && D == 2) {
+    for_each_touching_wall(i, [&](int w, const WallContact<D>& c, ContactHistory<D>& h) {
+      const SectionContact g = shaped_wall_geometry(i, w, c);
+      if (!g.touching) {
+        h = ContactHistory<D>{};
+        return;
+      }
+      // The wall's velocity at the contact point: the plane's own, or the drum's Ω ẑ × x.
+      Vec<D> wall_v = c.velocity;
+      if (w >= static_cast<int>(walls_.planes().size())) wall_v = cross(c.omega, p_.x[i] + g.arm_i);
+      const PairForceOf<double, D> cf = touching_shaped_wall<Law, D>(
+          wall_[p_.mat[i]], g.normal, g.overlap, g.arm_i, wall_v, c.omega,
+          BodyOf<double, D>{p_.v[i], p_.w[i], p_.r[i]}, p_.r[i] * equivalent_radius_factor(),
+          p_.m[i], 1.0 / p_.inv_roll[i], s_.time_step, h);
+      f += cf.f;
+      t += cf.ti;
+    });
+    return;
+  }
   for_each_touching_wall(i, [&](int, const WallContact<D>& c, ContactHistory<D>& h) {
     const PairForceOf<double, D> cf =
         touching_wall<Law, D>(wall_[p_.mat[i]], c.normal, c.distance, c.velocity, c.omega,
@@ -307,7 +405,7 @@ GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot
 }
 
 template <int D>
-template <class Law, bool Periodic, bool Species, bool Halo>
+template <class Law, bool Periodic, bool Species, bool Shaped, bool Halo>
 void DemSystem<D>::scalar_rows(std::int64_t lo, std::int64_t hi, const ForceSink& sink) {
   for (std::int64_t i = lo; i < hi; ++i) {
     Vec<D> fi{};
@@ -316,13 +414,13 @@ void DemSystem<D>::scalar_rows(std::int64_t lo, std::int64_t hi, const ForceSink
       const std::uint32_t j = list_.nbr[k];
       Vec<D> f;
       Rot<D> a, b;
-      if (pair_force<Law, Periodic, Species>(i, j, list_.hist[k], f, a, b)) {
+      if (pair_force<Law, Periodic, Species, Shaped>(i, j, list_.hist[k], f, a, b)) {
         fi += f;
         ti += a;
         sink.template partner<Halo>(j, f, b);
       }
     }
-    wall_forces<Law>(i, fi, ti);
+    wall_forces<Law, Shaped>(i, fi, ti);
     sink.f[i] += fi;
     sink.t[i] += ti;
   }
@@ -346,7 +444,7 @@ int DemSystem<D>::lane_width() const {
   static const bool avx2 = __builtin_cpu_supports("avx2");
   static const bool avx512 =
       __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
-  const bool fits = normal_law_has_lanes(s_.normal) && !s_.periodic.any() &&
+  const bool fits = !shaped() && normal_law_has_lanes(s_.normal) && !s_.periodic.any() &&
                     s_.list == ListMode::Half && species_.active(p_.size()) && walls_.count() <= 32;
   if (!fits || !GRANFLOW_HAS_LANES) return 0;
   if (s_.lane_width >= 8 && avx512) return 8;
@@ -379,13 +477,19 @@ template <int D>
 bool DemSystem<D>::compute_forces(bool kick) {
   const bool periodic = s_.periodic.any();
   const bool species = species_.active(p_.size());
-  // The force loop instantiated for this run: normal law, periodic axes, species table.
+  // The force loop instantiated for this run: normal law, periodic axes, species table, or
+  // shaped grains (half list, no species table).
+  if (shaped() && shape_counts_.size() < static_cast<std::size_t>(threads()))
+    shape_counts_.resize(threads());
   const auto with_law = [&]<class Law>() {
+    if (shaped())
+      return periodic ? compute_forces_with<Law, true, false, true>(kick)
+                      : compute_forces_with<Law, false, false, true>(kick);
     if (periodic)
-      return species ? compute_forces_with<Law, true, true>(kick)
-                     : compute_forces_with<Law, true, false>(kick);
-    return species ? compute_forces_with<Law, false, true>(kick)
-                   : compute_forces_with<Law, false, false>(kick);
+      return species ? compute_forces_with<Law, true, true, false>(kick)
+                     : compute_forces_with<Law, true, false, false>(kick);
+    return species ? compute_forces_with<Law, false, true, false>(kick)
+                   : compute_forces_with<Law, false, false, false>(kick);
   };
   const bool kicked = with_normal_law(s_.normal, with_law);
   forces_valid_ = true;
@@ -393,7 +497,7 @@ bool DemSystem<D>::compute_forces(bool kick) {
 }
 
 template <int D>
-template <class Law, bool Periodic, bool Species>
+template <class Law, bool Periodic, bool Species, bool Shaped>
 bool DemSystem<D>::compute_forces_with(bool kick) {
   const std::size_t n = p_.size();
   const auto ni = static_cast<std::int64_t>(n);
@@ -406,18 +510,18 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
       for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
         Vec<D> f;
         Rot<D> a, b;
-        if (pair_force<Law, Periodic, Species>(i, list_.nbr[k], list_.hist[k], f, a, b)) {
+        if (pair_force<Law, Periodic, Species, Shaped>(i, list_.nbr[k], list_.hist[k], f, a, b)) {
           fi += f;
           ti += a;
         }
       }
-      wall_forces<Law>(i, fi, ti);
+      wall_forces<Law, Shaped>(i, fi, ti);
       p_.f[i] = fi;
       p_.t[i] = ti;
     }
     return false;  // other rows still read v_i and ω_i: kick afterwards
   }
-  constexpr bool kLaneLaw = Law::kLanes && !Periodic && Species;
+  constexpr bool kLaneLaw = Law::kLanes && !Periodic && Species && !Shaped;
   const int width = kLaneLaw ? lane_width() : 0;
   if (width > 0) lane_scratch_.resize(nt);
   // Rows [lo, hi) of the half list, their forces added to `sink`.
@@ -428,7 +532,7 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
       if (width == 4) return lane_rows_avx2<Law, Halo>(lo, hi, sink);
 #endif
     }
-    scalar_rows<Law, Periodic, Species, Halo>(lo, hi, sink);
+    scalar_rows<Law, Periodic, Species, Shaped, Halo>(lo, hi, sink);
   };
   if (nt == 1) {
     std::fill(p_.f.begin(), p_.f.end(), Vec<D>{});
@@ -492,12 +596,21 @@ double DemSystem<D>::wall_normal_force(int w) const {
   double total = 0.0;
   for (std::size_t i = 0; i < p_.size(); ++i) {
     WallContact<D> c;
-    if (!walls_.query(w, p_.x[i], p_.r[i], time_, c)) continue;
-    const double vn = dot(p_.v[i] - c.velocity, c.normal);  // ω × n has no normal part
+    if (!walls_.query(w, p_.x[i], p_.r[i] * reach_factor(), time_, c)) continue;
+    double vn = dot(p_.v[i] - c.velocity, c.normal);  // ω × n has no normal part
     const PairParams& pp = wall_[p_.mat[i]];
-    const double delta = p_.r[i] - c.distance;
+    double delta = p_.r[i] - c.distance, r_eff = p_.r[i];
+    if constexpr (D == 2) {
+      if (shaped()) {  // the contact point's own normal velocity, δ and R* (shaped grains)
+        const SectionContact g = shaped_wall_geometry(i, w, c);
+        if (!g.touching) continue;
+        delta = g.overlap;
+        vn = dot(p_.v[i] + cross(p_.w[i], g.arm_i) - c.velocity, g.normal);
+        r_eff = p_.r[i] * equivalent_radius_factor();
+      }
+    }
     total += with_normal_law(s_.normal, [&]<class Law>() {
-      return Law::eval(normal_params<Law>(pp), delta, vn, p_.r[i], p_.m[i]).fn;
+      return Law::eval(normal_params<Law>(pp), delta, vn, r_eff, p_.m[i]).fn;
     });
   }
   return total;
@@ -509,7 +622,7 @@ void DemSystem<D>::check_periodic_lengths() const {
   for (double r : p_.r) rmax = std::max(rmax, r);
   for (int k = 0; k < D; ++k) {
     if (!s_.periodic.periodic[k]) continue;
-    const double need = 2.0 * (2.0 * rmax + s_.skin);
+    const double need = 2.0 * (2.0 * rmax * reach_factor() + s_.skin);
     if (!(s_.periodic.length(k) >= need))
       throw RunError(fmt::format(
           "DEM periodic axis {}: length {:.6g} m is shorter than 2 × (largest diameter {:.6g} m + "
@@ -533,7 +646,13 @@ ContactStats DemSystem<D>::contact_stats() const {
     for (std::size_t i = lo; i < hi; ++i) {
       for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
         const std::uint32_t j = list_.nbr[k];
-        const double delta = p_.r[i] + p_.r[j] - norm(separation(p_.x[i], p_.x[j]));
+        double delta;
+        if (shaped()) {
+          const SectionContact g = shaped_pair_geometry(i, j, separation(p_.x[i], p_.x[j]));
+          delta = g.touching ? g.overlap : 0.0;
+        } else {
+          delta = p_.r[i] + p_.r[j] - norm(separation(p_.x[i], p_.x[j]));
+        }
         if (delta > 0.0) {
           ++pairs;
           const double ratio = delta / (2.0 * std::min(p_.r[i], p_.r[j]));
@@ -546,9 +665,15 @@ ContactStats DemSystem<D>::contact_stats() const {
       }
       for (int w = 0; w < walls_.count(); ++w) {
         WallContact<D> c;
-        if (walls_.query(w, p_.x[i], p_.r[i], time_, c)) {
+        if (walls_.query(w, p_.x[i], p_.r[i] * reach_factor(), time_, c)) {
+          double delta = p_.r[i] - c.distance;
+          if (shaped()) {
+            const SectionContact g = shaped_wall_geometry(i, w, c);
+            if (!g.touching) continue;
+            delta = g.overlap;
+          }
           ++s.contacts;
-          const double ratio = (p_.r[i] - c.distance) / (2 * p_.r[i]);
+          const double ratio = delta / (2 * p_.r[i]);
           if (ratio > s.max_overlap_ratio) {
             s.max_overlap_ratio = ratio;
             s.worst_id = p_.id[i];

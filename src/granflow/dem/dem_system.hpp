@@ -34,6 +34,8 @@
 #include "granflow/dem/contact/normal_law_table.hpp"
 #include "granflow/dem/contact_list.hpp"
 #include "granflow/dem/particles.hpp"
+#include "granflow/dem/shape/superellipse.hpp"
+#include "granflow/dem/shape/superellipse_contact.hpp"
 #include "granflow/dem/species_table.hpp"
 #include "granflow/geometry/walls.hpp"
 #include "granflow/neighbor/cell_grid.hpp"
@@ -74,6 +76,18 @@ struct DemSettings {
   // has it, else AVX2's 4), 4, or 0 (one at a time). All give the same bits, so this only
   // exists to compare them.
   int lane_width = 8;
+  // Shaped grains (2D, docs/dem.md "Shaped grains"): every grain is `section` scaled by its
+  // radius (the half-axis a), with mass ρ·area·rod_length. Off: disks and spheres.
+  bool shaped = false;
+  Superellipse section = Superellipse::make(1.0, 1.0, 2.0);
+};
+
+/// How the shaped grains' contact solves went (docs/dem.md "Shaped grains").
+struct ShapeSolveStats {
+  std::int64_t solves = 0;      // pairs within their bounding boxes, solved by Newton
+  std::int64_t iterations = 0;  // Newton iterations, in all
+  std::int64_t fallbacks = 0;   // solves that fell back to the support-function search
+  std::int64_t unresolved = 0;  // contacts neither solve could place (skipped)
 };
 
 struct ContactStats {
@@ -86,7 +100,9 @@ struct ContactStats {
 template <int D>
 class DemSystem {
  public:
-  explicit DemSystem(const DemSettings<D>& s = {}) : s_(s) {}
+  explicit DemSystem(const DemSettings<D>& s = {}) : s_(s) {
+    if (shaped()) shape_counts_.resize(std::max(1, omp_get_max_threads()));
+  }
 
   // --- set-up -------------------------------------------------------------------------------
   int add_material(const Material& m) {
@@ -126,6 +142,13 @@ class DemSystem {
                              const Rot<D>& w = {}) {
     double m, inertia;
     mass_and_inertia<D>(radius, materials_.at(material).density, s_.rod_length, m, inertia);
+    double r_roll = radius;  // the radius of the rolling inertia I + m R²
+    if (shaped()) {
+      const Superellipse sec = s_.section.scaled(radius);
+      m = materials_.at(material).density * sec.area() * s_.rod_length;
+      inertia = materials_.at(material).density * sec.polar_moment() * s_.rod_length;
+      r_roll = radius * equivalent_radius_factor();
+    }
     p_.for_each_field([](auto& a) { a.emplace_back(); });  // zero, then set
     const std::size_t i = p_.size() - 1;
     p_.x[i] = x;
@@ -135,7 +158,7 @@ class DemSystem {
     p_.m[i] = m;
     p_.inv_m[i] = 1.0 / m;
     p_.inv_i[i] = 1.0 / inertia;
-    p_.inv_roll[i] = 1.0 / (inertia + m * radius * radius);
+    p_.inv_roll[i] = 1.0 / (inertia + m * r_roll * r_roll);
     p_.id[i] = next_id_;
     p_.mat[i] = static_cast<std::uint8_t>(material);
     for (int k = 0; k < walls_.count(); ++k) wall_hist_.push_back({});
@@ -181,6 +204,16 @@ class DemSystem {
     return wall_hist_[i * walls_.count() + w];
   }
   ContactStats contact_stats() const;
+  /// Whether the grains are shaped (DemSettings::shaped; 2D only).
+  bool shaped() const { return D == 2 && s_.shaped; }
+  /// The contact solves of shaped grains so far (zero without shapes).
+  ShapeSolveStats shape_solve_stats() const;
+  /// Bounding radius / radius: the reach of a grain for lists and wall culling (1 for spheres).
+  double reach_factor() const { return shaped() ? s_.section.rb : 1.0; }
+  /// Area-equivalent radius / radius: R* of the Hertz and rolling laws for shaped grains.
+  double equivalent_radius_factor() const {
+    return shaped() ? std::sqrt(s_.section.area() / M_PI) : 1.0;
+  }
   /// How many contacts at a time the force loop computes (contact/contact_lanes.hpp): 8 on an
   /// AVX-512 CPU, 4 on an AVX2 one, up to settings().lane_width, with Hertz, a half list, no
   /// periodic axis and the species table (at most 64 kinds of particle); else 0.
@@ -210,7 +243,7 @@ class DemSystem {
   /// Forces and torques at the current positions; with `kick`, may also do the second half
   /// kick (returns whether it did).
   bool compute_forces(bool kick);
-  template <class Law, bool Periodic, bool Species>
+  template <class Law, bool Periodic, bool Species, bool Shaped>
   bool compute_forces_with(bool kick);
   /// Half kick of velocity Verlet (PHYSICS.md §1) with the current force, gravity and drag.
   GRANFLOW_DEM_INLINE void half_kick(std::size_t i) {
@@ -218,14 +251,21 @@ class DemSystem {
     p_.v[i] += (p_.f[i] * p_.inv_m[i] + s_.gravity - s_.viscous_damping * p_.v[i]) * h;
     p_.w[i] += p_.t[i] * (p_.inv_i[i] * h);
   }
-  template <class Law, bool Periodic, bool Species>
+  template <class Law, bool Periodic, bool Species, bool Shaped>
   bool pair_force(std::size_t i, std::size_t j, ContactHistory<D>& h, Vec<D>& f, Rot<D>& ti,
                   Rot<D>& tj) const;
+  /// The contact geometry of shaped grains i and j (d = x_i − x_j, the minimum image).
+  SectionContact shaped_pair_geometry(std::size_t i, std::size_t j, const Vec<D>& d) const;
+  /// The contact geometry of shaped grain i with wall w (from its query at the bounding
+  /// radius, c).
+  SectionContact shaped_wall_geometry(std::size_t i, int w, const WallContact<D>& c) const;
+  /// Counts one shaped contact solve on the calling thread.
+  void count_solve(const SectionContact& c) const;
   /// Calls f(w, contact, history) for each wall w touching particle i, in wall order (the
   /// culled ones only); zeroes the history of the walls asked that do not touch.
   template <class F>
   void for_each_touching_wall(std::size_t i, F&& f);
-  template <class Law>
+  template <class Law, bool Shaped>
   void wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t);
   /// Where a half-list row loop adds forces and torques: rows below `split` (the chunk's own;
   /// every row on one thread) in f and t, later chunks' rows in the chunk's halo, at index
@@ -251,7 +291,7 @@ class DemSystem {
     }
   };
   /// Rows [lo, hi) of the half-list loop one contact at a time, forces added to `sink`.
-  template <class Law, bool Periodic, bool Species, bool Halo>
+  template <class Law, bool Periodic, bool Species, bool Shaped, bool Halo>
   void scalar_rows(std::int64_t lo, std::int64_t hi, const ForceSink& sink);
   /// Rows [lo, hi) of the half-list Hertz loop with the species table, four (AVX2) or eight
   /// (AVX-512) touching contacts at a time (lane_rows.inc), their forces added to `sink` in the
@@ -337,6 +377,11 @@ class DemSystem {
   // Permutation scratch (reorder), bytes for an array of any field.
   std::vector<std::byte> scratch_;
   std::vector<ContactHistory<D>> scratch_h_;
+  // Shaped grains: the contact solves counted per thread (each on its own cache line).
+  struct alignas(64) ShapeCounts {
+    ShapeSolveStats s;
+  };
+  mutable std::vector<ShapeCounts> shape_counts_;
 };
 
 extern template class DemSystem<2>;

@@ -1,5 +1,6 @@
 #pragma once
 // The DEM particle store: structure of arrays, stable ids, reorderable indices.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -7,10 +8,25 @@
 
 namespace granflow::dem {
 
+/// A grain's orientation: its angle about z in 2D, a unit quaternion (w, x, y, z) in 3D.
+template <int D>
+struct OrientationType;
+template <>
+struct OrientationType<2> {
+  using type = double;
+};
+template <>
+struct OrientationType<3> {
+  using type = std::array<double, 4>;
+};
+template <int D>
+using Orientation = typename OrientationType<D>::type;
+
 template <int D>
 struct Particles {
-  std::vector<Vec<D>> x, v, f;  // position, velocity, force (contacts only; gravity separate)
-  std::vector<Rot<D>> w, t;     // angular velocity, torque
+  std::vector<Vec<D>> x, v, f;    // position, velocity, force (contacts only; gravity separate)
+  std::vector<Rot<D>> w, t;       // angular velocity, torque
+  std::vector<Orientation<D>> q;  // orientation (integrated for shaped grains only)
   std::vector<double> r, m, inv_m, inv_i;
   std::vector<double> inv_roll;  // 1 / (I + m R²), for the EPSD rolling inertia I_r
   std::vector<std::uint32_t> id;
@@ -37,6 +53,7 @@ struct Particles {
     f(s.f);
     f(s.w);
     f(s.t);
+    f(s.q);
     f(s.r);
     f(s.m);
     f(s.inv_m);

@@ -110,4 +110,35 @@ GRANFLOW_DEM_INLINE PairForceOf<T, D> touching_wall(const PairParamsOf<T>& p, co
   return {c.force, -i.r * cross(n, c.ft) + c.roll, RotOf<T, D>{}};
 }
 
+/// Two touching shaped grains (docs/dem.md "Shaped grains"): n from j to i, overlap δ, and each
+/// grain's lever arm, its contact point minus its centre. The same laws as for spheres, with
+/// the velocity of each contact point and the torque of the whole force about each centre;
+/// for a sphere the arms are −R_i n and +R_j n and this is touching_pair.
+template <class Law, int D, class T>
+GRANFLOW_DEM_INLINE PairForceOf<T, D> touching_shaped_pair(
+    const PairParamsOf<T>& p, const VecOf<T, D>& n, T delta, const VecOf<T, D>& arm_i,
+    const VecOf<T, D>& arm_j, const BodyOf<T, D>& i, const BodyOf<T, D>& j, T r_eff, T m_eff, T i_r,
+    double dt, HistoryOf<T, D>& h) {
+  // v_rel = v_i + ω_i × arm_i − v_j − ω_j × arm_j
+  const VecOf<T, D> vrel = i.v + cross(i.w, arm_i) - j.v - cross(j.w, arm_j);
+  const RotOf<T, D> wrel = i.w - j.w;
+  const ContactForceOf<T, D> c =
+      resolve_contact<Law, D>(p, n, delta, vrel, wrel, r_eff, m_eff, i_r, dt, h);
+  return {c.force, cross(arm_i, c.force) + c.roll, -cross(arm_j, c.force) - c.roll};
+}
+
+/// A shaped grain touching a wall: the wall's normal n (towards the grain), the overlap, the
+/// grain's lever arm to its contact point, and the wall's velocity and spin there.
+template <class Law, int D, class T>
+GRANFLOW_DEM_INLINE PairForceOf<T, D> touching_shaped_wall(
+    const PairParamsOf<T>& p, const VecOf<T, D>& n, T delta, const VecOf<T, D>& arm_i,
+    const VecOf<T, D>& wall_v, const RotOf<T, D>& wall_w, const BodyOf<T, D>& i, T r_eff, T m,
+    T i_r, double dt, HistoryOf<T, D>& h) {
+  const VecOf<T, D> vrel = i.v + cross(i.w, arm_i) - wall_v;
+  const RotOf<T, D> wrel = i.w - wall_w;
+  const ContactForceOf<T, D> c =
+      resolve_contact<Law, D>(p, n, delta, vrel, wrel, r_eff, m, i_r, dt, h);
+  return {c.force, cross(arm_i, c.force) + c.roll, RotOf<T, D>{}};
+}
+
 }  // namespace granflow::dem

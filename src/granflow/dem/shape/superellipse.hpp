@@ -1,0 +1,130 @@
+#pragma once
+// The 2D grain section: the superellipse |x/a|^n + |y/b|^n <= 1 in the grain's body frame, the
+// z = 0 section of the superquadric (|x/a|^n2 + |y/b|^n2)^(n1/n2) + |z/c|^n1 <= 1 (n = n2;
+// docs/dem.md "Shaped grains"). Contact detection works with its gauge
+// G(p) = (|x/a|^n + |y/b|^n)^(1/n), homogeneous of degree one (G(k p) = k G(p)): the level set
+// G = k is the section scaled by k about its centre, and G − 1 is a distance-like measure.
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "granflow/core/vec.hpp"
+
+namespace granflow::dem {
+
+/// A symmetric 2 × 2 matrix [xx, xy; xy, yy].
+struct Sym2 {
+  double xx = 0.0, xy = 0.0, yy = 0.0;
+};
+
+/// s^e for s >= 0: repeated squaring when e is a small whole number (the usual blockiness
+/// 2, 4, 8, 20: a few multiplications instead of a pow), else std::pow.
+inline double power_of(double s, double e) {
+  const double k = std::round(e);
+  if (k == e && k >= 0.0 && k <= 64.0) {
+    double r = 1.0, b = s;
+    for (auto m = static_cast<unsigned>(k); m != 0; m >>= 1) {
+      if (m & 1u) r *= b;
+      b *= b;
+    }
+    return r;
+  }
+  return std::pow(s, e);
+}
+
+struct Superellipse {
+  double a = 1.0, b = 1.0;  // half-axes along the body's x and y
+  double n = 2.0;           // blockiness (2: ellipse; large: a rounded rectangle)
+  double rb = 1.0;          // bounding radius (see bounding_radius_of)
+
+  /// The section with half-axes a, b and blockiness n, its bounding radius computed.
+  static Superellipse make(double a, double b, double n) {
+    Superellipse s{a, b, n, 1.0};
+    s.rb = s.bounding_radius_of();
+    return s;
+  }
+  /// The same section scaled by k (half-axes and bounding radius).
+  Superellipse scaled(double k) const { return Superellipse{k * a, k * b, n, k * rb}; }
+
+  /// G(p), its gradient g and Hessian H in the body frame (p != 0):
+  /// with s_k = |p_k|/a_k, u = Σ s_k^n, G = u^{1/n}, w_k = sgn(p_k) s_k^{n−1}/a_k:
+  /// g_k = (G/u) w_k, H_kl = (n − 1)(G/u)(δ_kl s_k^{n−2}/a_k² − w_k w_l/u).
+  void gauge(const Vec2& p, double& G, Vec2& g, Sym2& H) const {
+    const double sx = std::abs(p[0]) / a, sy = std::abs(p[1]) / b;
+    const double px2 = power_of(sx, n - 2.0), py2 = power_of(sy, n - 2.0);
+    const double px1 = px2 * sx, py1 = py2 * sy;
+    const double u = px1 * sx + py1 * sy;
+    G = std::pow(u, 1.0 / n);
+    const double wx = std::copysign(px1 / a, p[0]), wy = std::copysign(py1 / b, p[1]);
+    const double gu = G / u;
+    g = Vec2{{gu * wx, gu * wy}};
+    const double c = (n - 1.0) * gu;
+    H.xx = c * (px2 / (a * a) - wx * wx / u);
+    H.yy = c * (py2 / (b * b) - wy * wy / u);
+    H.xy = -c * wx * wy / u;
+  }
+  /// G(p) and its gradient only.
+  double gauge(const Vec2& p, Vec2& g) const {
+    const double sx = std::abs(p[0]) / a, sy = std::abs(p[1]) / b;
+    const double px1 = power_of(sx, n - 1.0), py1 = power_of(sy, n - 1.0);
+    const double u = px1 * sx + py1 * sy;
+    const double G = std::pow(u, 1.0 / n);
+    const double gu = u > 0.0 ? G / u : 0.0;
+    g = Vec2{{gu * std::copysign(px1 / a, p[0]), gu * std::copysign(py1 / b, p[1])}};
+    return G;
+  }
+  double gauge(const Vec2& p) const {
+    const double u = power_of(std::abs(p[0]) / a, n) + power_of(std::abs(p[1]) / b, n);
+    return std::pow(u, 1.0 / n);
+  }
+
+  /// The support function h(u) = max over the section of u·p (u a unit vector), and the point
+  /// where it is reached: the dual norm, with q = n/(n − 1),
+  /// h = (|a u_x|^q + |b u_y|^q)^{1/q}, p_k = a_k sgn(u_k) |a_k u_k|^{q−1} / h^{q−1}.
+  double support(const Vec2& u, Vec2& point) const {
+    const double q = n / (n - 1.0);
+    const double ax = std::abs(a * u[0]), by = std::abs(b * u[1]);
+    const double tx = ax > 0.0 ? std::pow(ax, q - 1.0) : 0.0;
+    const double ty = by > 0.0 ? std::pow(by, q - 1.0) : 0.0;
+    const double h = std::pow(tx * ax + ty * by, 1.0 / q);
+    const double hq = std::pow(h, q - 1.0);
+    point = Vec2{{std::copysign(a * tx / hq, u[0]), std::copysign(b * ty / hq, u[1])}};
+    return h;
+  }
+
+  /// Area (2 a b / n) B(1/n, 1/n) (π a b for n = 2).
+  double area() const { return 2.0 * a * b / n * std::beta(1.0 / n, 1.0 / n); }
+  /// ∫ (x² + y²) dA = (a b / n)(a² + b²) B(3/n, 1/n) (π a⁴/2 for a disk).
+  double polar_moment() const { return a * b / n * (a * a + b * b) * std::beta(3.0 / n, 1.0 / n); }
+  /// The largest distance of the boundary from the centre: a 2^{1/2 − 1/n} for a = b;
+  /// otherwise the maximum over the parametrised boundary, sampled finely and padded by
+  /// 1e-6 (its error is far below that).
+  double bounding_radius_of() const {
+    if (a == b) return a * std::pow(2.0, std::max(0.0, 0.5 - 1.0 / n)) * (1.0 + 1e-12);
+    double best = std::max(a, b);
+    constexpr int kSamples = 4096;
+    for (int k = 0; k <= kSamples; ++k) {
+      const double t = 0.5 * M_PI * k / kSamples;
+      const double x = a * std::pow(std::cos(t), 2.0 / n), y = b * std::pow(std::sin(t), 2.0 / n);
+      best = std::max(best, std::hypot(x, y));
+    }
+    return best * (1.0 + 1e-6);
+  }
+};
+
+/// Rotation by angle θ (body → world) as its cosine and sine.
+struct Turn2 {
+  double c = 1.0, s = 0.0;
+  explicit Turn2(double theta) : c(std::cos(theta)), s(std::sin(theta)) {}
+  Vec2 to_world(const Vec2& p) const { return Vec2{{c * p[0] - s * p[1], s * p[0] + c * p[1]}}; }
+  Vec2 to_body(const Vec2& p) const { return Vec2{{c * p[0] + s * p[1], -s * p[0] + c * p[1]}}; }
+  /// R H Rᵀ.
+  Sym2 to_world(const Sym2& h) const {
+    // R H: rows (c h_xx − s h_xy, c h_xy − s h_yy), (s h_xx + c h_xy, s h_xy + c h_yy)
+    const double r00 = c * h.xx - s * h.xy, r01 = c * h.xy - s * h.yy;
+    const double r10 = s * h.xx + c * h.xy, r11 = s * h.xy + c * h.yy;
+    return Sym2{r00 * c - r01 * s, r10 * c - r11 * s, r10 * s + r11 * c};
+  }
+};
+
+}  // namespace granflow::dem

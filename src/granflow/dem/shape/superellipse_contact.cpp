@@ -1,0 +1,302 @@
+#include "granflow/dem/shape/superellipse_contact.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace granflow::dem {
+
+namespace {
+
+constexpr int kMaxNewton = 40;
+constexpr int kMaxHalvings = 12;
+constexpr double kTolerance = 1e-12;  // residual, in units of the smaller grain's size
+
+/// G, ∇G (and the Hessian) of a placed grain at the world point X, in world components.
+struct WorldGauge {
+  double G;
+  Vec2 g;
+  Sym2 H;
+};
+
+WorldGauge world_gauge(const PlacedSection& s, const Turn2& r, const Vec2& x) {
+  WorldGauge w;
+  Vec2 gb;
+  Sym2 hb;
+  s.shape->gauge(r.to_body(x - s.centre), w.G, gb, hb);
+  w.g = r.to_world(gb);
+  w.H = r.to_world(hb);
+  return w;
+}
+
+double world_gauge(const PlacedSection& s, const Turn2& r, const Vec2& x, Vec2& g) {
+  Vec2 gb;
+  const double G = s.shape->gauge(r.to_body(x - s.centre), gb);
+  g = r.to_world(gb);
+  return G;
+}
+
+/// The t >= 0 where the line x + t e (e a unit vector) leaves the grain (G = 1), x inside:
+/// Newton from t = 0 on the convex G along the line (the first step overshoots, the rest
+/// converge from outside).
+double exit_distance(const PlacedSection& s, const Turn2& r, const Vec2& x, const Vec2& e,
+                     double scale) {
+  const Vec2 p0 = r.to_body(x - s.centre), eb = r.to_body(e);
+  double t = 0.0;
+  for (int it = 0; it < 60; ++it) {
+    Vec2 g;
+    const double phi = s.shape->gauge(p0 + t * eb, g) - 1.0;
+    const double slope = dot(g, eb);
+    if (!(slope > 0.0)) break;
+    const double step = phi / slope;
+    t -= step;
+    if (std::abs(step) <= 1e-15 * scale) break;
+  }
+  return std::max(t, 0.0);
+}
+
+/// Fills the contact from the midway point X (G_i(X) = G_j(X) = k < 1) and its normal.
+SectionContact finish_pair(const PlacedSection& i, const Turn2& ri, const PlacedSection& j,
+                           const Turn2& rj, const Vec2& x, const Vec2& normal, double scale) {
+  SectionContact c;
+  c.touching = true;
+  c.normal = normal;
+  const double ti = exit_distance(i, ri, x, -normal, scale);
+  const double tj = exit_distance(j, rj, x, normal, scale);
+  c.overlap = ti + tj;
+  c.arm_i = x - ti * normal - i.centre;
+  c.arm_j = x + tj * normal - j.centre;
+  return c;
+}
+
+/// Whether the two grains' bounding rectangles (the superellipse lies inside [−a, a] × [−b, b])
+/// are apart along one of their four axes.
+bool boxes_apart(const PlacedSection& i, const Turn2& ri, const PlacedSection& j, const Turn2& rj) {
+  const Vec2 d = j.centre - i.centre;
+  const Vec2 axes[4] = {ri.to_world({{1, 0}}), ri.to_world({{0, 1}}), rj.to_world({{1, 0}}),
+                        rj.to_world({{0, 1}})};
+  for (const Vec2& u : axes) {
+    const Vec2 ui = ri.to_body(u), uj = rj.to_body(u);
+    const double ext = i.shape->a * std::abs(ui[0]) + i.shape->b * std::abs(ui[1]) +
+                       j.shape->a * std::abs(uj[0]) + j.shape->b * std::abs(uj[1]);
+    if (std::abs(dot(u, d)) > ext) return true;
+  }
+  return false;
+}
+
+/// Solves the 3 × 3 system m z = rhs by Gaussian elimination with partial pivoting; false if
+/// singular.
+bool solve3(double m[3][3], double rhs[3], double z[3]) {
+  int perm[3] = {0, 1, 2};
+  for (int col = 0; col < 3; ++col) {
+    int best = col;
+    for (int r = col + 1; r < 3; ++r)
+      if (std::abs(m[perm[r]][col]) > std::abs(m[perm[best]][col])) best = r;
+    std::swap(perm[col], perm[best]);
+    const double piv = m[perm[col]][col];
+    if (!(std::abs(piv) > 0.0) || !std::isfinite(piv)) return false;
+    for (int r = col + 1; r < 3; ++r) {
+      const double f = m[perm[r]][col] / piv;
+      for (int k = col; k < 3; ++k) m[perm[r]][k] -= f * m[perm[col]][k];
+      rhs[perm[r]] -= f * rhs[perm[col]];
+    }
+  }
+  for (int col = 2; col >= 0; --col) {
+    double s = rhs[perm[col]];
+    for (int k = col + 1; k < 3; ++k) s -= m[perm[col]][k] * z[k];
+    z[col] = s / m[perm[col]][col];
+  }
+  return std::isfinite(z[0]) && std::isfinite(z[1]) && std::isfinite(z[2]);
+}
+
+}  // namespace
+
+SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection& j) {
+  SectionContact none;
+  const Vec2 d = j.centre - i.centre;
+  const double dist = norm(d);
+  if (dist >= i.shape->rb + j.shape->rb) return none;
+  const Turn2 ri(i.angle), rj(j.angle);
+  if (boxes_apart(i, ri, j, rj)) return none;
+  const double scale = std::min({i.shape->a, i.shape->b, j.shape->a, j.shape->b});
+
+  // Start: the centre-line point where G_i = G_j (G is linear along rays from each centre).
+  const double gi_at_j = i.shape->gauge(ri.to_body(d));
+  const double gj_at_i = j.shape->gauge(rj.to_body(-d));
+  Vec2 x = i.centre + (gj_at_i / (gi_at_j + gj_at_i)) * d;
+  double lambda;
+  {
+    Vec2 gi, gj;
+    world_gauge(i, ri, x, gi);
+    world_gauge(j, rj, x, gj);
+    lambda = norm(gi) / norm(gj);
+  }
+  auto merit = [&](const Vec2& y, double l) {
+    Vec2 gi, gj;
+    const double Gi = world_gauge(i, ri, y, gi), Gj = world_gauge(j, rj, y, gj);
+    const Vec2 r1 = gi + l * gj;
+    return norm2(r1) * scale * scale + (Gi - Gj) * (Gi - Gj);
+  };
+  int it = 0;
+  bool converged = false;
+  for (; it < kMaxNewton; ++it) {
+    const WorldGauge wi = world_gauge(i, ri, x), wj = world_gauge(j, rj, x);
+    const Vec2 r1 = wi.g + lambda * wj.g;
+    const double r2 = wi.G - wj.G;
+    if (norm(r1) * scale <= kTolerance && std::abs(r2) <= kTolerance) {
+      converged = true;
+      break;
+    }
+    double m[3][3] = {{wi.H.xx + lambda * wj.H.xx, wi.H.xy + lambda * wj.H.xy, wj.g[0]},
+                      {wi.H.xy + lambda * wj.H.xy, wi.H.yy + lambda * wj.H.yy, wj.g[1]},
+                      {wi.g[0] - wj.g[0], wi.g[1] - wj.g[1], 0.0}};
+    double rhs[3] = {-r1[0], -r1[1], -r2}, z[3];
+    if (!solve3(m, rhs, z)) break;
+    Vec2 dx{{z[0], z[1]}};
+    double dl = z[2];
+    // Bounded step: at most half the smaller grain's size, λ kept positive.
+    double alpha = 1.0;
+    const double len = norm(dx);
+    if (len > 0.5 * scale) alpha = 0.5 * scale / len;
+    if (lambda + alpha * dl < 0.1 * lambda) alpha = 0.9 * lambda / -dl;
+    const double m0 = norm2(r1) * scale * scale + r2 * r2;
+    int halvings = 0;
+    while (halvings < kMaxHalvings && !(merit(x + alpha * dx, lambda + alpha * dl) < m0)) {
+      alpha *= 0.5;
+      ++halvings;
+    }
+    if (halvings == kMaxHalvings) break;
+    x += alpha * dx;
+    lambda += alpha * dl;
+  }
+  if (!converged) {
+    SectionContact c = section_pair_contact_by_search(i, j);
+    c.iterations = it;
+    c.fallback = true;
+    return c;
+  }
+  Vec2 gi, gj;
+  const double k = world_gauge(i, ri, x, gi);
+  world_gauge(j, rj, x, gj);
+  if (!(k < 1.0)) {
+    none.iterations = it;
+    return none;
+  }
+  // The normal from both gradients (opposite at X): swapping i and j only flips its sign.
+  Vec2 n = gj / norm(gj) - gi / norm(gi);
+  n = n / norm(n);
+  SectionContact c = finish_pair(i, ri, j, rj, x, n, scale);
+  c.iterations = it;
+  return c;
+}
+
+SectionContact section_pair_contact_by_search(const PlacedSection& i, const PlacedSection& j) {
+  SectionContact none;
+  const Vec2 d = j.centre - i.centre;
+  const Turn2 ri(i.angle), rj(j.angle);
+  const double scale = std::min({i.shape->a, i.shape->b, j.shape->a, j.shape->b});
+  // 1. k(φ) = u·d / (h_i(u) + h_j(−u)), u = (cos φ, sin φ): the scaling at which the sections
+  //    touch with u as their separating direction; the midway point's k is its maximum, found
+  //    by sampling and golden section (k is well conditioned even where φ is not).
+  auto k_of = [&](double phi) {
+    const Vec2 u{{std::cos(phi), std::sin(phi)}};
+    Vec2 p;
+    const double hi = i.shape->support(ri.to_body(u), p);
+    const double hj = j.shape->support(rj.to_body(-u), p);
+    return dot(u, d) / (hi + hj);
+  };
+  const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
+  // The maximum (minimum with sign = −1) of f on [lo, hi] by golden section.
+  auto golden_section = [&](auto&& f, double lo, double hi, double sign) {
+    double x1 = hi - golden * (hi - lo), x2 = lo + golden * (hi - lo);
+    double f1 = sign * f(x1), f2 = sign * f(x2);
+    for (int it = 0; it < 120 && hi - lo > 0.0; ++it) {
+      if (f1 < f2) {
+        lo = x1;
+        x1 = x2;
+        f1 = f2;
+        x2 = lo + golden * (hi - lo);
+        f2 = sign * f(x2);
+      } else {
+        hi = x2;
+        x2 = x1;
+        f2 = f1;
+        x1 = hi - golden * (hi - lo);
+        f1 = sign * f(x1);
+      }
+    }
+    return 0.5 * (lo + hi);
+  };
+  constexpr int kSamples = 720;
+  const double base = std::atan2(d[1], d[0]);
+  double best_phi = base, best_k = k_of(base);
+  for (int s = 1; s < kSamples; ++s) {
+    const double phi = base + 2.0 * M_PI * s / kSamples;
+    const double k = k_of(phi);
+    if (k > best_k) {
+      best_k = k;
+      best_phi = phi;
+    }
+  }
+  const double step = 2.0 * M_PI / kSamples;
+  const double phi = golden_section(k_of, best_phi - step, best_phi + step, 1.0);
+  const double k = k_of(phi);
+  if (!std::isfinite(k)) {
+    none.resolved = false;
+    return none;
+  }
+  if (!(k < 1.0)) return none;
+  // 2. The midway point lies on the common tangent line of the scaled sections, through
+  //    x_i + k s_i(u), where max(G_i, G_j) = k is least: a convex search along the line.
+  const Vec2 u{{std::cos(phi), std::sin(phi)}}, tangent{{-u[1], u[0]}};
+  Vec2 si;
+  i.shape->support(ri.to_body(u), si);
+  const Vec2 x0 = i.centre + k * ri.to_world(si);
+  auto on_line = [&](double t) {
+    const Vec2 y = x0 + t * tangent;
+    return std::max(i.shape->gauge(ri.to_body(y - i.centre)),
+                    j.shape->gauge(rj.to_body(y - j.centre)));
+  };
+  const double reach = 2.0 * std::max(i.shape->rb, j.shape->rb);
+  const Vec2 x = x0 + golden_section(on_line, -reach, reach, -1.0) * tangent;
+  return finish_pair(i, ri, j, rj, x, -u, scale);
+}
+
+SectionContact section_plane_contact(const PlacedSection& i, const Vec2& point,
+                                     const Vec2& normal) {
+  SectionContact c;
+  const Turn2 r(i.angle);
+  Vec2 s;
+  const double h = i.shape->support(r.to_body(-normal), s);
+  const double delta = h - dot(i.centre - point, normal);
+  if (!(delta > 0.0)) return c;
+  c.touching = true;
+  c.normal = normal;
+  c.overlap = delta;
+  c.arm_i = r.to_world(s);
+  return c;
+}
+
+SectionContact section_circle_contact(const PlacedSection& i, double radius) {
+  SectionContact c;
+  const Turn2 r(i.angle);
+  const double rc = norm(i.centre);
+  Vec2 u = rc > 0.0 ? i.centre / rc : Vec2{{0.0, -1.0}};
+  Vec2 p{}, s;
+  for (int it = 0; it < 8; ++it) {
+    i.shape->support(r.to_body(u), s);
+    p = i.centre + r.to_world(s);
+    const double len = norm(p);
+    if (!(len > 0.0)) break;
+    u = p / len;
+  }
+  const double delta = norm(p) - radius;
+  if (!(delta > 0.0)) return c;
+  c.touching = true;
+  c.normal = -u;
+  c.overlap = delta;
+  c.arm_i = p - i.centre;
+  return c;
+}
+
+}  // namespace granflow::dem
