@@ -52,7 +52,7 @@ DemSystem<2> section_system(bool shaped, double n, double aspect, const ContactS
 /// The scaling at which the sections of i and j touch (the maximum over directions u of
 /// u·(x_j − x_i) / (h_i(u) + h_j(−u))), by dense sampling: a first-touch reference.
 double kmax_at_unit_distance(const PlacedSection& i, const PlacedSection& j) {
-  const Turn2 ri(i.angle), rj(j.angle);
+  const Turn2 &ri = i.turn, &rj = j.turn;
   double best = 0.0;
   for (int s = 0; s < 20000; ++s) {
     const double phi = 2.0 * M_PI * s / 20000;
@@ -166,6 +166,7 @@ TEST(Superellipse, NewtonAgreesWithSearchAndIsSymmetric) {
       ++touching;
       newton_iterations += c.iterations;
       EXPECT_FALSE(c.fallback) << n << " " << k;
+      EXPECT_FALSE(r.fallback) << n << " " << k;
       EXPECT_NEAR(c.overlap, s.overlap, 1e-8 * size) << n << " " << k;
       for (int q = 0; q < 2; ++q) {
         EXPECT_NEAR(c.normal[q], s.normal[q], 1e-6) << n << " " << k;

@@ -33,6 +33,16 @@ ParameterTable dem_parameters() {
       real_param("dem.diameter_scale", 1.0, "-", 0, 100,
                  "Resolution: multiplies every diameter (e.g. 3 for a coarse test)", true),
       real_param("dem.rod_length", 0.05, "m", 0, inf, "2D: disks are rods of this length", true),
+      string_param("dem.shape", "sphere", {"sphere", "paper_rod", "circular_rod", "superquadric"},
+                   "Grain shape (docs/dem.md Shaped grains): sphere (2D: disk); paper_rod, the "
+                   "paper's superquadric read literally (2D section: a rounded square of "
+                   "blockiness 20 and side d); circular_rod (2D section: the disk); "
+                   "superquadric (2D: the section of dem.superquadric.*); 2D only"),
+      real_param("dem.superquadric.blockiness", 2.0, "-", 2, 64,
+                 "dem.shape = superquadric: blockiness n2 of the x–y section (2: ellipse, 20: "
+                 "nearly a rectangle)"),
+      real_param("dem.superquadric.axis_ratio", 1.0, "-", 0, 1,
+                 "dem.shape = superquadric: b/a of the section (a: the grain's radius d/2)", true),
       real_param("dem.time_step", 1.25e-5, "s", 0, 1, "Time step Δt", true),
       bool_param("dem.accept_time_step", false,
                  "Run even if Δt exceeds the safe fraction of the Rayleigh / contact time"),
@@ -133,7 +143,36 @@ struct DemInputs {
   ContactSettings run_pp, run_wall, pack_pp, pack_wall;
   double impact_speed = 0;
   double rayleigh_time = 0, contact_time = 0;
+  bool shaped = false;                                           // superellipse sections (2D)
+  dem::Superellipse section = dem::Superellipse::make(1, 1, 2);  // for a grain of radius 1
 };
+
+/// The grain shape of dem.shape (docs/dem.md Shaped grains): in 2D the section of the rod.
+void read_shape(const Config& cfg, int dim, DemInputs& in) {
+  const std::string& shape = cfg.string("dem.shape");
+  if (shape == "sphere" || shape == "circular_rod") return;  // the disk: its section is a circle
+  if (dim == 3)
+    cfg.fail("dem.shape", fmt::format("\"{}\" is a 2D section in this version; 3D superquadric "
+                                      "grains are not available; allowed in 3D: sphere",
+                                      shape));
+  if (cfg.string("dem.neighbor_list") == "full")
+    cfg.fail("dem.neighbor_list",
+             "full lists need a contact exactly antisymmetric in its two grains, which the "
+             "shaped grains' Newton solve is only to round-off; allowed with dem.shape = " +
+                 shape + ": half");
+  in.shaped = true;
+  if (shape == "paper_rod") {
+    in.section = dem::Superellipse::make(1.0, 1.0, 20.0);
+  } else {
+    const double n = cfg.real("dem.superquadric.blockiness");
+    const double ratio = cfg.real("dem.superquadric.axis_ratio");
+    if (n == 2.0 && ratio == 1.0) {
+      in.shaped = false;  // the circle: exactly the disk
+      return;
+    }
+    in.section = dem::Superellipse::make(1.0, ratio, n);
+  }
+}
 
 double rayleigh_time(double r, const Material& m) {
   // PHYSICS.md §1 Time step: T_R = πR√(ρ/G)/(0.1631ν + 0.8766).
@@ -187,6 +226,7 @@ DemInputs read_inputs(const Config& cfg, int dim) {
       cfg.fail("column.floor_length", "must be longer than column.width");
   }
   in.skin = cfg.real("dem.skin") > 0.0 ? cfg.real("dem.skin") : 0.25 * in.d_min;
+  read_shape(cfg, dim, in);
   // Periodic axes: never across a wall of the case.
   const char* walls_x = in.drum ? "the drum wall" : "back_wall (x = 0), end_wall and gate";
   const char* walls_y = in.drum ? "the drum wall" : "the floor (y = 0)";
@@ -240,7 +280,19 @@ DemInputs read_inputs(const Config& cfg, int dim) {
                              inertia);
   else
     dem::mass_and_inertia<3>(0.5 * in.d_min, in.material.density, 0.0, m, inertia);
-  const double m_eff = 0.5 * m, r_eff = 0.25 * in.d_min;
+  double r_eff = 0.25 * in.d_min;
+  // Shaped grains: the section's mass and R* of the area-equivalent radius, and the contact
+  // time shortened by how much faster a grain turns about a contact at its bounding radius than
+  // a disk does about its rim: √((I / m r_b²) / (1/2)), at most 1.
+  double turn_factor = 1.0;
+  if (in.shaped) {
+    const dem::Superellipse sec = in.section.scaled(0.5 * in.d_min);
+    m = in.material.density * sec.area() * cfg.real("dem.rod_length");
+    inertia = in.material.density * sec.polar_moment() * cfg.real("dem.rod_length");
+    r_eff = 0.5 * std::sqrt(sec.area() / M_PI);
+    turn_factor = std::min(1.0, std::sqrt(inertia / (m * sec.rb * sec.rb) / 0.5));
+  }
+  const double m_eff = 0.5 * m;
   const double e_star = in.material.youngs_modulus /
                         (2.0 * (1.0 - in.material.poisson_ratio * in.material.poisson_ratio));
   // Hertz contact time (elastic): t_c = 2.87 (m*² / (R* E*² v))^{1/5}.
@@ -248,7 +300,7 @@ DemInputs read_inputs(const Config& cfg, int dim) {
       2.87 * std::pow(m_eff * m_eff / (r_eff * e_star * e_star * in.impact_speed), 0.2);
   double kn_linear = cfg.real("dem.linear_stiffness");
   if (linear && kn_linear == 0.0) kn_linear = m_eff * (M_PI / tc_hertz) * (M_PI / tc_hertz);
-  in.contact_time = linear ? M_PI * std::sqrt(m_eff / kn_linear) : tc_hertz;
+  in.contact_time = (linear ? M_PI * std::sqrt(m_eff / kn_linear) : tc_hertz) * turn_factor;
   in.rayleigh_time = rayleigh_time(0.5 * in.d_min, in.material);
 
   const double mu = cfg.real("dem.friction"), mur = cfg.real("dem.rolling_friction");
@@ -354,6 +406,8 @@ DemSystem<D> make_system(const Config& cfg, const DemInputs& in, bool packing) {
   s.reorder_interval = static_cast<int>(cfg.integer("dem.reorder_interval"));
   s.parallel_min_particles = static_cast<std::size_t>(cfg.integer("dem.parallel_min_particles"));
   s.rod_length = cfg.real("dem.rod_length");
+  s.shaped = in.shaped;
+  s.section = in.section;
   DemSystem<D> sys(s);
   const int mat = sys.add_material(in.material);
   sys.set_pair_settings(mat, mat, packing ? in.pack_pp : in.run_pp);
@@ -412,9 +466,10 @@ std::string packing_key(const Config& cfg) {
       "dem.wall_rolling_friction", "dem.accept_time_step", "dem.max_overlap", "dem.accept_overlap",
       // Like the thread count (not part of the key either), it changes only the summation order.
       "dem.parallel_min_particles"};
-  // The version names the insertion algorithm (v2: 3D spheres at a random z in their row), so a
-  // cache written by another algorithm is not read.
-  std::string key = "granflow-dem-packing-v2\n";
+  // The version names the insertion algorithm and the state's layout (v2: 3D spheres at a
+  // random z in their row; v3: orientations in the state), so a cache written otherwise is not
+  // read.
+  std::string key = "granflow-dem-packing-v3\n";
   for (const char* k :
        {"case.type", "case.dimension", "case.seed", "column.width", "column.height",
         "column.floor_length", "drum.radius", "drum.fill_fraction", "material.solid_density",
@@ -564,6 +619,11 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
                    cfg.string("dem.normal_model") == "linear" ? "linear"
                                                               : cfg.string("dem.damping_mapping"))},
   };
+  if (in.shaped)
+    q.push_back({"section_blockiness", in.section.n, "-",
+                 fmt::format("grains are the superellipse |x/a|^n + |y/b|^n = 1, a = d/2, b/a = "
+                             "{:.3g} ({}); R* from the area-equivalent radius",
+                             in.section.b, cfg.string("dem.shape"))});
   if (D == 3)
     q.push_back({"slab_thickness", in.thickness, "m",
                  in.periodic_z ? "periodic in z (dem.periodic_z)" : "walled in z"});

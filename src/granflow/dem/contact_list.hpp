@@ -6,6 +6,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -16,6 +17,11 @@
 
 namespace granflow::dem {
 
+/// What a contact solve of shaped grains keeps between steps to start from (warm start): the
+/// midway point relative to the midpoint of the two centres, and log λ (docs/dem.md Shaped
+/// grains). Symmetric in the two grains but for the sign of log λ; all zero: none.
+using WarmStart = std::array<double, 3>;
+
 template <int D>
 class ContactList {
  public:
@@ -23,6 +29,10 @@ class ContactList {
   std::vector<std::uint32_t> nbr;      // each entry's partner (index)
   std::vector<std::uint32_t> nbr_id;   // each entry's partner (stable id)
   std::vector<ContactHistory<D>> hist;
+  std::vector<WarmStart> warm;  // shaped grains only (keep_warm_starts), parallel to hist
+
+  /// Whether the list keeps (and carries over) a warm start per entry.
+  void keep_warm_starts(bool on) { with_warm_ = on; }
 
   /// Whether the list has the rows of n particles.
   bool covers(std::size_t n) const { return offsets.size() == n + 1; }
@@ -38,6 +48,7 @@ class ContactList {
     std::swap(offsets, old_offsets_);
     std::swap(nbr_id, old_nbr_id_);
     std::swap(hist, old_hist_);
+    std::swap(warm, old_warm_);
     if (!have_old) old_offsets_.clear();
   }
   /// The list of rows 0 … n−1: partners(i, f) calls f(j) for each partner j of row i, in
@@ -69,7 +80,8 @@ class ContactList {
     auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
     std::size_t s =
         b(offsets) + b(nbr) + b(nbr_id) + b(old_offsets_) + b(old_nbr_id_) + b(hist) + b(old_hist_);
-    for (const Part& q : parts_) s += b(q.nbr) + b(q.nbr_id) + b(q.hist);
+    s += b(warm) + b(old_warm_);
+    for (const Part& q : parts_) s += b(q.nbr) + b(q.nbr_id) + b(q.hist) + b(q.warm);
     return s;
   }
   void save(BinaryWriter& out) const {
@@ -77,21 +89,26 @@ class ContactList {
     out.put(nbr);
     out.put(nbr_id);
     out.put(hist);
+    if (with_warm_) out.put(warm);  // absent for spheres: their format stays as it was
   }
   void load(BinaryReader& in) {
     in.get(offsets);
     in.get(nbr);
     in.get(nbr_id);
     in.get(hist);
+    if (with_warm_) in.get(warm);
   }
 
  private:
   std::vector<std::uint32_t> old_offsets_, old_nbr_id_;
   std::vector<ContactHistory<D>> old_hist_;
+  std::vector<WarmStart> old_warm_;
+  bool with_warm_ = false;
   // The rows of one chunk in a threaded build, before they are copied into place.
   struct Part {
     std::vector<std::uint32_t> nbr, nbr_id;
     std::vector<ContactHistory<D>> hist;
+    std::vector<WarmStart> warm;
     std::size_t start = 0;
   };
   std::vector<Part> parts_;
@@ -105,13 +122,18 @@ void ContactList<D>::build(std::size_t n, const std::vector<std::uint32_t>& id,
                            std::int64_t chunk_rows, Partners&& partners) {
   const auto ni = static_cast<std::int64_t>(n);
   const bool carry = !old_offsets_.empty();
-  // The history of pair (i, j) from the previous list, found by partner id.
-  auto carried = [&](std::uint32_t i, std::uint32_t j) GRANFLOW_DEM_INLINE_LAMBDA {
+  const bool warm_starts = with_warm_;
+  // The history (and warm start) of pair (i, j) from the previous list, found by partner id.
+  auto carried = [&](std::uint32_t i, std::uint32_t j, WarmStart& w) GRANFLOW_DEM_INLINE_LAMBDA {
     ContactHistory<D> h{};
+    w = WarmStart{};
     if (!carry) return h;
     const std::uint32_t oi = prev_index[i];
     for (std::uint32_t q = old_offsets_[oi]; q < old_offsets_[oi + 1]; ++q)
-      if (old_nbr_id_[q] == id[j]) return old_hist_[q];
+      if (old_nbr_id_[q] == id[j]) {
+        if (warm_starts) w = old_warm_[q];
+        return old_hist_[q];
+      }
     if (half) {
       // In a half list the pair may have been stored in j's row, seen from j: negate.
       const std::uint32_t oj = prev_index[j];
@@ -119,25 +141,29 @@ void ContactList<D>::build(std::size_t n, const std::vector<std::uint32_t>& id,
         if (old_nbr_id_[q] == id[i]) {
           h.xi = -old_hist_[q].xi;
           h.mk = -old_hist_[q].mk;
+          if (warm_starts) w = WarmStart{old_warm_[q][0], old_warm_[q][1], -old_warm_[q][2]};
           break;
         }
     }
     return h;
   };
-  // Rows [lo, hi) appended to (to_nbr, to_ids, to_hist) from empty; each row's end, counted
-  // from their start, in offsets.
+  // Rows [lo, hi) appended to (to_nbr, to_ids, to_hist, to_warm) from empty; each row's end,
+  // counted from their start, in offsets.
   auto append_rows = [&](std::int64_t lo, std::int64_t hi, std::vector<std::uint32_t>& to_nbr,
                          std::vector<std::uint32_t>& to_ids,
-                         std::vector<ContactHistory<D>>& to_hist) {
+                         std::vector<ContactHistory<D>>& to_hist, std::vector<WarmStart>& to_warm) {
     to_nbr.clear();
     to_ids.clear();
     to_hist.clear();
+    to_warm.clear();
     for (std::int64_t i = lo; i < hi; ++i) {
       const auto row = static_cast<std::uint32_t>(i);
       partners(row, [&](std::uint32_t j) {
         to_nbr.push_back(j);
         to_ids.push_back(id[j]);
-        to_hist.push_back(carried(row, j));
+        WarmStart w;
+        to_hist.push_back(carried(row, j, w));
+        if (warm_starts) to_warm.push_back(w);
       });
       offsets[i + 1] = static_cast<std::uint32_t>(to_nbr.size());
     }
@@ -145,7 +171,7 @@ void ContactList<D>::build(std::size_t n, const std::vector<std::uint32_t>& id,
   offsets.resize(n + 1);
   offsets[0] = 0;
   if (threads == 1) {
-    append_rows(0, ni, nbr, nbr_id, hist);
+    append_rows(0, ni, nbr, nbr_id, hist, warm);
     return;
   }
   const std::int64_t nc = 4 * chunk_count(ni, chunk_rows);
@@ -156,7 +182,8 @@ void ContactList<D>::build(std::size_t n, const std::vector<std::uint32_t>& id,
     const int tid = omp_get_thread_num();
     for (int c = queue_.next(tid); c >= 0; c = queue_.next(tid)) {
       Part& part = parts_[c];
-      append_rows(chunk_row(ni, nc, c), chunk_row(ni, nc, c + 1), part.nbr, part.nbr_id, part.hist);
+      append_rows(chunk_row(ni, nc, c), chunk_row(ni, nc, c + 1), part.nbr, part.nbr_id, part.hist,
+                  part.warm);
     }
 #pragma omp barrier
 #pragma omp single
@@ -169,6 +196,7 @@ void ContactList<D>::build(std::size_t n, const std::vector<std::uint32_t>& id,
       nbr.resize(total);
       nbr_id.resize(total);
       hist.resize(total);
+      warm.resize(warm_starts ? total : 0);
     }
 #pragma omp for schedule(static)
     for (std::int64_t c = 0; c < nc; ++c) {
@@ -179,6 +207,7 @@ void ContactList<D>::build(std::size_t n, const std::vector<std::uint32_t>& id,
       std::copy(part.nbr.begin(), part.nbr.end(), nbr.begin() + start);
       std::copy(part.nbr_id.begin(), part.nbr_id.end(), nbr_id.begin() + start);
       std::copy(part.hist.begin(), part.hist.end(), hist.begin() + start);
+      if (warm_starts) std::copy(part.warm.begin(), part.warm.end(), warm.begin() + start);
     }
   }
 }

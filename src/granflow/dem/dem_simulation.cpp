@@ -28,13 +28,45 @@ ParticleFrame DemSimulation<D>::particles() const {
     id.values[i] = p.id[i];
   }
   f.fields = {std::move(vel), std::move(ang), std::move(rad), std::move(id)};
+  if constexpr (D == 2) {
+    if (sys_.shaped()) {
+      // Shaped grains: orientation as a quaternion about z, the section's half-axes and
+      // blockiness (ParaView: docs/dem.md Shaped grains), the height and half-width above the
+      // centre from the support function, and the area.
+      const Superellipse& unit = sys_.settings().section;
+      Field quat{"orientation", 4, std::vector<double>(4 * n)};
+      Field axes{"shape_half_axes", 3, std::vector<double>(3 * n)};
+      Field block{"shape_blockiness", 2, std::vector<double>(2 * n)};
+      f.half_widths.resize(n);
+      f.volumes.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double th = p.q[i];
+        quat.values[4 * i] = std::cos(0.5 * th);
+        quat.values[4 * i + 3] = std::sin(0.5 * th);
+        const Superellipse s = unit.scaled(p.r[i]);
+        axes.values[3 * i] = s.a;
+        axes.values[3 * i + 1] = s.b;
+        axes.values[3 * i + 2] = 0.5 * sys_.settings().rod_length;
+        block.values[2 * i] = 2.0;
+        block.values[2 * i + 1] = s.n;
+        const Turn2 r(th);
+        Vec2 pt;
+        f.extents[i] = s.support(r.to_body(Vec2{{0.0, 1.0}}), pt);
+        f.half_widths[i] = s.support(r.to_body(Vec2{{1.0, 0.0}}), pt);
+        f.volumes[i] = s.area();
+      }
+      f.fields.push_back(std::move(quat));
+      f.fields.push_back(std::move(axes));
+      f.fields.push_back(std::move(block));
+    }
+  }
   return f;
 }
 
 template <int D>
 std::vector<Quantity> DemSimulation<D>::diagnostics() const {
   const ContactStats c = sys_.contact_stats();
-  return {
+  std::vector<Quantity> d = {
       {"kinetic_energy", sys_.kinetic_energy(), "J",
        D == 2 ? "translational, rods of length L" : ""},
       {"rotational_energy", sys_.rotational_energy(), "J", ""},
@@ -42,6 +74,18 @@ std::vector<Quantity> DemSimulation<D>::diagnostics() const {
       {"contacts", static_cast<double>(c.contacts), "-", "particle-particle + particle-wall"},
       {"list_builds", static_cast<double>(sys_.list_builds()), "-", "Verlet list rebuilds"},
   };
+  if (sys_.shaped()) {
+    const ShapeSolveStats s = sys_.shape_solve_stats();
+    d.push_back({"shape_contact_solves", static_cast<double>(s.solves), "-",
+                 "shaped pairs within their bounding boxes, solved for the midway point"});
+    d.push_back({"newton_iterations_per_solve",
+                 s.solves > 0 ? static_cast<double>(s.iterations) / s.solves : 0.0, "-", ""});
+    d.push_back({"shape_solve_fallbacks", static_cast<double>(s.fallbacks), "-",
+                 "Newton did not converge; the support-function search placed the contact"});
+    d.push_back({"shape_unresolved_contacts", static_cast<double>(s.unresolved), "-",
+                 "neither solve placed the contact (skipped)"});
+  }
+  return d;
 }
 
 template <int D>

@@ -92,6 +92,7 @@ void DemSystem<D>::step() {
     }
   }
   time_ += dt;
+  turns_valid_ = false;
   if (moved || !list_valid_) rebuild();
   // The second half kick; the threaded force loops do it themselves, particle by particle as
   // each force is complete (one parallel region less per step, the same arithmetic).
@@ -130,6 +131,7 @@ void DemSystem<D>::reorder() {
     perm_.assign(order.begin(), order.end());
   }
   p_.for_each_field([&](auto& a) { permute(a, perm_, scratch_); });
+  turns_valid_ = false;
   const int nw = walls_.count();
   scratch_h_.resize(wall_hist_.size());
   for (std::size_t k = 0; k < perm_.size(); ++k)
@@ -254,14 +256,14 @@ ShapeSolveStats DemSystem<D>::shape_solve_stats() const {
 }
 
 template <int D>
-SectionContact DemSystem<D>::shaped_pair_geometry(std::size_t i, std::size_t j,
-                                                  const Vec<D>& d) const {
+SectionContact DemSystem<D>::shaped_pair_geometry(std::size_t i, std::size_t j, const Vec<D>& d,
+                                                  WarmStart* warm) const {
   if constexpr (D == 2) {
     const Superellipse si = s_.section.scaled(p_.r[i]), sj = s_.section.scaled(p_.r[j]);
-    return section_pair_contact(PlacedSection{&si, p_.x[i], p_.q[i]},
-                                PlacedSection{&sj, p_.x[i] - d, p_.q[j]});
+    return section_pair_contact(PlacedSection{&si, p_.x[i], turns_[i]},
+                                PlacedSection{&sj, p_.x[i] - d, turns_[j]}, warm);
   } else {
-    (void)i, (void)j, (void)d;
+    (void)i, (void)j, (void)d, (void)warm;
     return {};
   }
 }
@@ -271,7 +273,7 @@ SectionContact DemSystem<D>::shaped_wall_geometry(std::size_t i, int w,
                                                   const WallContact<D>& c) const {
   if constexpr (D == 2) {
     const Superellipse si = s_.section.scaled(p_.r[i]);
-    const PlacedSection g{&si, p_.x[i], p_.q[i]};
+    const PlacedSection g{&si, p_.x[i], turns_[i]};
     if (w < static_cast<int>(walls_.planes().size()))
       return section_plane_contact(g, p_.x[i] - c.distance * c.normal, c.normal);
     return section_circle_contact(g, walls_.drum().radius);
@@ -284,8 +286,8 @@ SectionContact DemSystem<D>::shaped_wall_geometry(std::size_t i, int w,
 template <int D>
 template <class Law, bool Periodic, bool Species, bool Shaped>
 GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
-                                                  ContactHistory<D>& h, Vec<D>& f, Rot<D>& ti,
-                                                  Rot<D>& tj) const {
+                                                  ContactHistory<D>& h, WarmStart* warm, Vec<D>& f,
+                                                  Rot<D>& ti, Rot<D>& tj) const {
   // PHYSICS.md §1 Contact geometry: n from j to i, overlap δ = R_i + R_j − |x_i − x_j|
   // (the minimum image of x_i − x_j on periodic axes).
   Vec<D> d = p_.x[i] - p_.x[j];
@@ -293,7 +295,7 @@ GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
   if constexpr (Shaped) {
     // Shaped grains (docs/dem.md "Shaped grains"): the contact solve gives n, δ and the arms;
     // R* from the area-equivalent radii.
-    const SectionContact g = shaped_pair_geometry(i, j, d);
+    const SectionContact g = shaped_pair_geometry(i, j, d, warm);
     count_solve(g);
     if (!g.touching) {
       h = ContactHistory<D>{};
@@ -414,7 +416,8 @@ void DemSystem<D>::scalar_rows(std::int64_t lo, std::int64_t hi, const ForceSink
       const std::uint32_t j = list_.nbr[k];
       Vec<D> f;
       Rot<D> a, b;
-      if (pair_force<Law, Periodic, Species, Shaped>(i, j, list_.hist[k], f, a, b)) {
+      WarmStart* warm = Shaped ? &list_.warm[k] : nullptr;
+      if (pair_force<Law, Periodic, Species, Shaped>(i, j, list_.hist[k], warm, f, a, b)) {
         fi += f;
         ti += a;
         sink.template partner<Halo>(j, f, b);
@@ -481,6 +484,7 @@ bool DemSystem<D>::compute_forces(bool kick) {
   // shaped grains (half list, no species table).
   if (shaped() && shape_counts_.size() < static_cast<std::size_t>(threads()))
     shape_counts_.resize(threads());
+  refresh_turns();
   const auto with_law = [&]<class Law>() {
     if (shaped())
       return periodic ? compute_forces_with<Law, true, false, true>(kick)
@@ -510,7 +514,9 @@ bool DemSystem<D>::compute_forces_with(bool kick) {
       for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
         Vec<D> f;
         Rot<D> a, b;
-        if (pair_force<Law, Periodic, Species, Shaped>(i, list_.nbr[k], list_.hist[k], f, a, b)) {
+        WarmStart* warm = Shaped ? &list_.warm[k] : nullptr;
+        if (pair_force<Law, Periodic, Species, Shaped>(i, list_.nbr[k], list_.hist[k], warm, f, a,
+                                                       b)) {
           fi += f;
           ti += a;
         }
@@ -593,6 +599,7 @@ void DemSystem<D>::replace_walls(const WallSet<D>& w, const std::vector<int>& fr
 
 template <int D>
 double DemSystem<D>::wall_normal_force(int w) const {
+  refresh_turns();
   double total = 0.0;
   for (std::size_t i = 0; i < p_.size(); ++i) {
     WallContact<D> c;
@@ -640,6 +647,7 @@ ContactHistory<D> DemSystem<D>::pair_history(std::uint32_t a, std::uint32_t b) c
 template <int D>
 ContactStats DemSystem<D>::contact_stats() const {
   if (!list_.covers(p_.size())) return {};
+  refresh_turns();
   // Rows [lo, hi): their touching pairs (counted once in a half list, twice in a full one),
   // wall contacts, and the first contact of largest overlap in row order.
   auto scan = [&](std::size_t lo, std::size_t hi, ContactStats& s, std::size_t& pairs) {
@@ -780,6 +788,7 @@ void DemSystem<D>::load_state(BinaryReader& in) {
   list_valid_ = in.get<std::uint8_t>() != 0;
   forces_valid_ = in.get<std::uint8_t>() != 0;
   p_.for_each_field([&](auto& a) { in.get(a); });
+  turns_valid_ = false;
   in.expect_tag("dem_lists");
   list_.load(in);
   in.get(x_build_);

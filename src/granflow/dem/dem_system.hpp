@@ -102,6 +102,8 @@ class DemSystem {
  public:
   explicit DemSystem(const DemSettings<D>& s = {}) : s_(s) {
     if (shaped()) shape_counts_.resize(std::max(1, omp_get_max_threads()));
+    list_.keep_warm_starts(shaped());
+    eq_factor_ = D == 2 && s_.shaped ? std::sqrt(s_.section.area() / M_PI) : 1.0;
   }
 
   // --- set-up -------------------------------------------------------------------------------
@@ -187,7 +189,10 @@ class DemSystem {
 
   // --- state --------------------------------------------------------------------------------
   const Particles<D>& particles() const { return p_; }
-  Particles<D>& particles_mutable() { return p_; }
+  Particles<D>& particles_mutable() {
+    turns_valid_ = false;  // the caller may turn grains
+    return p_;
+  }
   const WallSet<D>& walls() const { return walls_; }
   double time() const { return time_; }
   std::int64_t step_index() const { return step_; }
@@ -211,9 +216,7 @@ class DemSystem {
   /// Bounding radius / radius: the reach of a grain for lists and wall culling (1 for spheres).
   double reach_factor() const { return shaped() ? s_.section.rb : 1.0; }
   /// Area-equivalent radius / radius: R* of the Hertz and rolling laws for shaped grains.
-  double equivalent_radius_factor() const {
-    return shaped() ? std::sqrt(s_.section.area() / M_PI) : 1.0;
-  }
+  double equivalent_radius_factor() const { return eq_factor_; }
   /// How many contacts at a time the force loop computes (contact/contact_lanes.hpp): 8 on an
   /// AVX-512 CPU, 4 on an AVX2 one, up to settings().lane_width, with Hertz, a half list, no
   /// periodic axis and the species table (at most 64 kinds of particle); else 0.
@@ -237,6 +240,17 @@ class DemSystem {
   void invalidate() {
     list_valid_ = false;
     forces_valid_ = false;
+    turns_valid_ = false;
+  }
+  /// Shaped grains: each grain's rotation (cos, sin of its angle), computed once per step;
+  /// call outside parallel regions, before turns_ is read.
+  void refresh_turns() const {
+    if constexpr (D == 2) {
+      if (!shaped() || turns_valid_) return;
+      turns_.resize(p_.size());
+      for (std::size_t i = 0; i < p_.size(); ++i) turns_[i] = Turn2(p_.q[i]);
+      turns_valid_ = true;
+    }
   }
   void rebuild();
   void reorder();
@@ -252,10 +266,12 @@ class DemSystem {
     p_.w[i] += p_.t[i] * (p_.inv_i[i] * h);
   }
   template <class Law, bool Periodic, bool Species, bool Shaped>
-  bool pair_force(std::size_t i, std::size_t j, ContactHistory<D>& h, Vec<D>& f, Rot<D>& ti,
-                  Rot<D>& tj) const;
-  /// The contact geometry of shaped grains i and j (d = x_i − x_j, the minimum image).
-  SectionContact shaped_pair_geometry(std::size_t i, std::size_t j, const Vec<D>& d) const;
+  bool pair_force(std::size_t i, std::size_t j, ContactHistory<D>& h, WarmStart* warm, Vec<D>& f,
+                  Rot<D>& ti, Rot<D>& tj) const;
+  /// The contact geometry of shaped grains i and j (d = x_i − x_j, the minimum image), from
+  /// and into the pair's warm start if given.
+  SectionContact shaped_pair_geometry(std::size_t i, std::size_t j, const Vec<D>& d,
+                                      WarmStart* warm = nullptr) const;
   /// The contact geometry of shaped grain i with wall w (from its query at the bounding
   /// radius, c).
   SectionContact shaped_wall_geometry(std::size_t i, int w, const WallContact<D>& c) const;
@@ -382,6 +398,9 @@ class DemSystem {
     ShapeSolveStats s;
   };
   mutable std::vector<ShapeCounts> shape_counts_;
+  mutable std::vector<Turn2> turns_;
+  mutable bool turns_valid_ = false;
+  double eq_factor_ = 1.0;  // equivalent_radius_factor
 };
 
 extern template class DemSystem<2>;

@@ -73,9 +73,18 @@ struct Superellipse {
     g = Vec2{{gu * std::copysign(px1 / a, p[0]), gu * std::copysign(py1 / b, p[1])}};
     return G;
   }
-  double gauge(const Vec2& p) const {
-    const double u = power_of(std::abs(p[0]) / a, n) + power_of(std::abs(p[1]) / b, n);
-    return std::pow(u, 1.0 / n);
+  double gauge(const Vec2& p) const { return std::pow(power_sum(p), 1.0 / n); }
+
+  /// u = |x/a|^n + |y/b|^n = G^n (no root: whole powers only for whole n).
+  double power_sum(const Vec2& p) const {
+    return power_of(std::abs(p[0]) / a, n) + power_of(std::abs(p[1]) / b, n);
+  }
+  /// u and its gradient ∇u = n w.
+  double power_sum(const Vec2& p, Vec2& grad) const {
+    const double sx = std::abs(p[0]) / a, sy = std::abs(p[1]) / b;
+    const double px1 = power_of(sx, n - 1.0), py1 = power_of(sy, n - 1.0);
+    grad = Vec2{{n * std::copysign(px1 / a, p[0]), n * std::copysign(py1 / b, p[1])}};
+    return px1 * sx + py1 * sy;
   }
 
   /// The support function h(u) = max over the section of u·p (u a unit vector), and the point
@@ -115,6 +124,7 @@ struct Superellipse {
 /// Rotation by angle θ (body → world) as its cosine and sine.
 struct Turn2 {
   double c = 1.0, s = 0.0;
+  Turn2() = default;
   explicit Turn2(double theta) : c(std::cos(theta)), s(std::sin(theta)) {}
   Vec2 to_world(const Vec2& p) const { return Vec2{{c * p[0] - s * p[1], s * p[0] + c * p[1]}}; }
   Vec2 to_body(const Vec2& p) const { return Vec2{{c * p[0] + s * p[1], -s * p[0] + c * p[1]}}; }

@@ -12,7 +12,7 @@ constexpr int kMaxNewton = 40;
 constexpr int kMaxHalvings = 12;
 constexpr double kTolerance = 1e-12;  // residual, in units of the smaller grain's size
 
-/// G, ∇G (and the Hessian) of a placed grain at the world point X, in world components.
+/// G, ∇G and the Hessian of a placed grain at the world point X, in world components.
 struct WorldGauge {
   double G;
   Vec2 g;
@@ -29,6 +29,7 @@ WorldGauge world_gauge(const PlacedSection& s, const Turn2& r, const Vec2& x) {
   return w;
 }
 
+/// G and ∇G at the world point X.
 double world_gauge(const PlacedSection& s, const Turn2& r, const Vec2& x, Vec2& g) {
   Vec2 gb;
   const double G = s.shape->gauge(r.to_body(x - s.centre), gb);
@@ -36,21 +37,21 @@ double world_gauge(const PlacedSection& s, const Turn2& r, const Vec2& x, Vec2& 
   return G;
 }
 
-/// The t >= 0 where the line x + t e (e a unit vector) leaves the grain (G = 1), x inside:
-/// Newton from t = 0 on the convex G along the line (the first step overshoots, the rest
-/// converge from outside).
+/// The t >= 0 where the line x + t e (e a unit vector) leaves the grain (u = G^n = 1), x
+/// inside: Newton from the first-order estimate (1 − k)/(∇G·e) on the convex u along the line
+/// (whole powers only; the iterates converge from outside).
 double exit_distance(const PlacedSection& s, const Turn2& r, const Vec2& x, const Vec2& e,
                      double scale) {
   const Vec2 p0 = r.to_body(x - s.centre), eb = r.to_body(e);
   double t = 0.0;
   for (int it = 0; it < 60; ++it) {
     Vec2 g;
-    const double phi = s.shape->gauge(p0 + t * eb, g) - 1.0;
+    const double phi = s.shape->power_sum(p0 + t * eb, g) - 1.0;
     const double slope = dot(g, eb);
     if (!(slope > 0.0)) break;
     const double step = phi / slope;
     t -= step;
-    if (std::abs(step) <= 1e-15 * scale) break;
+    if (std::abs(step) <= 1e-14 * scale) break;
   }
   return std::max(t, 0.0);
 }
@@ -111,21 +112,38 @@ bool solve3(double m[3][3], double rhs[3], double z[3]) {
 
 }  // namespace
 
-SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection& j) {
+SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection& j,
+                                    std::array<double, 3>* warm) {
   SectionContact none;
   const Vec2 d = j.centre - i.centre;
   const double dist = norm(d);
-  if (dist >= i.shape->rb + j.shape->rb) return none;
-  const Turn2 ri(i.angle), rj(j.angle);
-  if (boxes_apart(i, ri, j, rj)) return none;
+  auto forget = [&] {
+    if (warm) *warm = {0.0, 0.0, 0.0};
+  };
+  if (dist >= i.shape->rb + j.shape->rb) {
+    forget();
+    return none;
+  }
+  const Turn2& ri = i.turn;
+  const Turn2& rj = j.turn;
+  if (boxes_apart(i, ri, j, rj)) {
+    forget();
+    return none;
+  }
   const double scale = std::min({i.shape->a, i.shape->b, j.shape->a, j.shape->b});
+  const Vec2 mid = 0.5 * (i.centre + j.centre);
 
-  // Start: the centre-line point where G_i = G_j (G is linear along rays from each centre).
-  const double gi_at_j = i.shape->gauge(ri.to_body(d));
-  const double gj_at_i = j.shape->gauge(rj.to_body(-d));
-  Vec2 x = i.centre + (gj_at_i / (gi_at_j + gj_at_i)) * d;
+  Vec2 x;
   double lambda;
-  {
+  if (warm && ((*warm)[0] != 0.0 || (*warm)[1] != 0.0 || (*warm)[2] != 0.0)) {
+    // Start where this pair's last solve ended.
+    x = mid + Vec2{{(*warm)[0], (*warm)[1]}};
+    lambda = std::exp((*warm)[2]);
+  } else {
+    // Start: the centre-line point where G_i = G_j (G is linear along rays from each centre).
+    const double gi_at_j = i.shape->gauge(ri.to_body(d));
+    const double gj_at_i = j.shape->gauge(rj.to_body(-d));
+    x = i.centre + (gj_at_i / (gi_at_j + gj_at_i)) * d;
     Vec2 gi, gj;
     world_gauge(i, ri, x, gi);
     world_gauge(j, rj, x, gj);
@@ -170,6 +188,7 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
     lambda += alpha * dl;
   }
   if (!converged) {
+    forget();
     SectionContact c = section_pair_contact_by_search(i, j);
     c.iterations = it;
     c.fallback = true;
@@ -178,6 +197,7 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
   Vec2 gi, gj;
   const double k = world_gauge(i, ri, x, gi);
   world_gauge(j, rj, x, gj);
+  if (warm) *warm = {x[0] - mid[0], x[1] - mid[1], std::log(lambda)};
   if (!(k < 1.0)) {
     none.iterations = it;
     return none;
@@ -193,7 +213,8 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
 SectionContact section_pair_contact_by_search(const PlacedSection& i, const PlacedSection& j) {
   SectionContact none;
   const Vec2 d = j.centre - i.centre;
-  const Turn2 ri(i.angle), rj(j.angle);
+  const Turn2& ri = i.turn;
+  const Turn2& rj = j.turn;
   const double scale = std::min({i.shape->a, i.shape->b, j.shape->a, j.shape->b});
   // 1. k(φ) = u·d / (h_i(u) + h_j(−u)), u = (cos φ, sin φ): the scaling at which the sections
   //    touch with u as their separating direction; the midway point's k is its maximum, found
@@ -265,7 +286,7 @@ SectionContact section_pair_contact_by_search(const PlacedSection& i, const Plac
 SectionContact section_plane_contact(const PlacedSection& i, const Vec2& point,
                                      const Vec2& normal) {
   SectionContact c;
-  const Turn2 r(i.angle);
+  const Turn2& r = i.turn;
   Vec2 s;
   const double h = i.shape->support(r.to_body(-normal), s);
   const double delta = h - dot(i.centre - point, normal);
@@ -279,7 +300,7 @@ SectionContact section_plane_contact(const PlacedSection& i, const Vec2& point,
 
 SectionContact section_circle_contact(const PlacedSection& i, double radius) {
   SectionContact c;
-  const Turn2 r(i.angle);
+  const Turn2& r = i.turn;
   const double rc = norm(i.centre);
   Vec2 u = rc > 0.0 ? i.centre / rc : Vec2{{0.0, -1.0}};
   Vec2 p{}, s;

@@ -16,6 +16,7 @@
 // sampled, then golden section), and X where max(G_i, G_j) is least on the common tangent line
 // of the scaled sections (golden section on a convex function): some hundred times slower,
 // and always defined.
+#include <array>
 #include <cstdint>
 
 #include "granflow/core/vec.hpp"
@@ -23,11 +24,15 @@
 
 namespace granflow::dem {
 
-/// A superellipse grain placed in the world: centre and orientation angle.
+/// A superellipse grain placed in the world: centre and orientation (body → world).
 struct PlacedSection {
   const Superellipse* shape;
   Vec2 centre;
-  double angle;
+  Turn2 turn;
+  PlacedSection(const Superellipse* s, const Vec2& x, double angle)
+      : shape(s), centre(x), turn(angle) {}
+  PlacedSection(const Superellipse* s, const Vec2& x, const Turn2& t)
+      : shape(s), centre(x), turn(t) {}
 };
 
 /// What the contact solve found (for both pairs and walls).
@@ -42,8 +47,11 @@ struct SectionContact {
 };
 
 /// The contact of grains i and j (symmetric: swapping them gives the same point and opposite
-/// normal to round-off).
-SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection& j);
+/// normal to round-off). `warm`, if given, is where the last solve of this pair ended (the
+/// midway point minus the centres' midpoint, log λ; all zero: none): Newton starts there and
+/// it is updated (zeroed when the grains do not touch).
+SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection& j,
+                                    std::array<double, 3>* warm = nullptr);
 
 /// The same, by the search alone (the fallback; tests compare the two).
 SectionContact section_pair_contact_by_search(const PlacedSection& i, const PlacedSection& j);
