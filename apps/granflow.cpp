@@ -16,7 +16,9 @@
 #include "granflow/core/memory_reuse.hpp"
 #include "granflow/core/version.hpp"
 #include "granflow/run/calibrate.hpp"
+#include "granflow/run/case_check.hpp"
 #include "granflow/run/case_loader.hpp"
+#include "granflow/run/packing_cache.hpp"
 #include "granflow/run/run_driver.hpp"
 #include "granflow/run/sweep.hpp"
 #include "granflow/study/paper_numbers.hpp"
@@ -25,12 +27,6 @@ namespace fs = std::filesystem;
 using namespace granflow;
 
 namespace {
-
-/// The packing cache: $GRANFLOW_CACHE_DIR if set, else `fallback`.
-fs::path cache_dir(const fs::path& fallback) {
-  const char* env = std::getenv("GRANFLOW_CACHE_DIR");
-  return env && *env ? fs::path(env) : fallback;
-}
 
 fs::path default_out(const std::string& case_path, const std::string& suffix = "") {
   return fs::path("runs") / (fs::path(case_path).stem().string() + suffix);
@@ -41,16 +37,13 @@ int cmd_check(const std::string& case_path, const std::vector<std::string>& sets
   std::cout << fmt::format("{}: valid. case {} with {} in {}D\n", case_path,
                            cfg.string("case.type"), cfg.string("case.method"),
                            cfg.integer("case.dimension"));
-  const fs::path cache = cache_dir(fs::path("runs") / ".packing-cache");
-  auto sim = make_simulation(cfg, cache.string());
-  const double dt = sim->time_step();
-  const double end = cfg.real("case.end_time");
-  std::cout << fmt::format("  particles          {}\n", sim->particle_count());
-  std::cout << fmt::format("  time step          {:.6g} s\n", dt);
-  std::cout << fmt::format("  run length         {:.6g} s = {} steps\n", end,
-                           static_cast<long long>(std::ceil(end / dt - 1e-9)));
-  std::cout << fmt::format("  output every       {:.6g} s\n", cfg.real("output.interval"));
-  for (const auto& q : sim->derived_quantities())
+  const CaseCheck c = check_case(cfg, packing_cache_dir(fs::path("runs") / ".packing-cache"));
+  std::cout << fmt::format("  particles          {}\n", c.particles);
+  std::cout << fmt::format("  time step          {:.6g} s\n", c.time_step);
+  std::cout << fmt::format("  run length         {:.6g} s = {} steps\n", c.end_time,
+                           static_cast<long long>(c.steps));
+  std::cout << fmt::format("  output every       {:.6g} s\n", c.output_interval);
+  for (const auto& q : c.derived)
     std::cout << fmt::format("  {:<18} {:.6g} {}{}\n", q.name, q.value, q.unit,
                              q.note.empty() ? "" : "  (" + q.note + ")");
   return 0;
@@ -63,7 +56,7 @@ int cmd_run(const std::string& case_path, const std::vector<std::string>& sets,
   opt.threads = threads;
   opt.show_progress = !quiet;
   opt.stop_at = stop_at;
-  opt.cache_dir = cache_dir({});
+  opt.cache_dir = packing_cache_dir({});
   Config cfg = [&] {
     if (!restart_dir.empty()) {
       if (!case_path.empty() || !sets.empty() || !out.empty())

@@ -27,8 +27,9 @@ struct RunResult {
   std::int64_t steps = 0;
 };
 
-/// Runs cfg's case to case.end_time. Throws InputError for bad input and RunError for a failed
-/// run (blow-up, I/O); in both the files written so far stay valid.
+/// Runs cfg's case to case.end_time (a RunSession stepped to the end). Throws InputError for
+/// bad input and RunError for a failed run (blow-up, I/O); in both the files written so far
+/// stay valid.
 RunResult run_case(const Config& cfg, const RunOptions& options, std::ostream& console);
 
 }  // namespace granflow
