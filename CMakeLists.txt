@@ -32,6 +32,15 @@ if(GRANFLOW_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for libFuzzer in every library
 endif()
 
+# The Python module (python/) links the static libraries into a shared object, so they are
+# position-independent; -fno-semantic-interposition keeps GCC inlining within a library as in
+# an executable (PIC alone would let each exported function be interposed).
+option(GRANFLOW_PYTHON "Build the Python module into build/python/granflow (needs pybind11-dev)" ON)
+if(GRANFLOW_PYTHON AND NOT GRANFLOW_SANITIZE)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
+
 find_package(OpenMP REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
@@ -96,6 +105,13 @@ set_target_properties(granflow_app PROPERTIES OUTPUT_NAME granflow
                                               RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(granflow_app PRIVATE granflow CLI11::CLI11)
 target_compile_definitions(granflow_app PRIVATE GRANFLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# The Python module: python/CMakeLists.txt (skipped with a message when pybind11 is missing, and
+# in the sanitizer build, whose module an uninstrumented Python could not load).
+enable_testing()
+if(GRANFLOW_PYTHON AND NOT GRANFLOW_SANITIZE)
+  add_subdirectory(python)
+endif()
 
 # Tests: each folder tests/<area>/ becomes one GoogleTest executable test_<area>.
 enable_testing()
