@@ -77,7 +77,10 @@ def sweep(case_path, vary, out, overrides=None, threads=0, jobs=0):
         runs = json.load(f)["runs"]
     for r in runs:
         path = os.path.join(str(out), r["name"], "summary.json")
-        r["summary"] = json.load(open(path)) if os.path.exists(path) else None
+        r["summary"] = None
+        if os.path.exists(path):
+            with open(path) as f:
+                r["summary"] = json.load(f)
     return runs
 
 

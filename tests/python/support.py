@@ -18,6 +18,8 @@ BINARY = os.environ.get("GRANFLOW_BINARY") or granflow.binary
 # A few hundred particles for a few tenths of a second (as tests/robustness).
 DEM_COARSE = {"dem.diameter_scale": 3, "dem.time_step": 4e-5, "case.end_time": 0.2,
               "output.interval": 0.05}
+DRUM_COARSE = {"dem.diameter_scale": 3, "dem.time_step": 4e-5, "case.end_time": 0.2,
+               "output.interval": 0.02}
 SPH_COARSE = {"sph.particles_across_width": 16, "case.end_time": 0.2, "output.interval": 0.05}
 
 

@@ -5,12 +5,14 @@ import json
 import os
 import unittest
 
-from support import DEM_COARSE, SPH_COARSE, case_file, cli, fresh_dir, read_bytes, set_args
+from support import DEM_COARSE, DRUM_COARSE, SPH_COARSE, case_file, cli, fresh_dir, read_bytes, set_args
 
 import granflow
 
 CASES = {"dem": ("column_collapse_dem.toml", DEM_COARSE),
-         "sph": ("column_collapse_sph.toml", SPH_COARSE)}
+         "sph": ("column_collapse_sph.toml", SPH_COARSE),
+         # The drum's measures are time averages over the frames, carried by its checkpoint.
+         "drum_dem": ("drum_dem.toml", DRUM_COARSE)}
 # What depends on the physics alone (not on the wall clock, the commit or restarts).
 EXACT = ("method", "case", "dimension", "particles", "steps", "time_step_s", "end_time_s",
          "surface_definition", "measures", "diagnostics")
@@ -38,7 +40,10 @@ class BitIdentityTest(unittest.TestCase):
     def assert_same_run(self, a_dir, a, b_dir, b, exact=EXACT):
         for key in exact:
             self.assertEqual(a[key], b[key], key)
-        for f in SAME_FILES:
+        frames = sorted(os.listdir(os.path.join(a_dir, "frames")))
+        self.assertEqual(frames, sorted(os.listdir(os.path.join(b_dir, "frames"))))
+        self.assertTrue(frames)
+        for f in list(SAME_FILES) + ["frames/" + f for f in frames]:
             self.assertEqual(read_bytes(os.path.join(a_dir, f)), read_bytes(os.path.join(b_dir, f)),
                              f)
 
@@ -59,7 +64,8 @@ class BitIdentityTest(unittest.TestCase):
                 self.assert_same_run(cli_dir, cli_summary, out, summary)
                 # measures() is the summary's "measures", number for number.
                 self.assertEqual(sim.measures(), cli_summary["measures"])
-                self.assertGreater(summary["measures"]["runout_m"], 0.2)
+                if "runout_m" in summary["measures"]:
+                    self.assertGreater(summary["measures"]["runout_m"], 0.2)
 
     def test_granflow_run_equals_the_command_line(self):
         root = fresh_dir("identity_run")

@@ -132,6 +132,23 @@ class RunTest(unittest.TestCase):
         self.assertEqual(again.time, stopped)
         again.step(3)
 
+    def test_ctrl_c_stops_granflow_run_and_python_keeps_its_handler(self):
+        out = fresh_dir("interrupt_run")
+        case = coarse("column_collapse_sph.toml", SPH_COARSE, **{"case.end_time": 100.0})
+        timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
+        timer.start()
+        with self.assertRaises(KeyboardInterrupt):
+            granflow.run(case, out)
+        timer.join()
+        self.assertTrue(os.path.exists(os.path.join(out, "checkpoint.bin")))
+        self.assertIs(signal.getsignal(signal.SIGINT), signal.default_int_handler)
+        # Python's own handler is back: the next Ctrl-C reaches Python again.
+        timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
+        timer.start()
+        with self.assertRaises(KeyboardInterrupt):
+            granflow.Simulation.restart(out).run()
+        timer.join()
+
 
 if __name__ == "__main__":
     unittest.main()
