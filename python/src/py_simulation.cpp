@@ -173,9 +173,14 @@ class PySimulation {
     return p.string();
   }
 
-  std::string checkpoint() {
-    session_->outputs().write_checkpoint_now();
-    return (session_->out_dir() / "checkpoint.bin").string();
+  std::string checkpoint(const py::object& path) {
+    if (path.is_none()) {
+      session_->outputs().write_checkpoint_now();
+      return (session_->out_dir() / "checkpoint.bin").string();
+    }
+    const fs::path p(py::str(path).cast<std::string>());
+    session_->outputs().write_checkpoint_to(p);
+    return p.string();
   }
 
   py::object finish() {
@@ -275,8 +280,10 @@ reorders by cell): match rows by ids.)")
       .def("write_frame", &PySimulation::write_frame, py::arg("path") = py::none(),
            "Writes the particles now as a VTK .vtp file (default: snapshot_<step>.vtp in the run "
            "folder; the run's own frame series is not changed) and returns its path.")
-      .def("checkpoint", &PySimulation::checkpoint,
-           "Writes the run folder's checkpoint.bin now (what restart reads) and returns its path.");
+      .def("checkpoint", &PySimulation::checkpoint, py::arg("path") = py::none(),
+           "Writes the run folder's checkpoint.bin now (what restart reads), or with `path` the "
+           "same checkpoint to that file (a snapshot: copied over the folder's checkpoint.bin, "
+           "restart continues from it), and returns its path.");
 }
 
 }  // namespace granflow::python

@@ -78,6 +78,20 @@ class RunTest(unittest.TestCase):
             self.assertIn("<VTKFile", f.read(200))
         self.assertIn("runout_m", sim.measures())
 
+    def test_a_checkpoint_snapshot_to_come_back_to(self):
+        out = fresh_dir("snapshot")
+        sim = granflow.Simulation(coarse("column_collapse_sph.toml", SPH_COARSE), out=out)
+        sim.run(until=0.05)
+        snapshot = sim.checkpoint(os.path.join(out, "at_0.05.bin"))
+        t_snapshot = sim.time
+        sim.run(until=0.1)
+        sim.checkpoint()
+        del sim
+        os.replace(snapshot, os.path.join(out, "checkpoint.bin"))
+        again = granflow.Simulation.restart(out)
+        self.assertEqual(again.time, t_snapshot)
+        again.run(until=0.1)
+
     def test_a_callback_error_propagates(self):
         sim = granflow.Simulation(coarse("column_collapse_sph.toml", SPH_COARSE),
                                   out=fresh_dir("callback_error"))

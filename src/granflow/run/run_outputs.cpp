@@ -66,10 +66,14 @@ void RunOutputs::check_health() const {
 }
 
 void RunOutputs::write_checkpoint_now() {
-  write_checkpoint(checkpoint_, sim_,
+  write_checkpoint_to(checkpoint_);
+  last_checkpoint_time_ = sim_.time();
+}
+
+void RunOutputs::write_checkpoint_to(const fs::path& path) const {
+  write_checkpoint(path, sim_,
                    CheckpointInfo{sim_.method(), digest_, sim_.time(), sim_.step_index()},
                    [&](BinaryWriter& out) { measures_.save_state(out); });
-  last_checkpoint_time_ = sim_.time();
 }
 
 void RunOutputs::output() {

@@ -33,6 +33,9 @@ class RunOutputs {
   /// One output at the simulation's time (health-checked first); a checkpoint if one is due.
   void output();
   void write_checkpoint_now();
+  /// The same checkpoint written to another file (a snapshot to come back to), with no effect on
+  /// the run's own checkpoint schedule.
+  void write_checkpoint_to(const std::filesystem::path& path) const;
 
   /// True when the simulation has reached the next output time (output k is at k × interval).
   bool output_due(double dt) const;
