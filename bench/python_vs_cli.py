@@ -3,13 +3,15 @@
 
     PYTHONPATH=build/python /usr/bin/python3 bench/python_vs_cli.py [--repeat 5] [--threads 1]
         [--end-time 1.0] [--every 0.05] [--case cases/column_collapse_dem.toml] [--out DIR]
+        [--other-cli PATH]
 
 Runs the case --repeat times each way, alternating: the command line (`build/granflow run
 --quiet`), Simulation.run() + finish(), and Simulation.run(every=E, callback=f) with a callback
 that reads the run-out (frame_measures) every E s of simulated time. Prints the medians of the
 stepping loop's wall time (summary.json's wall_seconds) and of the whole run's wall time, with
 each Python variant's ratio to the command line. The DEM packing is made once beforehand, in
-the cache, so no timed run packs.
+the cache, so no timed run packs. --other-cli adds the runs of another granflow executable
+(e.g. a build of another commit) to the same rounds.
 """
 import argparse
 import json
@@ -30,6 +32,7 @@ ap.add_argument("--threads", type=int, default=1)
 ap.add_argument("--end-time", type=float, default=1.0)
 ap.add_argument("--every", type=float, default=0.05)
 ap.add_argument("--out", default="runs/bench-python")
+ap.add_argument("--other-cli", help="another granflow executable to time in the same rounds")
 a = ap.parse_args()
 
 os.environ.setdefault("GRANFLOW_CACHE_DIR", os.path.join(a.out, ".packing-cache"))
@@ -47,9 +50,9 @@ def fresh(name):
     return d
 
 
-def cli():
+def cli(exe=granflow.binary):
     out = fresh("cli")
-    subprocess.run([granflow.binary, "run", a.case, *cli_sets, "--quiet", "--threads",
+    subprocess.run([exe, "run", a.case, *cli_sets, "--quiet", "--threads",
                     str(a.threads), "--out", out], check=True)
     return json.load(open(os.path.join(out, "summary.json")))
 
@@ -65,6 +68,8 @@ def python(every):
 
 ways = {"granflow run": cli, "Simulation.run": lambda: python(None),
         "Simulation.run + callback every %g s" % a.every: lambda: python(a.every)}
+if a.other_cli:
+    ways["granflow run (%s)" % a.other_cli] = lambda: cli(a.other_cli)
 loop = {w: [] for w in ways}
 total = {w: [] for w in ways}
 for _ in range(a.repeat):
