@@ -13,7 +13,8 @@ bit for bit:
     summary = sim.finish()                  # summary.json as a dict
 
     granflow.run(case, "runs/column2")      # `granflow run`, in-process
-    granflow.sweep("cases/column_collapse_dem.toml", {"dem.rolling_friction": [0.05, 0.1]})
+    granflow.sweep("cases/column_collapse_dem.toml", {"dem.rolling_friction": [0.05, 0.1]},
+                   out="runs/sweep")            # `granflow sweep`
 
 Bad input raises ValueError, a failed run RuntimeError, each with the command line's message.
 """

@@ -28,8 +28,9 @@ std::vector<PaperFigure> paper_figures(
 /// as (measure, value, source). Empty for the drum (the paper has no drum experiment).
 std::vector<PaperFigure> experiment_facts(const std::string& case_type);
 
-/// The whole table as JSON, for scripts/report.py (`granflow paper-numbers`), so that the
-/// numbers live here only: {"entries": [{case, method, key, param, measure, value, source}],
+/// The whole table as JSON, for the report (`granflow paper-numbers`, and
+/// granflow.paper_numbers() in Python), so that the numbers live here only:
+/// {"entries": [{case, method, key, param, measure, value, source}],
 /// "fixed": [{method, key, value}], "experiment": {case: [{measure, value, source}]}}.
 std::string paper_numbers_json();
 
