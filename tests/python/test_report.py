@@ -1,13 +1,15 @@
 """granflow.report: the report as a module of the package, the paper's numbers from the
 binding, and scripts/report.py (what `granflow report` runs) as its command-line face."""
 import contextlib
+import filecmp
+import importlib.util
 import io
 import json
 import os
 import subprocess
 import unittest
 
-from support import BINARY, SOURCE, SPH_COARSE, case_file, cli, fresh_dir
+from support import SOURCE, SPH_COARSE, case_file, cli, fresh_dir
 
 import granflow
 import granflow.report
@@ -36,16 +38,21 @@ class ReportTest(unittest.TestCase):
             self.assertIn("<html", f.read(500).lower())
         self.assertTrue(any(n.endswith(".png") for n in os.listdir(out)))
 
-    def test_scripts_report_py_runs_the_module(self):
-        out = os.path.join(os.path.dirname(self.run_dir), "report_cli")
+    def test_scripts_report_py_is_the_module(self):
+        # `granflow report` runs scripts/report.py (tests/study/report_test.cpp runs it on every
+        # kind of folder); here: what it runs is the package's module.
+        spec = importlib.util.spec_from_file_location(
+            "report_script", os.path.join(SOURCE, "scripts", "report.py"))
+        script = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(script)
+        module_file = os.path.join(SOURCE, "python", "granflow", "report.py")
+        self.assertEqual(os.path.normpath(script.main.__code__.co_filename), module_file)
+        self.assertTrue(filecmp.cmp(module_file, granflow.report.__file__, shallow=False),
+                        "build/python holds the same module")
         r = subprocess.run(["/usr/bin/python3", os.path.join(SOURCE, "scripts", "report.py"),
-                            self.run_dir, "--out", out, "--granflow", BINARY],
-                           capture_output=True, text=True)
-        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-        self.assertTrue(os.path.exists(os.path.join(out, "index.html")))
-        code, text = cli("report", self.run_dir, "--out", out + "2")
-        self.assertEqual(code, 0, text)
-        self.assertTrue(os.path.exists(os.path.join(out + "2", "index.html")))
+                            "--help"], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("--granflow", r.stdout)
 
     def test_bad_folder(self):
         with contextlib.redirect_stderr(io.StringIO()):
