@@ -22,9 +22,11 @@ import json
 import os
 import subprocess
 
-from ._granflow import Case, Simulation, __version__, binary, git_commit, paper_numbers, run
+from ._granflow import (Case, Simulation, __version__, binary, git_commit, paper_numbers, run,
+                        source_dir)
 
-__all__ = ["Case", "Simulation", "run", "sweep", "calibrate", "paper_numbers", "__version__"]
+__all__ = ["Case", "Simulation", "run", "sweep", "calibrate", "paper_numbers", "__version__",
+           "git_commit", "binary", "source_dir"]
 
 
 def _binary():
