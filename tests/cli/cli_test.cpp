@@ -215,4 +215,21 @@ TEST(Cli, CheckRefusesGrainsTooSoftForTheirBed) {
   expect_contains(r.output, "dem.accept_overlap = true");
 }
 
+TEST(Cli, CheckRefusesShapesItCannotRun) {
+  // Shaped grains are 2D sections, on half lists; blockiness below 2 is not convex.
+  using granflow::test::case_file;
+  const std::string rods = case_file("column_collapse_dem_rods_2d.toml");
+  Result r = granflow("check " + rods + " --set case.dimension=3");
+  EXPECT_EQ(r.code, 2);
+  expect_contains(r.output, "dem.shape");
+  expect_contains(r.output, "allowed in 3D: sphere");
+  r = granflow("check " + rods + " --set dem.neighbor_list=full");
+  EXPECT_EQ(r.code, 2);
+  expect_contains(r.output, "dem.neighbor_list");
+  r = granflow("check " + rods +
+               " --set dem.shape=superquadric --set dem.superquadric.blockiness=1.5");
+  EXPECT_EQ(r.code, 2);
+  expect_contains(r.output, "dem.superquadric.blockiness");
+}
+
 }  // namespace

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "dem_test_util.hpp"
+#include "granflow/dem/packing.hpp"
 #include "granflow/dem/shape/superellipse.hpp"
 #include "granflow/dem/shape/superellipse_contact.hpp"
 
@@ -245,4 +246,57 @@ TEST(Superellipse, RoundedSquareSlidesWhereADiskRolls) {
       }
     }
   }
+}
+
+// The paper's packing steps with rounded squares of blockiness 20 (the paper's rod read
+// literally): inserted axis-aligned, settled, trimmed and relaxed in a small column, every
+// contact solved (no unresolved contact; fallbacks counted), at rest, inside the box and at
+// height within one large grain, overlaps below 15 % of the diameter.
+TEST(Superellipse, RoundedSquaresPackWithEveryContactResolved) {
+  ContactSettings c = frictional_contacts(0.4, 0.05, 0.12);
+  DemSettings<2> s;
+  s.time_step = 3.75e-5;
+  s.gravity = v<2>(0, -9.81);
+  s.skin = 0.25 * 0.0048;
+  s.threads = 1;
+  s.shaped = true;
+  s.section = Superellipse::make(1.0, 1.0, 20.0);
+  DemSystem<2> sys(s);
+  const Material al{5.84e6, 0.3, 2700};
+  sys.add_material(al);
+  sys.set_pair_settings(0, 0, c);
+  sys.set_wall_settings(0, al, c);
+  WallSet<2> w;
+  for (auto [p, n] : {std::pair{v<2>(0, 0), v<2>(0, 1)}, {v<2>(0, 0), v<2>(1, 0)},
+                      {v<2>(0.06, 0), v<2>(-1, 0)}}) {
+    PlaneWall<2> pl;
+    pl.point = p;
+    pl.normal = n;
+    w.add_plane(pl);
+  }
+  sys.set_walls(w);
+  PackingRequest req;
+  req.width = 0.06;
+  req.height = 0.04;
+  req.diameters = {0.0048, 0.009};
+  req.mass_fractions = {0.6, 0.4};
+  pack<2>(sys, req);
+  const auto& p = sys.particles();
+  EXPECT_GT(p.size(), 40u);
+  double top = 0.0, vmax = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_GE(p.x[i][0], 0.0);
+    EXPECT_LE(p.x[i][0], req.width);
+    top = std::max(top, p.x[i][1] + p.r[i]);
+    vmax = std::max(vmax, norm(p.v[i]));
+  }
+  EXPECT_NEAR(top, req.height, 0.009 * std::sqrt(2.0));
+  EXPECT_LT(vmax, 0.05);
+  EXPECT_LT(sys.contact_stats().max_overlap_ratio, 0.15);
+  const ShapeSolveStats st = sys.shape_solve_stats();
+  EXPECT_EQ(st.unresolved, 0);
+  EXPECT_GT(st.solves, 0);
+  RecordProperty("fallbacks", std::to_string(st.fallbacks));
+  RecordProperty("newton_iterations_per_solve",
+                 std::to_string(static_cast<double>(st.iterations) / st.solves));
 }
