@@ -42,7 +42,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.collections import EllipseCollection  # noqa: E402
+from matplotlib.collections import EllipseCollection, PolyCollection  # noqa: E402
 
 DPI = 110
 
@@ -672,6 +672,27 @@ def particle_radius(frame, fallback):
     return np.full(len(frame["points"]), fallback)
 
 
+def grain_outlines(frame, points=24):
+    """Shaped grains (frames with orientation, shape_half_axes, shape_blockiness): each grain's
+    outline |x/a|^n + |y/b|^n = 1 turned by its orientation, as polygons; None for disks."""
+    f = frame["fields"]
+    if not all(k in f for k in ("orientation", "shape_half_axes", "shape_blockiness")):
+        return None
+    t = np.linspace(0.0, 2.0 * np.pi, points, endpoint=False)
+    c, s = np.cos(t), np.sin(t)
+    a, b = f["shape_half_axes"][:, 0:1], f["shape_half_axes"][:, 1:2]
+    e = 2.0 / f["shape_blockiness"][:, 1:2]
+    x = a * np.sign(c) * np.abs(c) ** e
+    y = b * np.sign(s) * np.abs(s) ** e
+    q = f["orientation"]
+    th = (2.0 * np.arctan2(q[:, 3], q[:, 0]))[:, None]
+    ct, st = np.cos(th), np.sin(th)
+    pts = frame["points"]
+    xw = pts[:, 0:1] + ct * x - st * y
+    yw = pts[:, 1:2] + st * x + ct * y
+    return np.stack([xw, yw], axis=-1)
+
+
 def draw_walls(ax, walls_path):
     if not walls_path:
         return
@@ -728,8 +749,13 @@ def plot_snapshots(runs, times_per_run, out, title):
             pts = fr["points"]
             x0, x1, y0, y1 = domain(run_)
             r = particle_radius(fr, 0.001)
-            coll = EllipseCollection(2 * r, 2 * r, np.zeros_like(r), units="xy", offsets=pts[:, :2],
-                                     transOffset=ax.transData, cmap="viridis", linewidths=0)
+            outlines = grain_outlines(fr)
+            if outlines is not None:  # the grains' real shapes
+                coll = PolyCollection(outlines, cmap="viridis", linewidths=0)
+            else:
+                coll = EllipseCollection(2 * r, 2 * r, np.zeros_like(r), units="xy",
+                                         offsets=pts[:, :2], transOffset=ax.transData,
+                                         cmap="viridis", linewidths=0)
             coll.set_array(sp)
             coll.set_clim(0.0, vmax)
             ax.add_collection(coll)

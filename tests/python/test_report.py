@@ -30,6 +30,24 @@ class ReportTest(unittest.TestCase):
         self.assertEqual(granflow.report.paper_numbers(), json.loads(out))
         self.assertTrue(granflow.paper_numbers()["entries"])
 
+    def test_shaped_grains_are_drawn_as_their_outlines(self):
+        # A rounded square of half-side 1 turned by 90° (quaternion about z) and a circle.
+        import numpy as np
+        frame = {"points": np.array([[1.0, 2.0, 0.0], [0.0, 0.0, 0.0]]),
+                 "fields": {"orientation": np.array([[np.cos(np.pi / 4), 0, 0, np.sin(np.pi / 4)],
+                                                     [1.0, 0, 0, 0]]),
+                            "shape_half_axes": np.array([[1.0, 0.5, 0.025], [1.0, 1.0, 0.025]]),
+                            "shape_blockiness": np.array([[2.0, 20.0], [2.0, 2.0]])}}
+        outlines = granflow.report.grain_outlines(frame, points=8)
+        self.assertEqual(outlines.shape, (2, 8, 2))
+        # The first grain's x half-axis (1) now points along y, its y half-axis (0.5) along x.
+        self.assertAlmostEqual(outlines[0, 0, 0], 1.0, places=12)
+        self.assertAlmostEqual(outlines[0, 0, 1], 3.0, places=12)
+        self.assertAlmostEqual(float(np.max(outlines[0, :, 0])), 1.5, places=12)
+        # The circle's points lie at radius 1.
+        np.testing.assert_allclose(np.hypot(outlines[1, :, 0], outlines[1, :, 1]), 1.0, rtol=1e-12)
+        self.assertIsNone(granflow.report.grain_outlines({"points": frame["points"], "fields": {}}))
+
     def test_report_of_a_run_from_python(self):
         out = os.path.join(os.path.dirname(self.run_dir), "report_py")
         with contextlib.redirect_stdout(io.StringIO()):
