@@ -42,7 +42,7 @@ int cmd_check(const std::string& case_path, const std::vector<std::string>& sets
                            cfg.string("case.type"), cfg.string("case.method"),
                            cfg.integer("case.dimension"));
   const fs::path cache = cache_dir(fs::path("runs") / ".packing-cache");
-  auto sim = make_simulation(cfg, cache.string());
+  auto sim = make_simulation(cfg, cache.string(), &std::cerr);
   const double dt = sim->time_step();
   const double end = cfg.real("case.end_time");
   std::cout << fmt::format("  particles          {}\n", sim->particle_count());

@@ -215,4 +215,38 @@ TEST(Cli, CheckRefusesGrainsTooSoftForTheirBed) {
   expect_contains(r.output, "dem.accept_overlap = true");
 }
 
+// The packing cache is keyed on the values the packing uses, not on how the case spells them: a
+// key set to its default, a default written out (the walls' modulus and Poisson ratio equal to
+// the grains'), a key the packing does not read (the run's friction and time step, a lid
+// pressure without the lid) find the packing made before; another seed packs anew. (A skin
+// typed as 0.0012 is not the default 0.25 × 3 × 0.0016 = 0.0012000000000000001: another
+// number, another key.)
+TEST(Cli, PackingCacheIsKeyedOnResolvedValues) {
+  using granflow::test::case_file;
+  using granflow::test::fresh_dir;
+  using granflow::test::run_command;
+  const auto cache = fresh_dir("packing_cache_key");
+  auto check = [&](const std::string& sets) {
+    return run_command("GRANFLOW_CACHE_DIR=" + cache.string() + " OMP_WAIT_POLICY=passive " +
+                       std::string(GRANFLOW_BINARY) + " check " +
+                       case_file("column_collapse_dem.toml") +
+                       " --set dem.diameter_scale=3 --set dem.time_step=4e-5 " + sets);
+  };
+  const auto first = check("");
+  ASSERT_EQ(first.code, 0) << first.output;
+  expect_contains(first.output, "(packed now)");
+  for (const char* same :
+       {"--set dem.packing.settle_gravity=9.810", "--set dem.skin=0.0",
+        "--set dem.wall_youngs_modulus=5.84e6 --set dem.wall_poisson_ratio=0.3",
+        "--set dem.friction=0.3 --set dem.time_step=3e-5",
+        "--set dem.packing.compress_pressure=3000", "--set 'dem.packing.procedure=\"fast\"'"}) {
+    const auto r = check(same);
+    EXPECT_EQ(r.code, 0) << same << "\n" << r.output;
+    expect_contains(r.output, "(packing read from the cache)");
+  }
+  const auto other = check("--set case.seed=2");
+  EXPECT_EQ(other.code, 0) << other.output;
+  expect_contains(other.output, "(packed now)");
+}
+
 }  // namespace

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 namespace granflow {
@@ -104,6 +105,37 @@ TEST(Progress, ShorterLiveLinePadsOverTheLongerOne) {
   p.update(2.0, 123456790);  // far fewer steps/s: a shorter line
   const std::string second = out.str().substr(first);
   EXPECT_EQ(second.size(), first);  // same width: the old text is blanked out
+}
+
+// A preparation in phases (the DEM packing): each phase is labelled, its rates count from its
+// own first update, its ETA is an upper bound where the phase may end early and unknown where
+// its end is not known, and it ends with its final line when the next phase begins.
+TEST(Progress, PhasesAreLabelledWithTheirOwnRatesAndEta) {
+  FakeClock clock;
+  std::ostringstream out;
+  ProgressReporter p(std::nan(""), 10.0, out, false, clock.fn());
+  p.begin_phase("packing settle", 1.0, true);
+  p.set_detail("v_max 0.5 m/s");
+  p.update(0.0, 0);
+  clock.now = 110.0;
+  p.update(0.1, 1000);
+  EXPECT_EQ(out.str(),
+            "packing settle: t = 0.1 s / ≤ 1 s (10.0%)  step 1000  100 steps/s  v_max 0.5 m/s  "
+            "elapsed 10s  ETA ≤ 1m30s\n");
+  clock.now = 112.0;
+  p.update(0.12, 1200);
+  p.begin_phase("packing compress", std::nan(""));  // ends settle with its final line
+  EXPECT_EQ(count(out.str(), '\n'), 2u);
+  p.update(0.0, 0);
+  clock.now = 122.0;
+  p.update(0.05, 400);
+  const std::string last = out.str().substr(out.str().rfind('\n', out.str().size() - 2) + 1);
+  EXPECT_EQ(last, "packing compress: t = 0.05 s  step 400  40 steps/s  elapsed 10s  ETA ?\n");
+  p.begin_phase("packing trim", 0.0);
+  p.set_detail("N 6600");
+  p.update(0.0, 0);
+  p.finish();
+  EXPECT_NE(out.str().find("packing trim: N 6600\n"), std::string::npos) << out.str();
 }
 
 TEST(Progress, DurationFormat) {

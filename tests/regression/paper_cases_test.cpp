@@ -3,7 +3,10 @@
 // SPH 20 particles across the column; full resolution is in bench/ and docs/validation.md.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
 
 #include "../support/run_granflow.hpp"
 
@@ -12,13 +15,24 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// The run's summary.json, with the measures of its first output time (t = 0, measures.csv's
+/// first row) added as "initial".
 nlohmann::json run_case(const std::string& name, const std::string& args) {
   const fs::path dir = fresh_dir(name);
   const auto r = granflow("run " + args + " --quiet --threads 2 --out " + (dir / "run").string());
   EXPECT_EQ(r.code, 0) << r.output;
   std::ifstream in(dir / "run" / "summary.json");
   if (!in) return {};
-  return nlohmann::json::parse(in);
+  nlohmann::json s = nlohmann::json::parse(in);
+  std::ifstream csv(dir / "run" / "measures.csv");
+  std::string header, first;
+  if (std::getline(csv, header) && std::getline(csv, first)) {
+    std::stringstream h(header), v(first);
+    std::string key, value;
+    while (std::getline(h, key, ',') && std::getline(v, value, ','))
+      s["initial"][key] = std::strtod(value.c_str(), nullptr);
+  }
+  return s;
 }
 
 double measure(const nlohmann::json& s, const char* key) {
@@ -27,15 +41,21 @@ double measure(const nlohmann::json& s, const char* key) {
   return s["measures"][key].get<double>();
 }
 
-// Column collapse, a = H/W = 0.5 (PHYSICS.md §3): the top at the wall stays (the experiment's
-// final height at the wall is the initial 0.10 m), the toe runs out past the gate (x = 0.20 m)
-// and stops before the floor's end (0.60 m), and the deposit keeps its area.
+// Column collapse, a = H/W = 0.5 (PHYSICS.md §3): the column starts 0.10 m tall (its deposit
+// area at t = 0 over its width), the top at the wall stays (the experiment's final height at the
+// wall is the initial one), the toe runs out past the gate (x = 0.20 m) and stops before the
+// floor's end (0.60 m), and the deposit keeps its area.
 void expect_column_bounds(const nlohmann::json& s, double grain, double area_tolerance) {
   const double h_wall = measure(s, "height_at_wall_m");
   const double runout = measure(s, "runout_m");
   const double area = measure(s, "deposit_area_m2");
-  // The top at the wall within one coarse grain (DEM) or particle spacing (SPH) of 0.10 m.
-  EXPECT_NEAR(h_wall, 0.10, grain) << "height at the wall";
+  ASSERT_TRUE(s.contains("initial"));
+  const double h_wall_0 = s["initial"].value("height_at_wall_m", std::nan(""));
+  const double area_0 = s["initial"].value("deposit_area_m2", std::nan(""));
+  // The column's mean height, and the top at the wall from t = 0 to the end, within one
+  // coarse grain (DEM) or particle spacing (SPH).
+  EXPECT_NEAR(area_0 / 0.2, 0.10, grain) << "the column's height at t = 0";
+  EXPECT_NEAR(h_wall, h_wall_0, grain) << "height at the wall, end vs t = 0";
   EXPECT_GT(runout, 0.20 + 2 * grain) << "the toe must move past the gate";
   EXPECT_LT(runout, 0.60) << "the toe must stop on the floor";
   EXPECT_NEAR(area, 0.02, area_tolerance * 0.02) << "deposit area vs the initial 200 cm^2";

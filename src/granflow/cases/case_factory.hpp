@@ -2,6 +2,7 @@
 // From a validated Config to the objects a run needs: the method's Simulation and the case's
 // measures. The only place that dispatches on case.method and case.type.
 #include <memory>
+#include <ostream>
 #include <string>
 
 #include "granflow/analysis/measures.hpp"
@@ -10,8 +11,9 @@
 
 namespace granflow {
 
-std::unique_ptr<Simulation> make_simulation(const Config& cfg,
-                                            const std::string& packing_cache_dir);
+/// `progress`: where a new DEM packing prints its progress line (none if null).
+std::unique_ptr<Simulation> make_simulation(const Config& cfg, const std::string& packing_cache_dir,
+                                            std::ostream* progress = nullptr);
 
 /// The measures of cfg's case (column collapse or drum), with the reference profile read from
 /// analysis.reference_profile when set (relative paths are relative to the case file's folder).

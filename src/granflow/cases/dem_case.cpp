@@ -9,12 +9,14 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <set>
 #include <sstream>
 
 #include "granflow/core/binary_io.hpp"
 #include "granflow/core/error.hpp"
+#include "granflow/core/progress.hpp"
 #include "granflow/dem/dem_simulation.hpp"
 #include "granflow/dem/packing.hpp"
 #include "granflow/dem/restitution.hpp"
@@ -78,16 +80,26 @@ ParameterTable dem_parameters() {
                  "(docs/dem.md Grain stiffness)"),
       real_param("dem.max_overlap", 0.4, "-", 0, 1,
                  "Health: overlap / smaller diameter beyond which the run has failed", true),
+      string_param("dem.packing.procedure", "fast", {"fast", "paper"},
+                   "fast: settle under dem.packing.settle_gravity, lid if dem.packing.compress, "
+                   "relax until at rest; paper: settle under g* = 0.1 m/s^2, compress with the "
+                   "lid, relax 0.1 s (docs/dem.md Packing); both trim until the column's height"),
+      real_param("dem.packing.time_step", 0.0, "s", 0, 1,
+                 "Packing time step (0: the guard's limit min(0.2 T_R, t_c/20), whatever "
+                 "dem.time_step is)"),
       real_param("dem.packing.settle_gravity", 9.81, "m/s^2", 0, inf,
-                 "Gravity while settling the packing (the paper: 0.1)", true),
-      real_param("dem.packing.settle_damping", 5.0, "1/s", 0, inf,
+                 "Gravity while settling the packing (procedure fast; paper: 0.1)", true),
+      real_param("dem.packing.settle_damping", 10.0, "1/s", 0, inf,
                  "Global drag while settling (a preparation aid, off during the run)"),
       real_param("dem.packing.settle_time", 1.0, "s", 0, inf,
                  "Longest settling time before trimming", true),
       real_param("dem.packing.rest_speed", 0.02, "m/s", 0, inf,
-                 "Settled when the fastest particle is slower than this", true),
+                 "At rest when the rms speed sqrt(2 K / M) is below this (settling under g*: "
+                 "times g* / 9.81 m/s^2)",
+                 true),
       bool_param("dem.packing.compress", false,
-                 "Compress the settled bed with a lid before trimming (the paper's step)"),
+                 "Compress the settled bed with a lid before trimming (procedure fast; paper: "
+                 "always)"),
       real_param("dem.packing.compress_pressure", 2000.0, "Pa", 0, inf,
                  "Lid pressure that ends the compression (2000 Pa ≈ the weight of the 0.1 m "
                  "column per area)",
@@ -97,8 +109,9 @@ ParameterTable dem_parameters() {
       real_param("dem.packing.compress_hold_time", 0.05, "s", 0, inf,
                  "Time the lid is held at the target pressure before it is removed"),
       real_param("dem.packing.relax_time", 0.1, "s", 0, inf,
-                 "Relaxation under full gravity after trimming (the paper: 0.1 s)"),
-      real_param("dem.packing.overfill", 1.3, "-", 1, 10,
+                 "Relaxation under full gravity after each trim: fast, until at rest, at most "
+                 "this; paper: this long (the paper: 0.1 s)"),
+      real_param("dem.packing.overfill", 1.15, "-", 1, 10,
                  "Particles inserted / estimated particles needed (the excess is trimmed)"),
       real_param("dem.packing.friction", 0.4, "-", 0, inf,
                  "μ_s while packing (fixed, so a study sweeping dem.friction packs once)"),
@@ -338,13 +351,12 @@ WallSet<D> make_walls(const Config& cfg, const DemInputs& in) {
   return w;
 }
 
+/// The system of the run, or of the packing with its own time step `packing_dt` (> 0).
 template <int D>
-DemSystem<D> make_system(const Config& cfg, const DemInputs& in, bool packing) {
+DemSystem<D> make_system(const Config& cfg, const DemInputs& in, double packing_dt = 0.0) {
+  const bool packing = packing_dt > 0.0;
   DemSettings<D> s;
-  s.time_step = cfg.real("dem.time_step");
-  // Packing never runs above the guard's limit, even when the run accepts a larger step.
-  if (packing)
-    s.time_step = std::min(s.time_step, std::min(0.2 * in.rayleigh_time, in.contact_time / 20.0));
+  s.time_step = packing ? packing_dt : cfg.real("dem.time_step");
   s.gravity = vec<D>(0.0, -9.81);
   s.skin = in.skin;
   if constexpr (D == 3)
@@ -362,9 +374,23 @@ DemSystem<D> make_system(const Config& cfg, const DemInputs& in, bool packing) {
   return sys;
 }
 
-/// Packs the case (docs/dem.md "Packing").
-template <int D>
-void pack(const Config& cfg, const DemInputs& in, DemSystem<D>& sys) {
+/// The packing time step: dem.packing.time_step, or the guard's limit (packing is preparation:
+/// the largest step that is safe, whatever step the run takes).
+double packing_time_step(const Config& cfg, const DemInputs& in) {
+  const double limit = std::min(0.2 * in.rayleigh_time, in.contact_time / 20.0);
+  const double dt = cfg.real("dem.packing.time_step");
+  if (dt == 0.0) return limit;
+  if (dt > limit && !cfg.boolean("dem.accept_time_step"))
+    cfg.fail("dem.packing.time_step",
+             fmt::format("exceeds the safe limit {:.4g} s = min(0.2 × Rayleigh time, contact "
+                         "time / 20) of the smallest particles; allowed: 0 (that limit) or a "
+                         "step <= {:.4g} s, or set dem.accept_time_step = true",
+                         limit, limit));
+  return dt;
+}
+
+/// What the packing does (docs/dem.md "Packing"), resolved from the keys and the procedure.
+dem::PackingRequest packing_request(const Config& cfg, const DemInputs& in) {
   dem::PackingRequest req;
   req.drum = in.drum;
   if (in.drum) {
@@ -378,19 +404,60 @@ void pack(const Config& cfg, const DemInputs& in, DemSystem<D>& sys) {
   req.diameters = in.diameters;
   req.mass_fractions = in.fractions;
   req.seed = static_cast<std::uint64_t>(cfg.integer("case.seed"));
-  req.settle.gravity = cfg.real("dem.packing.settle_gravity");
+  const bool paper = cfg.string("dem.packing.procedure") == "paper";
+  if (paper) {
+    // The paper's procedure fixes these two; a value set for them would not be used.
+    if (cfg.real("dem.packing.settle_gravity") != 9.81)
+      cfg.fail("dem.packing.settle_gravity",
+               "is not used with dem.packing.procedure = \"paper\", which settles under "
+               "g* = 0.1 m/s^2; allowed: 9.81 (the default), or dem.packing.procedure = \"fast\"");
+  }
+  constexpr double g = 9.81;
+  constexpr double kPaperGravity = 0.1;  // the paper's g* (PHYSICS.md §3)
+  req.settle.gravity = paper ? kPaperGravity : cfg.real("dem.packing.settle_gravity");
   req.settle.damping = cfg.real("dem.packing.settle_damping");
   req.settle.max_time = cfg.real("dem.packing.settle_time");
-  req.settle.rest_speed = cfg.real("dem.packing.rest_speed");
-  req.compress.enabled = cfg.boolean("dem.packing.compress");
-  req.compress.pressure = cfg.real("dem.packing.compress_pressure");
-  req.compress.speed = cfg.real("dem.packing.compress_speed");
-  req.compress.hold_time = cfg.real("dem.packing.compress_hold_time");
-  req.relax_time = cfg.real("dem.packing.relax_time");
+  // Speeds scale as √(g h) under gravity and as g/c under the drag: the rest speed with g*.
+  req.settle.rest_speed = cfg.real("dem.packing.rest_speed") * req.settle.gravity / g;
+  req.compress.enabled = paper || cfg.boolean("dem.packing.compress");
+  if (req.compress.enabled) {
+    req.compress.pressure = cfg.real("dem.packing.compress_pressure");
+    req.compress.speed = cfg.real("dem.packing.compress_speed");
+    req.compress.hold_time = cfg.real("dem.packing.compress_hold_time");
+  }
+  req.relax.time = cfg.real("dem.packing.relax_time");
+  req.relax.until_rest = !paper;
+  // fast: the settling drag also damps the relaxation (it exerts no force on a bed at rest, so
+  // the bed it leaves at rest is at rest without it); the paper relaxes without drag.
+  req.relax.damping = paper ? 0.0 : req.settle.damping;
+  req.relax.rest_speed = cfg.real("dem.packing.rest_speed");
   req.overfill = cfg.real("dem.packing.overfill");
+  return req;
+}
+
+/// Packs the case (docs/dem.md "Packing"), with a progress line on `progress` if given.
+template <int D>
+dem::PackingReport pack(const Config& cfg, const dem::PackingRequest& request, DemSystem<D>& sys,
+                        std::ostream* progress) {
+  dem::PackingRequest req = request;
+  std::unique_ptr<ProgressReporter> line;
+  if (progress) {
+    line = std::make_unique<ProgressReporter>(std::nan(""), cfg.real("output.progress_interval"),
+                                              *progress, stderr_is_terminal());
+    req.observer = [&](const dem::PackingStatus& s) {
+      if (s.begins)
+        line->begin_phase(fmt::format("packing {}", s.phase), s.end_time, s.end_is_bound);
+      line->set_detail(fmt::format("N {}  v_max {:.3g} m/s  KE {:.3g} J", sys.size(), s.max_speed,
+                                   s.kinetic_energy));
+      line->update(s.time, s.step);
+    };
+  }
   try {
-    dem::pack<D>(sys, req);
+    dem::PackingReport r = dem::pack<D>(sys, req);
+    if (line) line->finish();
+    return r;
   } catch (const std::runtime_error& e) {
+    if (line) line->finish();
     throw RunError(std::string("DEM packing: ") + e.what());
   }
 }
@@ -404,26 +471,91 @@ std::uint64_t fnv1a(const std::string& s) {
   return h;
 }
 
-/// Every key that changes the packed state, as text (the run's own contact parameters and
-/// guards do not: packing uses dem.packing.*).
-std::string packing_key(const Config& cfg) {
-  static const std::set<std::string> run_only = {
-      "dem.friction", "dem.rolling_friction", "dem.restitution", "dem.wall_friction",
-      "dem.wall_rolling_friction", "dem.accept_time_step", "dem.max_overlap", "dem.accept_overlap",
-      // Like the thread count (not part of the key either), it changes only the summation order.
-      "dem.parallel_min_particles"};
-  // The version names the insertion algorithm (v2: 3D spheres at a random z in their row), so a
-  // cache written by another algorithm is not read.
-  std::string key = "granflow-dem-packing-v2\n";
-  for (const char* k :
-       {"case.type", "case.dimension", "case.seed", "column.width", "column.height",
-        "column.floor_length", "drum.radius", "drum.fill_fraction", "material.solid_density",
-        "material.youngs_modulus", "material.poisson_ratio"})
-    key += std::string(k) + "=" + cfg.text(k) + "\n";
-  for (const auto& p : cfg.table())
-    if (p.key.rfind("dem.", 0) == 0 && !run_only.count(p.key))
-      key += p.key + "=" + cfg.text(p.key) + "\n";
-  return key;
+/// The packing cache's key: every value the packing uses, resolved (scaled diameters, the
+/// packing's time step, skin, contact constants, what the procedure does), each printed as the
+/// shortest text that reads back as the same number. A key set to its default, or a default
+/// spelled out (dem.skin = 0 or its 0.25 d_min), gives the same key; a key that the packing
+/// does not read (the run's μ_s, a compression setting with no compression) is not in it.
+template <int D>
+std::string packing_key(const DemInputs& in, const DemSettings<D>& s, const dem::PackingRequest& r,
+                        const std::string& walls) {
+  // The version names the algorithm (v3: rms-speed rest, trim until the height, the report
+  // stored with the state), so a cache written by another algorithm is not read.
+  std::string k = fmt::format("granflow-dem-packing-v3\ndim={}\n", D);
+  auto num = [&k](const char* name, double v) { k += fmt::format("{}={}\n", name, v); };
+  auto list = [&k](const char* name, const std::vector<double>& v) {
+    k += fmt::format("{}=[{}]\n", name, fmt::join(v, ","));
+  };
+  k += fmt::format("container={}\n", r.drum ? "drum" : "column");
+  num("width", r.width);
+  num("height", r.height);
+  num("radius", r.radius);
+  num("fill_fraction", r.fill_fraction);
+  num("thickness", r.thickness);
+  k += "walls=" + walls + "\n";
+  list("diameters", r.diameters);
+  list("mass_fractions", r.mass_fractions);
+  k += fmt::format("seed={}\n", r.seed);
+  for (const auto* m : {&in.material, &in.wall_material}) {
+    num("E", m->youngs_modulus);
+    num("nu", m->poisson_ratio);
+    num("rho", m->density);
+  }
+  const auto& c = in.pack_pp;
+  num("friction", c.friction);
+  num("rolling_friction", c.rolling_friction);
+  num("rolling_damping", c.rolling_damping);
+  num("beta", c.beta);
+  if (s.normal == dem::normal_model_named("linear")) num("linear_stiffness", c.linear_stiffness);
+  k += fmt::format("clamp={}\nnormal={}\n", c.clamp_normal_force, static_cast<int>(s.normal));
+  num("time_step", s.time_step);
+  num("skin", s.skin);
+  num("rod_length", s.rod_length);
+  k += fmt::format("list={}\nreorder={}\nperiodic_z={}\n", static_cast<int>(s.list),
+                   s.reorder_interval, in.periodic_z);
+  num("settle_gravity", r.settle.gravity);
+  num("settle_damping", r.settle.damping);
+  num("settle_time", r.settle.max_time);
+  num("settle_min_time", r.settle.min_time);
+  num("settle_rest_speed", r.settle.rest_speed);
+  k += fmt::format("compress={}\n", r.compress.enabled);
+  if (r.compress.enabled) {
+    num("compress_pressure", r.compress.pressure);
+    num("compress_speed", r.compress.speed);
+    num("compress_hold_time", r.compress.hold_time);
+  }
+  num("relax_time", r.relax.time);
+  num("relax_damping", r.relax.damping);
+  k += fmt::format("relax_until_rest={}\n", r.relax.until_rest);
+  num("relax_min_time", r.relax.min_time);
+  num("relax_rest_speed", r.relax.rest_speed);
+  num("overfill", r.overfill);
+  k += fmt::format("max_trims={}\nmaterial={}\n", r.max_trims, r.material);
+  return k;
+}
+
+void put_report(BinaryWriter& w, const dem::PackingReport& r, double seconds) {
+  w.put(static_cast<std::uint64_t>(r.inserted));
+  w.put(static_cast<std::uint64_t>(r.particles));
+  w.put(r.height);
+  w.put(r.packing_fraction);
+  w.put(r.mean_contacts);
+  w.put(static_cast<std::int64_t>(r.trims));
+  w.put(r.simulated_time);
+  w.put(static_cast<std::int64_t>(r.steps));
+  w.put(seconds);
+}
+
+void get_report(BinaryReader& in, dem::PackingReport& r, double& seconds) {
+  r.inserted = static_cast<std::size_t>(in.get<std::uint64_t>());
+  r.particles = static_cast<std::size_t>(in.get<std::uint64_t>());
+  in.get(r.height);
+  in.get(r.packing_fraction);
+  in.get(r.mean_contacts);
+  r.trims = static_cast<int>(in.get<std::int64_t>());
+  in.get(r.simulated_time);
+  r.steps = in.get<std::int64_t>();
+  in.get(seconds);
 }
 
 /// The bed at rest (docs/dem.md Grain stiffness): the estimated largest overlap of the
@@ -464,7 +596,8 @@ dem::StaticOverlap static_overlap(const Config& cfg, const DemInputs& in, int di
 }
 
 template <int D>
-std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_dir) {
+std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_dir,
+                                  std::ostream* progress) {
   const DemInputs in = read_inputs(cfg, D);
   const double dt = cfg.real("dem.time_step");
   // Time-step guard (docs/dem.md): Δt <= 0.2 T_R and <= t_c / 20.
@@ -478,11 +611,17 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
 
   const dem::StaticOverlap rest = static_overlap(cfg, in, D);
 
-  DemSystem<D> run = make_system<D>(cfg, in, false);
-  const std::string key = packing_key(cfg);
+  DemSystem<D> run = make_system<D>(cfg, in);
+  DemSystem<D> packing = make_system<D>(cfg, in, packing_time_step(cfg, in));
+  const dem::PackingRequest request = packing_request(cfg, in);
+  const std::string walls =
+      in.drum ? "drum" : fmt::format("floor_length={}", cfg.real("column.floor_length"));
+  const std::string key = packing_key<D>(in, packing.settings(), request, walls);
   const std::uint64_t hash = fnv1a(key);
   std::filesystem::path file;
   bool loaded = false;
+  dem::PackingReport report;
+  double pack_seconds = 0.0;
   if (!cache_dir.empty()) {
     file = std::filesystem::path(cache_dir) / fmt::format("dem_packing_{:016x}.bin", hash);
     std::ifstream f(file, std::ios::binary);
@@ -492,6 +631,7 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
         std::string stored;
         r.get(stored);
         if (stored == key) {
+          get_report(r, report, pack_seconds);
           run.load_state(r);
           loaded = true;
         }
@@ -501,18 +641,21 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
     }
   }
   if (!loaded) {
-    DemSystem<D> packing = make_system<D>(cfg, in, true);
-    pack<D>(cfg, in, packing);
+    const double t0 = monotonic_seconds();
+    report = pack<D>(cfg, request, packing, progress);
+    pack_seconds = monotonic_seconds() - t0;
     std::ostringstream buf;
     BinaryWriter w(buf);
     w.put(key);
+    put_report(w, report, pack_seconds);
     packing.save_state(w);
     const std::string bytes = buf.str();
     std::istringstream back(bytes);
     BinaryReader r(back);
     std::string stored;
     r.get(stored);
-    run.load_state(r);  // the run's own contact parameters, the packed state
+    get_report(r, report, pack_seconds);
+    run.load_state(r);  // the run's own contact parameters and time step, the packed state
     if (!file.empty()) {
       std::filesystem::create_directories(file.parent_path());
       write_file_atomic(file, bytes);
@@ -564,6 +707,32 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
                    cfg.string("dem.normal_model") == "linear" ? "linear"
                                                               : cfg.string("dem.damping_mapping"))},
   };
+  const std::string source =
+      loaded ? fmt::format("read from the cache; packed in {:.1f} s", pack_seconds)
+             : fmt::format("packed in {:.1f} s", pack_seconds);
+  const std::string procedure = cfg.string("dem.packing.procedure");
+  q.push_back({"packing_particles", static_cast<double>(report.particles), "-",
+               fmt::format("{} procedure, {} inserted; {}", procedure, report.inserted, source)});
+  q.push_back({"packing_height", report.height, "m",
+               in.drum ? std::string("the drum's fill level")
+                       : fmt::format("mean height of the bed (solid / (packing fraction x "
+                                     "width{})), column.height = {:.4g} m",
+                                     D == 3 ? " x thickness" : "", request.height)});
+  q.push_back({"packing_trims", static_cast<double>(report.trims), "-",
+               "trim + relax rounds until the column's height"});
+  q.push_back({"packing_fraction", report.packing_fraction, "-",
+               in.drum ? "grains' volume over the segment below the fill level"
+                       : "solid fraction of the bed away from the walls and the surface"});
+  q.push_back({"packing_contact_number", report.mean_contacts, "-",
+               "mean particle-particle contacts per grain (rattlers included)"});
+  q.push_back(
+      {"packing_time", report.simulated_time, "s",
+       fmt::format("simulated, {} steps of {:.4g} s", report.steps, packing.settings().time_step)});
+  q.push_back({"packing_steps", static_cast<double>(report.steps), "-",
+               fmt::format("of {:.4g} s (dem.packing.time_step)", packing.settings().time_step)});
+  q.push_back({"packing_seconds", pack_seconds, "s",
+               loaded ? "wall time when it was packed (read from the cache now)"
+                      : "wall time of this packing"});
   if (D == 3)
     q.push_back({"slab_thickness", in.thickness, "m",
                  in.periodic_z ? "periodic in z (dem.periodic_z)" : "walled in z"});
@@ -573,9 +742,10 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
 }  // namespace
 
 std::unique_ptr<Simulation> make_dem_simulation(const Config& cfg,
-                                                const std::string& packing_cache_dir) {
-  if (cfg.integer("case.dimension") == 3) return build<3>(cfg, packing_cache_dir);
-  return build<2>(cfg, packing_cache_dir);
+                                                const std::string& packing_cache_dir,
+                                                std::ostream* progress) {
+  if (cfg.integer("case.dimension") == 3) return build<3>(cfg, packing_cache_dir, progress);
+  return build<2>(cfg, packing_cache_dir, progress);
 }
 
 }  // namespace granflow

@@ -1,6 +1,7 @@
 #pragma once
 // Builds a DEM simulation of one of the paper's cases from a validated Config.
 #include <memory>
+#include <ostream>
 #include <string>
 
 #include "granflow/config/config.hpp"
@@ -13,8 +14,10 @@ ParameterTable dem_parameters();
 
 /// Builds the DEM scene (walls, packed particles) for cfg's case. The packed state is cached in
 /// `packing_cache_dir` (keyed by everything that affects packing) so a study packs only once.
+/// A new packing prints its progress line on `progress` if given (the run's console).
 /// Throws InputError for inconsistent settings (e.g. particles larger than the container).
 std::unique_ptr<Simulation> make_dem_simulation(const Config& cfg,
-                                                const std::string& packing_cache_dir);
+                                                const std::string& packing_cache_dir,
+                                                std::ostream* progress = nullptr);
 
 }  // namespace granflow

@@ -41,17 +41,39 @@ ProgressReporter::ProgressReporter(double end_time, double interval_wall_s, std:
 
 std::string ProgressReporter::line(double sim_time, std::int64_t step, double now) const {
   const double elapsed = now - start_wall_;
-  const double percent =
-      end_time_ > 0 ? std::clamp(100.0 * sim_time / end_time_, 0.0, 100.0) : 100.0;
   const double steps_per_s = elapsed > 0 ? static_cast<double>(step - start_step_) / elapsed : 0.0;
   // ETA from the simulated-time rate of this session (a restart starts its own clock).
   const double sim_rate = elapsed > 0 ? (sim_time - start_sim_) / elapsed : 0.0;
-  const std::string eta = sim_time >= end_time_ ? "0s"
-                          : sim_rate > 0        ? format_duration((end_time_ - sim_time) / sim_rate)
-                                                : "?";
+  const bool known = std::isfinite(end_time_);
+  const std::string bound = end_is_bound_ ? "≤ " : "";
+  const std::string eta = !known                  ? "?"
+                          : sim_time >= end_time_ ? "0s"
+                          : sim_rate > 0
+                              ? bound + format_duration((end_time_ - sim_time) / sim_rate)
+                              : "?";
+  const std::string prefix = label_.empty() ? "" : label_ + ": ";
+  if (known && end_time_ == 0.0 && step == start_step_)  // an instant phase: what it did
+    return fmt::format("{}{}", prefix, detail_);
+  const std::string detail = detail_.empty() ? "" : "  " + detail_;
+  if (!known)
+    return fmt::format("{}t = {:.4g} s  step {}  {:.0f} steps/s{}  elapsed {}  ETA {}", prefix,
+                       sim_time, step, steps_per_s, detail, format_duration(elapsed), eta);
+  const double percent =
+      end_time_ > 0 ? std::clamp(100.0 * sim_time / end_time_, 0.0, 100.0) : 100.0;
   return fmt::format(
-      "t = {:.4g} s / {:.4g} s ({:.1f}%)  step {}  {:.0f} steps/s  elapsed {}  ETA {}", sim_time,
-      end_time_, percent, step, steps_per_s, format_duration(elapsed), eta);
+      "{}t = {:.4g} s / {}{:.4g} s ({:.1f}%)  step {}  {:.0f} steps/s{}  elapsed {}  ETA {}",
+      prefix, sim_time, bound, end_time_, percent, step, steps_per_s, detail,
+      format_duration(elapsed), eta);
+}
+
+void ProgressReporter::begin_phase(std::string label, double end_time, bool end_is_bound) {
+  if (started_ && !finished_) print(last_sim_, last_step_, clock_(), true);
+  label_ = std::move(label);
+  end_time_ = end_time;
+  end_is_bound_ = end_is_bound;
+  detail_.clear();
+  started_ = false;
+  finished_ = false;
 }
 
 void ProgressReporter::update(double sim_time, std::int64_t step) {
@@ -79,7 +101,10 @@ void ProgressReporter::print(double sim_time, std::int64_t step, double now, boo
     if (width < live_width_) text.append(live_width_ - width, ' ');
     live_width_ = width;
     out_ << '\r' << text;
-    if (final) out_ << '\n';
+    if (final) {
+      out_ << '\n';
+      live_width_ = 0;  // the next line starts afresh
+    }
   } else {
     out_ << text << '\n';
   }

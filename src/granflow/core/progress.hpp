@@ -1,6 +1,8 @@
 #pragma once
 // The progress line of a long run: simulated time, percent, steps/s, ETA. A live line rewritten
-// in place on a terminal; plain periodic lines when stderr goes to a file or a pipe.
+// in place on a terminal; plain periodic lines when stderr goes to a file or a pipe. A run's
+// preparation (the DEM packing) prints the same line in phases, each labelled, with details
+// such as the fastest grain's speed.
 #include <cstdint>
 #include <functional>
 #include <ostream>
@@ -28,6 +30,14 @@ class ProgressReporter {
   /// Prints the final line (and ends the live line on a terminal). Idempotent.
   void finish();
 
+  /// Starts a labelled phase (e.g. "packing settle"): the previous phase, if any step was
+  /// reported in it, gets its final line; the rates and the ETA count from the new phase's
+  /// first update. `end_time`: when the phase ends in simulated time; `end_is_bound`: it may
+  /// end earlier (the ETA is then an upper bound, "ETA ≤ …"); NaN: not known ("ETA ?").
+  void begin_phase(std::string label, double end_time, bool end_is_bound = false);
+  /// Extra fields printed after the step rate (e.g. "v_max 0.3 m/s  KE 1.2e-03 J").
+  void set_detail(std::string detail) { detail_ = std::move(detail); }
+
   /// The text of one progress line (without '\r' or newline), for the given state.
   std::string line(double sim_time, std::int64_t step, double now) const;
 
@@ -35,6 +45,9 @@ class ProgressReporter {
   void print(double sim_time, std::int64_t step, double now, bool final);
 
   double end_time_;
+  bool end_is_bound_ = false;
+  std::string label_;
+  std::string detail_;
   double interval_;
   std::ostream& out_;
   bool terminal_;

@@ -579,7 +579,8 @@ ContactStats DemSystem<D>::contact_stats() const {
       s.worst_partner = part[t].worst_partner;
     }
   }
-  s.contacts += s_.list == ListMode::Full ? all_pairs / 2 : all_pairs;
+  s.pair_contacts = s_.list == ListMode::Full ? all_pairs / 2 : all_pairs;
+  s.contacts += s.pair_contacts;
   return s;
 }
 

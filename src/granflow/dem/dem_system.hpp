@@ -78,6 +78,7 @@ struct DemSettings {
 
 struct ContactStats {
   std::size_t contacts = 0;        // particle–particle + particle–wall
+  std::size_t pair_contacts = 0;   // particle–particle only
   double max_overlap_ratio = 0.0;  // max δ / (2 min(R_i, R_j))
   std::uint32_t worst_id = 0;      // a particle of the most overlapping contact
   int worst_partner = -1;          // its partner's id, or −(wall index + 2) for a wall

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+
+#include "granflow/dem/heightmap_insertion.hpp"
 
 namespace granflow::dem {
 
@@ -97,31 +100,118 @@ std::vector<Vec<D>> shelf_positions(const std::vector<double>& radii, const Pack
   return out;
 }
 
+namespace {
+
+/// How fast the grains move: the fastest's speed and the kinetic energy.
 template <int D>
-double settle(DemSystem<D>& sys, const SettleSettings& s) {
+struct Motion {
+  double max_speed = 0.0, kinetic_energy = 0.0, rms_speed = 0.0;
+};
+
+template <int D>
+Motion<D> motion(const DemSystem<D>& sys) {
+  const auto& p = sys.particles();
+  double v2 = 0.0, k = 0.0, m = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double s2 = norm2(p.v[i]);
+    v2 = std::max(v2, s2);
+    k += 0.5 * p.m[i] * s2;
+    m += p.m[i];
+  }
+  return {std::sqrt(v2), k, m > 0.0 ? std::sqrt(2.0 * k / m) : 0.0};
+}
+
+/// Steps between the rest tests and reports: about every 0.5 ms of simulated time, so a test
+/// (one pass over the grains) costs little beside the steps.
+template <int D>
+std::int64_t check_every(const DemSystem<D>& sys) {
+  return std::max<std::int64_t>(1, static_cast<std::int64_t>(0.0005 / sys.settings().time_step));
+}
+
+/// One phase of the packing as the observer sees it.
+template <int D>
+class Phase {
+ public:
+  Phase(const DemSystem<D>& sys, const PackingObserver& observer, const char* name, double end_time,
+        bool end_is_bound)
+      : sys_(sys), observer_(observer), t0_(sys.time()), k0_(sys.step_index()) {
+    status_.phase = name;
+    status_.end_time = end_time;
+    status_.end_is_bound = end_is_bound;
+    status_.begins = true;
+    report(motion(sys));
+  }
+  void report(const Motion<D>& m) {
+    if (!observer_) return;
+    status_.time = sys_.time() - t0_;
+    status_.step = sys_.step_index() - k0_;
+    status_.max_speed = m.max_speed;
+    status_.kinetic_energy = m.kinetic_energy;
+    observer_(status_);
+    status_.begins = false;
+  }
+
+ private:
+  const DemSystem<D>& sys_;
+  const PackingObserver& observer_;
+  PackingStatus status_;
+  double t0_;
+  std::int64_t k0_;
+};
+
+/// Steps under the current settings for at least min_time and at most max_time, until the rms
+/// speed is below rest_speed (never, if rest_speed is 0). Returns the simulated time.
+template <int D>
+double run_until_rest(DemSystem<D>& sys, Phase<D>& phase, double min_time, double max_time,
+                      double rest_speed) {
+  const double dt = sys.settings().time_step;
+  const auto max_steps = static_cast<std::int64_t>(std::llround(max_time / dt));
+  const auto min_steps = static_cast<std::int64_t>(std::ceil(min_time / dt));
+  const std::int64_t check = check_every(sys);
+  std::int64_t k = 0;
+  while (k < max_steps) {
+    sys.step();
+    ++k;
+    if (k % check && k < max_steps) continue;
+    const Motion<D> m = motion(sys);
+    phase.report(m);
+    if (k >= min_steps && m.rms_speed < rest_speed) break;
+  }
+  return static_cast<double>(k) * dt;
+}
+
+}  // namespace
+
+template <int D>
+double settle(DemSystem<D>& sys, const SettleSettings& s, const PackingObserver& observer) {
   auto& set = sys.settings();
   const Vec<D> g_run = set.gravity;
   const double c_run = set.viscous_damping;
   set.gravity = Vec<D>{};
   set.gravity[1] = -s.gravity;
   set.viscous_damping = s.damping;
-  const double dt = set.time_step;
-  const auto max_steps = static_cast<std::int64_t>(std::ceil(s.max_time / dt));
-  const auto min_steps = static_cast<std::int64_t>(std::ceil(s.min_time / dt));
-  const std::int64_t check = std::max<std::int64_t>(1, static_cast<std::int64_t>(0.005 / dt));
-  std::int64_t k = 0;
-  for (; k < max_steps; ++k) {
-    sys.step();
-    if (k >= min_steps && k % check == 0) {
-      double vmax2 = 0.0;
-      for (const auto& v : sys.particles().v) vmax2 = std::max(vmax2, norm2(v));
-      if (vmax2 < s.rest_speed * s.rest_speed) break;
-    }
-  }
+  Phase<D> phase(sys, observer, "settle", s.max_time, true);
+  const double t = run_until_rest(sys, phase, s.min_time, s.max_time, s.rest_speed);
   set.gravity = g_run;
   set.viscous_damping = c_run;
-  return k * dt;
+  return t;
 }
+
+namespace {
+
+/// Relaxes the bed under the run's own gravity (req.relax).
+template <int D>
+void relax(DemSystem<D>& sys, const RelaxSettings& r, const PackingObserver& observer) {
+  auto& set = sys.settings();
+  const double c_run = set.viscous_damping;
+  set.viscous_damping = r.damping;
+  Phase<D> phase(sys, observer, "relax", r.time, r.until_rest);
+  run_until_rest(sys, phase, r.until_rest ? r.min_time : r.time, r.time,
+                 r.until_rest ? r.rest_speed : 0.0);
+  set.viscous_damping = c_run;
+}
+
+}  // namespace
 
 double circle_fill_level(double r, double area) {
   auto below = [r](double h) {
@@ -169,27 +259,34 @@ double compress_bed(DemSystem<D>& sys, const PackingRequest& req) {
   sys.replace_walls(with_lid, to_lid);
 
   const double dt = set.time_step;
-  const std::int64_t check = std::max<std::int64_t>(1, static_cast<std::int64_t>(0.0005 / dt));
+  const std::int64_t check = check_every(sys);
   double y = top;
   Vec<D> at{}, vel{};
   vel[1] = -cs.speed;
-  for (std::int64_t k = 1;; ++k) {
-    y -= cs.speed * dt;
-    at[1] = y;
-    sys.move_plane(np, at, vel);
-    sys.step();
-    if (k % check) continue;
-    const double width =
-        req.drum ? 2.0 * std::sqrt(std::max(0.0, req.radius * req.radius - y * y)) : req.width;
-    if (sys.wall_normal_force(np) >= cs.pressure * width * depth) break;
-    if (y < floor_y + 2.0 * d_max)
-      throw std::runtime_error("the packing lid reached the floor before the pressure " +
-                               std::to_string(cs.pressure) +
-                               " Pa; lower dem.packing.compress_pressure");
+  {
+    // The lid's travel ends at the target pressure, not known beforehand: no ETA.
+    Phase<D> phase(sys, req.observer, "compress", std::nan(""), false);
+    for (std::int64_t k = 1;; ++k) {
+      y -= cs.speed * dt;
+      at[1] = y;
+      sys.move_plane(np, at, vel);
+      sys.step();
+      if (k % check) continue;
+      phase.report(motion(sys));
+      const double width =
+          req.drum ? 2.0 * std::sqrt(std::max(0.0, req.radius * req.radius - y * y)) : req.width;
+      if (sys.wall_normal_force(np) >= cs.pressure * width * depth) break;
+      if (y < floor_y + 2.0 * d_max)
+        throw std::runtime_error("the packing lid reached the floor before the pressure " +
+                                 std::to_string(cs.pressure) +
+                                 " Pa; lower dem.packing.compress_pressure");
+    }
   }
   sys.move_plane(np, at, Vec<D>{});  // held in place
-  const auto hold = static_cast<std::int64_t>(std::llround(cs.hold_time / dt));
-  for (std::int64_t k = 0; k < hold; ++k) sys.step();
+  {
+    Phase<D> phase(sys, req.observer, "compress (lid held)", cs.hold_time, false);
+    run_until_rest(sys, phase, cs.hold_time, cs.hold_time, 0.0);
+  }
   sys.replace_walls(base, back);
   set.gravity = g_run;
   set.viscous_damping = c_run;
@@ -197,12 +294,76 @@ double compress_bed(DemSystem<D>& sys, const PackingRequest& req) {
 }
 
 template <int D>
-void pack(DemSystem<D>& sys, const PackingRequest& req) {
+void column_height(const DemSystem<D>& sys, const PackingRequest& req, double& height,
+                   double& fraction) {
+  const auto& p = sys.particles();
+  const double d = *std::max_element(req.diameters.begin(), req.diameters.end());
+  const double depth = D == 3 ? req.thickness : 1.0;
+  double top = 0.0, solid = 0.0, inside = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.x[i][1]);
+  // The window ends 3d below the bed's top, or below the target height if the bed is higher
+  // (an untrimmed bed: its loose surface layers are not the column's).
+  const double x0 = 2 * d, x1 = req.width - 2 * d, y0 = 2 * d;
+  const double y1 = std::min(top, req.height) - 3 * d;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double v = volume_of<D>(2.0 * p.r[i]);
+    solid += v;
+    if (p.x[i][0] >= x0 && p.x[i][0] < x1 && p.x[i][1] >= y0 && p.x[i][1] < y1) inside += v;
+  }
+  const double window = (x1 - x0) * (y1 - y0) * depth;
+  fraction = x1 > x0 && y1 > y0 ? inside / window : 0.0;
+  height = fraction > 0.0 ? solid / (fraction * req.width * depth) : 0.0;
+}
+
+namespace {
+
+/// Removes the grains whose centre lies above `level`; returns how many are left.
+template <int D>
+std::size_t trim_above(DemSystem<D>& sys, double level, const PackingObserver& observer) {
+  const auto& p = sys.particles();
+  std::vector<bool> keep(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) keep[i] = p.x[i][1] <= level;
+  sys.remove_if_not(keep);
+  Phase<D> phase(sys, observer, "trim", 0.0, false);  // reports what is left
+  return sys.size();
+}
+
+/// The level below which the grains' centres hold `solid` of their volume (the lowest first).
+template <int D>
+double level_holding(const DemSystem<D>& sys, double solid) {
+  const auto& p = sys.particles();
+  std::vector<std::size_t> order(p.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return p.x[a][1] < p.x[b][1] || (p.x[a][1] == p.x[b][1] && p.id[a] < p.id[b]);
+  });
+  double sum = 0.0;
+  for (std::size_t i : order) {
+    sum += volume_of<D>(2.0 * p.r[i]);
+    if (sum >= solid) return p.x[i][1];
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+/// Solid fraction of the drum's bed: its grains' volume over the segment below the fill level.
+template <int D>
+double drum_fraction(const DemSystem<D>& sys, const PackingRequest& req) {
+  double solid = 0.0;
+  for (double r : sys.particles().r) solid += volume_of<D>(2.0 * r);
+  const double depth = D == 3 ? req.thickness : 1.0;
+  return solid / (req.fill_fraction * M_PI * req.radius * req.radius * depth);
+}
+
+}  // namespace
+
+template <int D>
+PackingReport pack(DemSystem<D>& sys, const PackingRequest& req) {
   SplitMix64 rng(0x6772616e666c6f77ULL ^ req.seed);
   const double mean_vol = mixture_mean_volume<D>(req.diameters, req.mass_fractions);
-  const double phi = D == 2 ? 0.80 : 0.58;  // estimated packing fraction of the settled bed
+  const double phi = D == 2 ? 0.85 : 0.60;  // estimated packing fraction of the settled bed
   const double depth = D == 3 ? req.thickness : 1.0;
   const double d_max = *std::max_element(req.diameters.begin(), req.diameters.end());
+  const double d_min = *std::min_element(req.diameters.begin(), req.diameters.end());
   PackingRegion region;
   double target_volume, trim_level;
   if (req.drum) {
@@ -220,11 +381,22 @@ void pack(DemSystem<D>& sys, const PackingRequest& req) {
   region.z_hi = req.thickness;
   const auto count =
       static_cast<std::size_t>(std::ceil(req.overfill * phi * target_volume / mean_vol));
-  const auto radii = mixture_radii<D>(req.diameters, req.mass_fractions, count, rng);
-  const auto pos = shelf_positions<D>(radii, region, rng);
-  for (std::size_t i = 0; i < radii.size(); ++i) sys.add_particle(pos[i], radii[i], req.material);
+  PackingReport report;
+  {
+    const auto radii = mixture_radii<D>(req.diameters, req.mass_fractions, count, rng);
+    // A column is filled by dropping each grain onto those before it (dense: little to fall);
+    // the drum by shelf rows, which follow its circle.
+    const double d_min_gap = 0.1 * *std::min_element(req.diameters.begin(), req.diameters.end());
+    const auto pos = req.drum ? shelf_positions<D>(radii, region, rng)
+                              : heightmap_positions<D>(radii, region, d_min_gap, rng);
+    for (std::size_t i = 0; i < radii.size(); ++i) sys.add_particle(pos[i], radii[i], req.material);
+    report.inserted = sys.size();
+    Phase<D> phase(sys, req.observer, "insert", 0.0, false);  // reports what was inserted
+  }
   sys.set_time(-1000.0);
-  settle(sys, req.settle);
+  const double t_start = sys.time();
+  const std::int64_t k_start = sys.step_index();
+  settle(sys, req.settle, req.observer);
   if (req.compress.enabled) compress_bed(sys, req);
   const auto& p = sys.particles();
   double top = -1e300;
@@ -233,17 +405,50 @@ void pack(DemSystem<D>& sys, const PackingRequest& req) {
     throw std::runtime_error("the settled bed reaches only y = " + std::to_string(top) +
                              " m, below the target level " + std::to_string(trim_level) +
                              " m; raise dem.packing.overfill");
-  std::vector<bool> keep(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) keep[i] = p.x[i][1] <= trim_level;
-  sys.remove_if_not(keep);
-  const auto relax =
-      static_cast<std::int64_t>(std::llround(req.relax_time / sys.settings().time_step));
-  for (std::int64_t k = 0; k < relax; ++k) sys.step();
+  if (req.drum) {
+    trim_above(sys, trim_level, req.observer);
+    relax(sys, req.relax, req.observer);
+    report.trims = 1;
+    report.height = trim_level;
+    report.packing_fraction = drum_fraction(sys, req);
+  } else {
+    // Keep the lowest grains up to the solid of a block W × H at the bed's fraction, relax,
+    // measure, and trim again at the new fraction until the mean height is within half a small
+    // grain of the target. The first trim keeps two large grains more: the bed still compacts
+    // (by about 3 % of its height at rest speed 0.02 m/s) or springs back (compressed) as it
+    // relaxes, and a trimmed grain cannot come back.
+    const double tolerance = 0.5 * d_min;
+    double target = req.height + 2.0 * d_max;
+    column_height(sys, req, report.height, report.packing_fraction);
+    if (report.height < req.height)
+      throw std::runtime_error("the settled bed holds the solid of a column only " +
+                               std::to_string(report.height) + " m high, below the target " +
+                               std::to_string(req.height) + " m; raise dem.packing.overfill");
+    for (int round = 1; round <= std::max(1, req.max_trims); ++round) {
+      const double solid = report.packing_fraction * req.width * target * depth;
+      trim_above(sys, level_holding(sys, solid), req.observer);
+      relax(sys, req.relax, req.observer);
+      column_height(sys, req, report.height, report.packing_fraction);
+      report.trims = round;
+      if (report.height <= req.height + tolerance) break;
+      target = req.height;
+    }
+  }
+  report.particles = sys.size();
+  report.mean_contacts = sys.size() > 0
+                             ? 2.0 * static_cast<double>(sys.contact_stats().pair_contacts) /
+                                   static_cast<double>(sys.size())
+                             : 0.0;
+  report.simulated_time = sys.time() - t_start;
+  report.steps = sys.step_index() - k_start;
   sys.reset_clock();
+  return report;
 }
 
-template void pack<2>(DemSystem<2>&, const PackingRequest&);
-template void pack<3>(DemSystem<3>&, const PackingRequest&);
+template PackingReport pack<2>(DemSystem<2>&, const PackingRequest&);
+template PackingReport pack<3>(DemSystem<3>&, const PackingRequest&);
+template void column_height<2>(const DemSystem<2>&, const PackingRequest&, double&, double&);
+template void column_height<3>(const DemSystem<3>&, const PackingRequest&, double&, double&);
 
 template std::vector<double> mixture_radii<2>(const std::vector<double>&,
                                               const std::vector<double>&, std::size_t, SplitMix64&);
@@ -255,9 +460,9 @@ template std::vector<Vec<2>> shelf_positions<2>(const std::vector<double>&, cons
                                                 SplitMix64&);
 template std::vector<Vec<3>> shelf_positions<3>(const std::vector<double>&, const PackingRegion&,
                                                 SplitMix64&);
-template double settle<2>(DemSystem<2>&, const SettleSettings&);
+template double settle<2>(DemSystem<2>&, const SettleSettings&, const PackingObserver&);
 template double compress_bed<2>(DemSystem<2>&, const PackingRequest&);
 template double compress_bed<3>(DemSystem<3>&, const PackingRequest&);
-template double settle<3>(DemSystem<3>&, const SettleSettings&);
+template double settle<3>(DemSystem<3>&, const SettleSettings&, const PackingObserver&);
 
 }  // namespace granflow::dem

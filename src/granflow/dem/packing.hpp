@@ -4,6 +4,7 @@
 // optionally compressed by a lid (the paper's step), trimmed to the target level, and relaxed.
 // Container-agnostic: the caller gives the box or the circle to fill and the level to trim at.
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "granflow/dem/dem_system.hpp"
@@ -52,12 +53,38 @@ template <int D>
 std::vector<Vec<D>> shelf_positions(const std::vector<double>& radii, const PackingRegion& region,
                                     SplitMix64& rng);
 
+/// What a packing reports as it goes (the progress line): its phase ("insert", "settle",
+/// "compress", "relax", "trim"), the time and steps since the phase began, how it ends, and how
+/// fast the grains still move.
+struct PackingStatus {
+  const char* phase = "";
+  bool begins = false;          // the phase's first report
+  double time = 0.0;            // s simulated since the phase began
+  double end_time = 0.0;        // s: the phase's length, its longest (end_is_bound), or NaN
+  bool end_is_bound = false;    // the phase may end earlier (at rest)
+  std::int64_t step = 0;        // steps since the phase began
+  double max_speed = 0.0;       // m/s: the fastest grain
+  double kinetic_energy = 0.0;  // J (2D: of rods of the rod length)
+};
+using PackingObserver = std::function<void(const PackingStatus&)>;
+
+/// The bed counts as at rest when its kinetic energy is that of all its grains moving at
+/// `rest_speed`: the rms speed √(2K/M) is below it (a few rattlers may still move faster).
 struct SettleSettings {
   double gravity = 9.81;     // m/s², along −y
   double damping = 0.0;      // 1/s global drag while settling
   double max_time = 1.0;     // s
   double min_time = 0.05;    // s
-  double rest_speed = 0.02;  // m/s: settled when the fastest particle is slower
+  double rest_speed = 0.02;  // m/s: rms speed below which the bed is at rest
+};
+
+/// The relaxation under the run's own gravity after each trim.
+struct RelaxSettings {
+  double time = 0.1;         // s: its length, or its longest with until_rest
+  double damping = 0.0;      // 1/s global drag (no force on a bed at rest: the same equilibrium)
+  bool until_rest = true;    // end once the rms speed is below rest_speed (after min_time)
+  double min_time = 0.01;    // s
+  double rest_speed = 0.02;  // m/s
 };
 
 /// The compression step of the paper (a wall with its normal along y pressing the settled bed):
@@ -73,7 +100,7 @@ struct CompressSettings {
 
 /// Runs `sys` until at rest (or max_time). Returns the simulated time.
 template <int D>
-double settle(DemSystem<D>& sys, const SettleSettings& s);
+double settle(DemSystem<D>& sys, const SettleSettings& s, const PackingObserver& observer = {});
 
 /// A whole packing of one of the paper's containers.
 struct PackingRequest {
@@ -85,17 +112,41 @@ struct PackingRequest {
   std::uint64_t seed = 1;
   SettleSettings settle;
   CompressSettings compress;
-  double relax_time = 0.1;  // s under the system's own gravity after trimming
-  double overfill = 1.3;    // inserted / estimated needed
+  RelaxSettings relax;
+  double overfill = 1.15;  // inserted / estimated needed
   int material = 0;
+  int max_trims = 5;         // column: trim + relax rounds at most
+  PackingObserver observer;  // told every few steps how the packing goes (may be empty)
 };
 
-/// Inserts, settles, compresses (if req.compress.enabled), trims (centres above the column height /
-/// the drum's fill level go) and relaxes, at negative times (the gate stands, the drum is still);
-/// returns with the clock at zero. `sys` holds the walls and materials and no particles. Throws
-/// std::runtime_error if the container cannot be filled.
+/// What the packing made (log.txt, summary.json).
+struct PackingReport {
+  std::size_t inserted = 0, particles = 0;
+  double height = 0.0;            // m: the column's mean height (the drum: its fill level)
+  double packing_fraction = 0.0;  // solid fraction (the column: of its interior window)
+  double mean_contacts = 0.0;     // 2 × particle–particle contacts / particles
+  int trims = 0;                  // trim + relax rounds
+  double simulated_time = 0.0;    // s, all phases
+  std::int64_t steps = 0;
+};
+
+/// The column's solid fraction φ = Σ V / window volume over the grains whose centre lies in
+/// the window [2d, W − 2d] × [2d, min(top, H) − 3d] (× the slab in 3D; d the largest diameter,
+/// top the highest centre, H the target height), away from the walls and the surface; and its
+/// mean height Σ V / (φ W depth),
+/// that of a flat block of the bed's solid at that fraction (the run's deposit area / W).
 template <int D>
-void pack(DemSystem<D>& sys, const PackingRequest& req);
+void column_height(const DemSystem<D>& sys, const PackingRequest& req, double& height,
+                   double& fraction);
+
+/// Inserts, settles, compresses (if req.compress.enabled), trims (centres above the column
+/// height / the drum's fill level go) and relaxes, at negative times (the gate stands, the drum
+/// is still). A column is trimmed and relaxed again until its mean height is at most half a
+/// small grain above the target (req.max_trims rounds at most). Returns with the clock at zero.
+/// `sys` holds the walls and materials and no particles. Throws std::runtime_error if the
+/// container cannot be filled.
+template <int D>
+PackingReport pack(DemSystem<D>& sys, const PackingRequest& req);
 
 /// Runs the compression step on a settled bed in `sys` (see CompressSettings); the pressure
 /// is over the width of the container at the lid (`req`: the column's width, the drum's

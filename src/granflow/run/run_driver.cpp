@@ -50,7 +50,7 @@ Prepared prepare(const Config& cfg, const RunOptions& options, std::ostream& con
     console << fmt::format(
         "granflow: setting up; a new DEM packing is made once and cached in {}\n", cache.string());
   Prepared p;
-  p.sim = make_simulation(cfg, cache.string());
+  p.sim = make_simulation(cfg, cache.string(), options.show_progress ? &console : nullptr);
   p.measures = make_measures(cfg);
   return p;
 }
@@ -129,6 +129,16 @@ void write_summary(const Config& cfg, const RunOptions& options, const Simulatio
   summary["measures"] = quantities_json(measures.summary());
   for (const auto& l : measures.summary_labels()) summary["measures"][l.name] = l.text;
   summary["diagnostics"] = quantities_json(sim.diagnostics());
+  // The set-up's derived quantities (time step vs its limits; a DEM bed's packing: particles,
+  // height, packing fraction, contact number), and the packing's alone under "packing".
+  nlohmann::json derived = nlohmann::json::array(), packing = nlohmann::json::object();
+  for (const auto& q : sim.derived_quantities()) {
+    const nlohmann::json v = std::isfinite(q.value) ? nlohmann::json(q.value) : nullptr;
+    derived.push_back({{"name", q.name}, {"value", v}, {"unit", q.unit}, {"note", q.note}});
+    if (q.name.rfind("packing_", 0) == 0) packing[q.name.substr(8)] = v;
+  }
+  summary["derived_quantities"] = derived;
+  if (!packing.empty()) summary["packing"] = packing;
   write_file_atomic(options.out_dir / "summary.json", summary.dump(2) + "\n");
   log.line(fmt::format("done: {} steps in {:.3f} s wall ({:.4g} particle-steps/s)", steps, wall,
                        summary["particle_steps_per_second"].get<double>()));
