@@ -239,12 +239,13 @@ TEST(Packing, ObserverSeesEachPhaseBegin) {
   };
   auto sys = column_system<2>(req, 3.75e-5);
   pack<2>(sys, req);
-  ASSERT_GE(begun.size(), 6u);
+  ASSERT_GE(begun.size(), 7u);
   EXPECT_EQ(begun[0], "insert");
   EXPECT_EQ(begun[1], "settle");
   EXPECT_EQ(begun[2], "compress");
   EXPECT_EQ(begun[3], "compress (lid held)");
-  EXPECT_EQ(begun[4], "trim");
-  EXPECT_EQ(begun[5], "relax");
+  EXPECT_EQ(begun[4], "relax");  // the compressed bed relaxes before it is measured
+  EXPECT_EQ(begun[5], "trim");
+  EXPECT_EQ(begun[6], "relax");
   EXPECT_GT(fastest, 0.1);
 }

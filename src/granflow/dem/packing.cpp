@@ -397,7 +397,12 @@ PackingReport pack(DemSystem<D>& sys, const PackingRequest& req) {
   const double t_start = sys.time();
   const std::int64_t k_start = sys.step_index();
   settle(sys, req.settle, req.observer);
-  if (req.compress.enabled) compress_bed(sys, req);
+  if (req.compress.enabled) {
+    // A compressed bed springs back once the lid is gone: it is measured (and trimmed) only
+    // after it has relaxed, as the paper measured its column.
+    compress_bed(sys, req);
+    relax(sys, req.relax, req.observer);
+  }
   const auto& p = sys.particles();
   double top = -1e300;
   for (const auto& x : p.x) top = std::max(top, x[1]);
