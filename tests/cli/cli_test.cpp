@@ -249,4 +249,16 @@ TEST(Cli, PackingCacheIsKeyedOnResolvedValues) {
   expect_contains(other.output, "(packed now)");
 }
 
+// The paper's procedure settles under its own g*: a settling gravity set beside it is refused
+// (exit 2) before anything is packed, naming the key and what is allowed.
+TEST(Cli, PapersPackingProcedureRefusesItsOwnSettlingGravity) {
+  using granflow::test::case_file;
+  const Result r = granflow("check " + case_file("column_collapse_dem.toml") +
+                            " --set 'dem.packing.procedure=\"paper\"'"
+                            " --set dem.packing.settle_gravity=0.5");
+  EXPECT_EQ(r.code, 2) << r.output;
+  expect_contains(r.output, "dem.packing.settle_gravity = 0.5");
+  expect_contains(r.output, "allowed: 9.81");
+}
+
 }  // namespace
