@@ -6,8 +6,9 @@
 
 namespace granflow {
 
-CaseCheck check_case(const Config& cfg, const std::string& packing_cache_dir) {
-  const auto sim = make_simulation(cfg, packing_cache_dir);
+CaseCheck check_case(const Config& cfg, const std::string& packing_cache_dir,
+                     std::ostream* progress) {
+  const auto sim = make_simulation(cfg, packing_cache_dir, progress);
   CaseCheck c;
   c.particles = sim->particle_count();
   c.time_step = sim->time_step();

@@ -56,7 +56,7 @@ RunSession::RunSession(const Config& cfg, const RunOptions& options, std::ostrea
   if (options_.show_progress && cfg_.string("case.method") == "dem")
     console_ << fmt::format(
         "granflow: setting up; a new DEM packing is made once and cached in {}\n", cache.string());
-  sim_ = make_simulation(cfg_, cache.string());
+  sim_ = make_simulation(cfg_, cache.string(), options_.show_progress ? &console_ : nullptr);
   measures_ = make_measures(cfg_);
   outputs_ = std::make_unique<RunOutputs>(options_.out_dir, cfg_, *sim_, *measures_, log_,
                                           digest_hex(cfg_.canonical_text()));
@@ -146,6 +146,16 @@ std::string RunSession::finish() {
   summary["surface_definition"] = measures_->surface_definition();
   summary["measures"] = measures();
   summary["diagnostics"] = quantities_json(sim_->diagnostics());
+  // The set-up's derived quantities (time step vs its limits; a DEM bed's packing: particles,
+  // height, packing fraction, contact number), and the packing's alone under "packing".
+  nlohmann::json derived = nlohmann::json::array(), packing = nlohmann::json::object();
+  for (const auto& q : sim_->derived_quantities()) {
+    const nlohmann::json v = std::isfinite(q.value) ? nlohmann::json(q.value) : nullptr;
+    derived.push_back({{"name", q.name}, {"value", v}, {"unit", q.unit}, {"note", q.note}});
+    if (q.name.rfind("packing_", 0) == 0) packing[q.name.substr(8)] = v;
+  }
+  summary["derived_quantities"] = derived;
+  if (!packing.empty()) summary["packing"] = packing;
   const std::string text = summary.dump(2) + "\n";
   write_file_atomic(out_dir() / "summary.json", text);
   log_.line(fmt::format("done: {} steps in {:.3f} s wall ({:.4g} particle-steps/s)", steps, wall,
