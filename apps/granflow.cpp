@@ -37,7 +37,8 @@ int cmd_check(const std::string& case_path, const std::vector<std::string>& sets
   std::cout << fmt::format("{}: valid. case {} with {} in {}D\n", case_path,
                            cfg.string("case.type"), cfg.string("case.method"),
                            cfg.integer("case.dimension"));
-  const CaseCheck c = check_case(cfg, packing_cache_dir(fs::path("runs") / ".packing-cache"));
+  const CaseCheck c =
+      check_case(cfg, packing_cache_dir(fs::path("runs") / ".packing-cache"), &std::cerr);
   std::cout << fmt::format("  particles          {}\n", c.particles);
   std::cout << fmt::format("  time step          {:.6g} s\n", c.time_step);
   std::cout << fmt::format("  run length         {:.6g} s = {} steps\n", c.end_time,

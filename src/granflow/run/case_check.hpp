@@ -3,6 +3,7 @@
 // the Python module returns it as a dict).
 #include <cstddef>
 #include <cstdint>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,9 @@ struct CaseCheck {
 };
 
 /// Builds cfg's simulation (packing a DEM bed into the cache if it is not there yet) and reads
-/// what it will run. Throws InputError for a case that fails a check across keys.
-CaseCheck check_case(const Config& cfg, const std::string& packing_cache_dir);
+/// what it will run; a packing shows its progress on `progress` if given. Throws InputError for
+/// a case that fails a check across keys.
+CaseCheck check_case(const Config& cfg, const std::string& packing_cache_dir,
+                     std::ostream* progress = nullptr);
 
 }  // namespace granflow
