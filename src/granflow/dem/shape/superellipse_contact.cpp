@@ -149,16 +149,16 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
     world_gauge(j, rj, x, gj);
     lambda = norm(gi) / norm(gj);
   }
-  auto merit = [&](const Vec2& y, double l) {
-    Vec2 gi, gj;
-    const double Gi = world_gauge(i, ri, y, gi), Gj = world_gauge(j, rj, y, gj);
-    const Vec2 r1 = gi + l * gj;
-    return norm2(r1) * scale * scale + (Gi - Gj) * (Gi - Gj);
+  // The merit ||r||² of the residual (r1 in units of the smaller grain's size) at the gauges
+  // wi, wj; a trial point's gauges are kept for the next iteration when it is taken.
+  auto merit = [&](const WorldGauge& a, const WorldGauge& b, double l) {
+    const Vec2 r1 = a.g + l * b.g;
+    return norm2(r1) * scale * scale + (a.G - b.G) * (a.G - b.G);
   };
+  WorldGauge wi = world_gauge(i, ri, x), wj = world_gauge(j, rj, x);
   int it = 0;
   bool converged = false;
   for (; it < kMaxNewton; ++it) {
-    const WorldGauge wi = world_gauge(i, ri, x), wj = world_gauge(j, rj, x);
     const Vec2 r1 = wi.g + lambda * wj.g;
     const double r2 = wi.G - wj.G;
     if (norm(r1) * scale <= kTolerance && std::abs(r2) <= kTolerance) {
@@ -179,13 +179,19 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
     if (lambda + alpha * dl < 0.1 * lambda) alpha = 0.9 * lambda / -dl;
     const double m0 = norm2(r1) * scale * scale + r2 * r2;
     int halvings = 0;
-    while (halvings < kMaxHalvings && !(merit(x + alpha * dx, lambda + alpha * dl) < m0)) {
-      alpha *= 0.5;
-      ++halvings;
+    WorldGauge ti, tj;
+    for (;; alpha *= 0.5, ++halvings) {
+      if (halvings == kMaxHalvings) break;
+      const Vec2 y = x + alpha * dx;
+      ti = world_gauge(i, ri, y);
+      tj = world_gauge(j, rj, y);
+      if (merit(ti, tj, lambda + alpha * dl) < m0) break;
     }
     if (halvings == kMaxHalvings) break;
     x += alpha * dx;
     lambda += alpha * dl;
+    wi = ti;
+    wj = tj;
   }
   if (!converged) {
     forget();
@@ -194,9 +200,8 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
     c.fallback = true;
     return c;
   }
-  Vec2 gi, gj;
-  const double k = world_gauge(i, ri, x, gi);
-  world_gauge(j, rj, x, gj);
+  const Vec2 gi = wi.g, gj = wj.g;
+  const double k = wi.G;
   if (warm) *warm = {x[0] - mid[0], x[1] - mid[1], std::log(lambda)};
   if (!(k < 1.0)) {
     none.iterations = it;
