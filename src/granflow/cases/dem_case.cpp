@@ -73,7 +73,8 @@ ParameterTable dem_parameters() {
       string_param("dem.neighbor_list", "half", {"half", "full"},
                    "half: each pair once; full: both rows (bit-identical across thread counts)"),
       int_param("dem.parallel_min_particles", 2000, 0, 1000000000,
-                "Below this many particles the DEM step runs on one thread (0: always threaded)"),
+                "Below this many particles the DEM step runs on one thread (shaped grains: a "
+                "thirtieth of it; 0: always threaded)"),
       int_param("dem.reorder_interval", 10, 0, 1000000,
                 "Reorder particles by cell every this many list rebuilds (0: never)"),
       real_param("dem.slab_thickness", 0.0, "m", 0, inf,

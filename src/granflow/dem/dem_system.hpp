@@ -326,7 +326,10 @@ class DemSystem {
   /// reorder) stays a fraction of the chunk.
   static constexpr std::int64_t kChunkRows = 512;
   int threads() const {
-    if (p_.size() < s_.parallel_min_particles) return 1;
+    // A shaped grain's step costs some thirty disks' (docs/dem.md Shaped grains): threads pay
+    // from a thirtieth of the disks' threshold.
+    const std::size_t min = shaped() ? s_.parallel_min_particles / 30 : s_.parallel_min_particles;
+    if (p_.size() < min) return 1;
     return s_.threads > 0 ? s_.threads : omp_get_max_threads();
   }
   /// x_a − x_b, as the minimum image on periodic axes.
