@@ -34,16 +34,19 @@ std::vector<Pair> pairs(double n, std::size_t count) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<Pair> out;
   while (out.size() < count) {
-    Pair p{Superellipse::make(8e-4, 8e-4, n), Superellipse::make(1.5e-3, 1.5e-3, n), Vec2{}, Vec2{},
-           2 * M_PI * u(rng), 2 * M_PI * u(rng)};
+    Pair p{Superellipse::make(8e-4, 8e-4, n),
+           Superellipse::make(1.5e-3, 1.5e-3, n),
+           Vec2{},
+           Vec2{},
+           2 * M_PI * u(rng),
+           2 * M_PI * u(rng)};
     const double phi = 2 * M_PI * u(rng);
     const Vec2 e{{std::cos(phi), std::sin(phi)}};
     double lo = 0.5 * (p.a.a + p.b.a), hi = p.a.rb + p.b.rb;
     for (int it = 0; it < 60; ++it) {
       const double mid = 0.5 * (lo + hi);
       p.xj = mid * e;
-      const bool touch =
-          section_pair_contact({&p.a, p.xi, p.ti}, {&p.b, p.xj, p.tj}).touching;
+      const bool touch = section_pair_contact({&p.a, p.xi, p.ti}, {&p.b, p.xj, p.tj}).touching;
       (touch ? lo : hi) = mid;
     }
     p.xj = lo * (1.0 - 0.001 - 0.049 * u(rng)) * e;

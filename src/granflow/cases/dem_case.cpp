@@ -301,9 +301,8 @@ DemInputs read_inputs(const Config& cfg, int dim) {
   double turn_factor = 1.0;
   if (in.shaped) {
     const dem::Superellipse sec = in.section.scaled(0.5 * in.d_min);
-    m = in.material.density * sec.area() * cfg.real("dem.rod_length");
-    inertia = in.material.density * sec.polar_moment() * cfg.real("dem.rod_length");
-    r_eff = 0.5 * std::sqrt(sec.area() / M_PI);
+    dem::section_mass_and_inertia(sec, in.material.density, cfg.real("dem.rod_length"), m, inertia);
+    r_eff = 0.5 * sec.equivalent_radius();
     turn_factor = std::min(1.0, std::sqrt(inertia / (m * sec.rb * sec.rb) / 0.5));
   }
   const double m_eff = 0.5 * m;

@@ -104,7 +104,7 @@ class DemSystem {
   explicit DemSystem(const DemSettings<D>& s = {}) : s_(s) {
     if (shaped()) shape_counts_.resize(std::max(1, omp_get_max_threads()));
     list_.keep_warm_starts(shaped());
-    eq_factor_ = D == 2 && s_.shaped ? std::sqrt(s_.section.area() / M_PI) : 1.0;
+    eq_factor_ = D == 2 && s_.shaped ? s_.section.equivalent_radius() : 1.0;
   }
 
   // --- set-up -------------------------------------------------------------------------------
@@ -148,8 +148,7 @@ class DemSystem {
     double r_roll = radius;  // the radius of the rolling inertia I + m R²
     if (shaped()) {
       const Superellipse sec = s_.section.scaled(radius);
-      m = materials_.at(material).density * sec.area() * s_.rod_length;
-      inertia = materials_.at(material).density * sec.polar_moment() * s_.rod_length;
+      section_mass_and_inertia(sec, materials_.at(material).density, s_.rod_length, m, inertia);
       r_roll = radius * equivalent_radius_factor();
     }
     p_.for_each_field([](auto& a) { a.emplace_back(); });  // zero, then set

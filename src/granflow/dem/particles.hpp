@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "granflow/core/vec.hpp"
+#include "granflow/dem/shape/superellipse.hpp"
 
 namespace granflow::dem {
 
@@ -77,6 +78,14 @@ inline void mass_and_inertia(double radius, double density, double rod_length, d
     m = density * 4.0 / 3.0 * M_PI * radius * radius * radius;
     inertia = 0.4 * m * radius * radius;
   }
+}
+
+/// Mass and moment of inertia of a shaped 2D grain (docs/dem.md Shaped grains): its section
+/// extruded over the rod length, m = ρ · area · L, I = ρ · L · ∫(x² + y²) dA.
+inline void section_mass_and_inertia(const Superellipse& section, double density, double rod_length,
+                                     double& m, double& inertia) {
+  m = density * section.area() * rod_length;
+  inertia = density * section.polar_moment() * rod_length;
 }
 
 }  // namespace granflow::dem

@@ -103,6 +103,8 @@ struct Superellipse {
 
   /// Area (2 a b / n) B(1/n, 1/n) (π a b for n = 2).
   double area() const { return 2.0 * a * b / n * std::beta(1.0 / n, 1.0 / n); }
+  /// The radius of the disk of the same area, √(area/π) (R* of the contact laws).
+  double equivalent_radius() const { return std::sqrt(area() / M_PI); }
   /// ∫ (x² + y²) dA = (a b / n)(a² + b²) B(3/n, 1/n) (π a⁴/2 for a disk).
   double polar_moment() const { return a * b / n * (a * a + b * b) * std::beta(3.0 / n, 1.0 / n); }
   /// The largest distance of the boundary from the centre: a 2^{1/2 − 1/n} for a = b;
