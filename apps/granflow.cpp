@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -15,6 +16,7 @@
 #include "granflow/core/error.hpp"
 #include "granflow/core/memory_reuse.hpp"
 #include "granflow/core/version.hpp"
+#include "granflow/parallel/mpi_session.hpp"
 #include "granflow/run/calibrate.hpp"
 #include "granflow/run/case_check.hpp"
 #include "granflow/run/case_loader.hpp"
@@ -112,7 +114,26 @@ int cmd_report(const std::string& dir, const std::string& out) {
 
 }  // namespace
 
+namespace {
+
+/// The message of a failure, once: on rank 0 for failures every rank meets alike (bad input,
+/// a blow-up), on the failing rank with its number otherwise, which then stops all ranks.
+int fail(const char* what, const std::exception& e, int code, bool on_all_ranks) {
+  const int rank = parallel::mpi_rank();
+  if (rank == 0 || !on_all_ranks) {
+    if (parallel::mpi_size() > 1 && !on_all_ranks)  // C stdio: the rank's own, never muted
+      std::fprintf(stderr, "granflow: rank %d: %s%s\n", rank, what, e.what());
+    else
+      std::cerr << "granflow: " << what << e.what() << "\n";
+  }
+  if (parallel::mpi_size() > 1 && !on_all_ranks) parallel::mpi_abort(code);
+  return code;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  parallel::MpiSession mpi(argc, argv);  // MPI only under mpirun
   reuse_freed_memory();
   CLI::App app{"granflow: granular flows with DEM and SPH, side by side"};
   app.require_subcommand(1);
@@ -179,6 +200,9 @@ int main(int argc, char** argv) {
   try {
     if (*run) return cmd_run(case_path, sets, out, restart_dir, threads, quiet, stop_at);
     if (*check) return cmd_check(case_path, sets);
+    if ((*sweep || *calibrate) && parallel::mpi_active())
+      throw InputError(std::string(*sweep ? "sweep" : "calibrate") +
+                       " runs its cases as child processes: start it without mpirun");
     if (*sweep) {
       SweepOptions o{case_path,
                      sets,
@@ -210,14 +234,13 @@ int main(int argc, char** argv) {
       return 0;
     }
   } catch (const InputError& e) {
-    std::cerr << "granflow: error: " << e.what() << "\n";
-    return 2;
+    return fail("error: ", e, 2, true);
+  } catch (const CollectiveRunError& e) {
+    return fail("run failed: ", e, 1, true);
   } catch (const RunError& e) {
-    std::cerr << "granflow: run failed: " << e.what() << "\n";
-    return 1;
+    return fail("run failed: ", e, 1, parallel::mpi_size() == 1);
   } catch (const std::exception& e) {
-    std::cerr << "granflow: internal error: " << e.what() << "\n";
-    return 1;
+    return fail("internal error: ", e, 1, parallel::mpi_size() == 1);
   }
   return 0;
 }

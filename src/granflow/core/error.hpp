@@ -16,4 +16,10 @@ struct RunError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A RunError that every rank of an MPI run raises at the same point: a blow-up found by the
+/// health check, whose verdict the ranks share. Each rank can then stop cleanly.
+struct CollectiveRunError : RunError {
+  using RunError::RunError;
+};
+
 }  // namespace granflow

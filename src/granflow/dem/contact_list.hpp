@@ -51,6 +51,18 @@ class ContactList {
     std::swap(warm, old_warm_);
     if (!have_old) old_offsets_.clear();
   }
+  /// Makes the given rows the previous list (a domain decomposition's particles, each with all
+  /// its pairs): `offsets` over the rows, the partners' ids, their histories and warm starts
+  /// (may be empty: none).
+  void adopt_previous(std::vector<std::uint32_t>&& offsets_in, std::vector<std::uint32_t>&& ids,
+                      std::vector<ContactHistory<D>>&& h, std::vector<WarmStart>&& w) {
+    old_offsets_ = std::move(offsets_in);
+    old_nbr_id_ = std::move(ids);
+    old_hist_ = std::move(h);
+    old_warm_ = std::move(w);
+    if (with_warm_ && old_warm_.size() != old_hist_.size()) old_warm_.assign(old_hist_.size(), {});
+    offsets.clear();
+  }
   /// The list of rows 0 … n−1: partners(i, f) calls f(j) for each partner j of row i, in
   /// order. Row i was row prev_index[i] of the previous list; id[i] is its stable id. `half`:
   /// each pair is in one row only, so a carried pair may come from the partner's row, seen

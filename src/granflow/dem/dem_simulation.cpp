@@ -7,15 +7,15 @@ namespace granflow::dem {
 template <int D>
 ParticleFrame DemSimulation<D>::particles() const {
   const auto& p = sys_.particles();
-  const std::size_t n = p.size();
+  const std::size_t n = sys_.owned();  // without the ghosts of a domain decomposition
   ParticleFrame f;
   f.dimension = D;
   f.time = sys_.time();
   f.positions.resize(n);
-  f.extents.assign(p.r.begin(), p.r.end());
+  f.extents.assign(p.r.begin(), p.r.begin() + n);
   Field vel{"velocity", 3, std::vector<double>(3 * n)};
   Field ang{"angular_velocity", 3, std::vector<double>(3 * n)};
-  Field rad{"radius", 1, std::vector<double>(p.r.begin(), p.r.end())};
+  Field rad{"radius", 1, std::vector<double>(p.r.begin(), p.r.begin() + n)};
   Field id{"id", 1, std::vector<double>(n)};
   for (std::size_t i = 0; i < n; ++i) {
     f.positions[i] = to3(p.x[i]);
@@ -95,7 +95,7 @@ std::optional<std::string> DemSimulation<D>::health_problem() const {
     return fmt::format("DEM step {} (t = {:.6g} s): particle id {}: {}", sys_.step_index(),
                        sys_.time(), p.id[i], what);
   };
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = 0; i < sys_.owned(); ++i) {
     for (int k = 0; k < D; ++k) {
       if (!std::isfinite(p.x[i][k])) return where(i, "position is not finite");
       if (!std::isfinite(p.v[i][k])) return where(i, "velocity is not finite");

@@ -25,7 +25,7 @@ class DemSimulation final : public Simulation {
 
   std::string method() const override { return "dem"; }
   int dimension() const override { return D; }
-  std::size_t particle_count() const override { return sys_.size(); }
+  std::size_t particle_count() const override { return sys_.owned(); }
   double time() const override { return sys_.time(); }
   std::int64_t step_index() const override { return sys_.step_index(); }
   double time_step() const override { return sys_.settings().time_step; }

@@ -75,6 +75,7 @@ void DemSystem<D>::step() {
   const double half_skin2 = 0.25 * s_.skin * s_.skin;
   const bool periodic = s_.periodic.any();
   const bool turn = shaped();  // orientations matter (and are integrated) for shaped grains
+  const auto no = static_cast<std::int64_t>(owned());  // ghosts' states come from their owners
   int moved = 0;
   // Half kick and drift (velocity Verlet, PHYSICS.md §1), and the displacement check; on
   // periodic axes the drift wraps the position and the displacement is the minimum image.
@@ -85,20 +86,24 @@ void DemSystem<D>::step() {
       if (turn) p_.q[i] += p_.w[i] * dt;
     if (periodic) {
       s_.periodic.drift(p_.x[i], p_.v[i] * dt);
-      if (list_valid_ && norm2(separation(p_.x[i], x_build_[i])) > half_skin2) moved = 1;
+      if (list_valid_ && i < no && norm2(separation(p_.x[i], x_build_[i])) > half_skin2) moved = 1;
     } else {
       p_.x[i] += p_.v[i] * dt;
-      if (list_valid_ && norm2(p_.x[i] - x_build_[i]) > half_skin2) moved = 1;
+      if (list_valid_ && i < no && norm2(p_.x[i] - x_build_[i]) > half_skin2) moved = 1;
     }
   }
   time_ += dt;
   turns_valid_ = false;
-  if (moved || !list_valid_) rebuild();
+  bool build = moved || !list_valid_;
+  if (link_) build = link_->after_drift(*this, build);
+  if (build) rebuild();
   // The second half kick; the threaded force loops do it themselves, particle by particle as
   // each force is complete (one parallel region less per step, the same arithmetic).
   if (!compute_forces(true)) {
+    // A domain decomposition's list build may have changed the particles here.
+    const auto m = static_cast<std::int64_t>(p_.size());
 #pragma omp parallel for num_threads(threads()) schedule(static)
-    for (std::int64_t i = 0; i < n; ++i) half_kick(i);
+    for (std::int64_t i = 0; i < m; ++i) half_kick(i);
   }
   ++step_;
 }
@@ -142,6 +147,10 @@ void DemSystem<D>::reorder() {
 
 template <int D>
 void DemSystem<D>::rebuild() {
+  if (link_) {
+    link_->rebuild(*this);
+    return;
+  }
   const std::size_t n = p_.size();
   list_.retire(n);
   if (s_.periodic.any()) {
@@ -157,15 +166,23 @@ void DemSystem<D>::rebuild() {
     prev_index_.resize(n);
     std::iota(prev_index_.begin(), prev_index_.end(), 0u);
   }
+  build_list();
+}
+
+template <int D>
+void DemSystem<D>::build_list() {
+  const std::size_t n = p_.size();
   double rmax = 0.0;
   for (double r : p_.r) rmax = std::max(rmax, r);
   const double reach = reach_factor();
   grid_.build(p_.x, 2.0 * rmax * reach + s_.skin, s_.periodic);
   const bool half = s_.list == ListMode::Half;
   const double skin = s_.skin;
+  const std::size_t no = owned();
   // Calls f(j) for each list partner j of i: within R_i + R_j + skin, each pair once (half) or
-  // in both rows (full).
+  // in both rows (full); ghosts have no row.
   auto partners = [&](std::uint32_t i, auto&& f) GRANFLOW_DEM_INLINE_LAMBDA {
+    if (i >= no) return;
     const Vec<D> xi = p_.x[i];
     const double ri = p_.r[i];
     grid_.for_each_near(xi, [&](std::uint32_t j) {
@@ -181,6 +198,87 @@ void DemSystem<D>::rebuild() {
   ++builds_;
   update_wall_mask();
   update_species();
+}
+
+template <int D>
+PairHistories<D> DemSystem<D>::owned_pair_histories() const {
+  const std::size_t no = owned();
+  PairHistories<D> h;
+  h.offsets.assign(no + 1, 0);
+  if (!list_.covers(p_.size())) return h;
+  const bool warm = shaped();
+  // Each entry counts for its row and, if the partner is owned too, for the partner (seen from
+  // there: negated, as ContactList::build carries a half list's pairs).
+  for (std::size_t i = 0; i < no; ++i)
+    for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
+      ++h.offsets[i + 1];
+      if (list_.nbr[k] < no) ++h.offsets[list_.nbr[k] + 1];
+    }
+  for (std::size_t i = 0; i < no; ++i) h.offsets[i + 1] += h.offsets[i];
+  std::vector<std::uint32_t> at(h.offsets.begin(), h.offsets.end() - 1);
+  h.partner.resize(h.offsets[no]);
+  h.hist.resize(h.offsets[no]);
+  if (warm) h.warm.resize(h.offsets[no]);
+  for (std::size_t i = 0; i < no; ++i)
+    for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
+      const std::uint32_t j = list_.nbr[k];
+      std::uint32_t q = at[i]++;
+      h.partner[q] = p_.id[j];
+      h.hist[q] = list_.hist[k];
+      if (warm) h.warm[q] = list_.warm[k];
+      if (j < no) {
+        q = at[j]++;
+        h.partner[q] = p_.id[i];
+        h.hist[q].xi = -list_.hist[k].xi;
+        h.hist[q].mk = -list_.hist[k].mk;
+        if (warm) h.warm[q] = WarmStart{list_.warm[k][0], list_.warm[k][1], -list_.warm[k][2]};
+      }
+    }
+  return h;
+}
+
+template <int D>
+void DemSystem<D>::adopt_owned(Particles<D>&& p, std::vector<ContactHistory<D>>&& wall_hist,
+                               PairHistories<D>&& pairs) {
+  const std::size_t n = p.size();
+  p_ = std::move(p);
+  ghosts_ = 0;
+  wall_hist_ = std::move(wall_hist);
+  // The pairs become the previous list, with one empty row more: the ghosts' (adopt_ghosts).
+  pairs.offsets.push_back(pairs.offsets.back());
+  list_.adopt_previous(std::move(pairs.offsets), std::move(pairs.partner), std::move(pairs.hist),
+                       std::move(pairs.warm));
+  if (s_.periodic.any()) {
+    check_periodic_lengths();
+    for (auto& x : p_.x) s_.periodic.wrap(x);
+  }
+  turns_valid_ = false;
+  const bool do_reorder =
+      force_reorder_ || (s_.reorder_interval > 0 && builds_ % s_.reorder_interval == 0);
+  force_reorder_ = false;
+  if (do_reorder && n > 0) {
+    reorder();
+  } else {
+    prev_index_.resize(n);
+    std::iota(prev_index_.begin(), prev_index_.end(), 0u);
+  }
+}
+
+template <int D>
+void DemSystem<D>::adopt_ghosts(const Particles<D>& g) {
+  const std::size_t no = p_.size();
+  std::size_t field = 0;
+  std::vector<const void*> from;
+  g.for_each_field([&](const auto& a) { from.push_back(&a); });
+  p_.for_each_field([&](auto& a) {
+    const auto& src = *static_cast<const std::remove_reference_t<decltype(a)>*>(from[field++]);
+    a.insert(a.end(), src.begin(), src.end());
+  });
+  ghosts_ = g.size();
+  wall_hist_.resize(p_.size() * walls_.count(), ContactHistory<D>{});
+  prev_index_.resize(p_.size(), static_cast<std::uint32_t>(no));  // the empty row
+  turns_valid_ = false;
+  build_list();
 }
 
 template <int D>
@@ -260,8 +358,19 @@ SectionContact DemSystem<D>::shaped_pair_geometry(std::size_t i, std::size_t j, 
                                                   WarmStart* warm) const {
   if constexpr (D == 2) {
     const Superellipse si = s_.section.scaled(p_.r[i]), sj = s_.section.scaled(p_.r[j]);
-    return section_pair_contact(PlacedSection{&si, p_.x[i], turns_[i]},
-                                PlacedSection{&sj, p_.x[i] - d, turns_[j]}, warm);
+    if (p_.id[i] < p_.id[j])
+      return section_pair_contact(PlacedSection{&si, p_.x[i], turns_[i]},
+                                  PlacedSection{&sj, p_.x[i] - d, turns_[j]}, warm);
+    // Solved from the grain of lower id, placed as that grain's row would place the pair
+    // (−d is that row's d, bit for bit): the same bits whichever grain's row asks, so the two
+    // copies of a pair across a domain face (parallel/dem_domain.hpp) stay exact opposites.
+    if (warm != nullptr) (*warm)[2] = -(*warm)[2];
+    SectionContact c = section_pair_contact(PlacedSection{&sj, p_.x[j], turns_[j]},
+                                            PlacedSection{&si, p_.x[j] + d, turns_[i]}, warm);
+    if (warm != nullptr) (*warm)[2] = -(*warm)[2];
+    c.normal = -c.normal;
+    std::swap(c.arm_i, c.arm_j);
+    return c;
   } else {
     (void)i, (void)j, (void)d, (void)warm;
     return {};
@@ -601,7 +710,7 @@ template <int D>
 double DemSystem<D>::wall_normal_force(int w) const {
   refresh_turns();
   double total = 0.0;
-  for (std::size_t i = 0; i < p_.size(); ++i) {
+  for (std::size_t i = 0; i < owned(); ++i) {
     WallContact<D> c;
     if (!walls_.query(w, p_.x[i], p_.r[i] * reach_factor(), time_, c)) continue;
     double vn = dot(p_.v[i] - c.velocity, c.normal);  // ω × n has no normal part
@@ -650,6 +759,7 @@ ContactStats DemSystem<D>::contact_stats() const {
   refresh_turns();
   // Rows [lo, hi): their touching pairs (counted once in a half list, twice in a full one),
   // wall contacts, and the first contact of largest overlap in row order.
+  const std::size_t no = owned();
   auto scan = [&](std::size_t lo, std::size_t hi, ContactStats& s, std::size_t& pairs) {
     for (std::size_t i = lo; i < hi; ++i) {
       for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
@@ -662,7 +772,8 @@ ContactStats DemSystem<D>::contact_stats() const {
           delta = p_.r[i] + p_.r[j] - norm(separation(p_.x[i], p_.x[j]));
         }
         if (delta > 0.0) {
-          ++pairs;
+          // A pair with a ghost is counted on both ranks: here only if this id is the lower.
+          if (j < no || p_.id[i] < p_.id[j]) ++pairs;
           const double ratio = delta / (2.0 * std::min(p_.r[i], p_.r[j]));
           if (ratio > s.max_overlap_ratio) {
             s.max_overlap_ratio = ratio;
@@ -695,7 +806,7 @@ ContactStats DemSystem<D>::contact_stats() const {
   const int nt = threads();
   std::vector<ContactStats> part(nt);
   std::vector<std::size_t> pairs(nt, 0);
-  const std::size_t n = p_.size();
+  const std::size_t n = no;
 #pragma omp parallel num_threads(nt)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
@@ -720,14 +831,14 @@ ContactStats DemSystem<D>::contact_stats() const {
 template <int D>
 double DemSystem<D>::kinetic_energy() const {
   double e = 0.0;
-  for (std::size_t i = 0; i < p_.size(); ++i) e += 0.5 * p_.m[i] * norm2(p_.v[i]);
+  for (std::size_t i = 0; i < owned(); ++i) e += 0.5 * p_.m[i] * norm2(p_.v[i]);
   return e;
 }
 
 template <int D>
 double DemSystem<D>::rotational_energy() const {
   double e = 0.0;
-  for (std::size_t i = 0; i < p_.size(); ++i) {
+  for (std::size_t i = 0; i < owned(); ++i) {
     if constexpr (D == 2)
       e += 0.5 * p_.w[i] * p_.w[i] / p_.inv_i[i];
     else
@@ -739,7 +850,7 @@ double DemSystem<D>::rotational_energy() const {
 template <int D>
 double DemSystem<D>::potential_energy() const {
   double e = 0.0;
-  for (std::size_t i = 0; i < p_.size(); ++i) e -= p_.m[i] * dot(s_.gravity, p_.x[i]);
+  for (std::size_t i = 0; i < owned(); ++i) e -= p_.m[i] * dot(s_.gravity, p_.x[i]);
   return e;
 }
 
@@ -768,14 +879,55 @@ void DemSystem<D>::save_state(BinaryWriter& out) const {
   list_.save(out);
   out.put(x_build_);
   out.put(wall_hist_);
-  if (s_.periodic.any()) {  // absent without periodic axes: the format stays as it was
-    out.tag("dem_periodic");
-    for (int k = 0; k < D; ++k) {
-      out.put<std::uint8_t>(s_.periodic.periodic[k]);
-      out.put(s_.periodic.lo[k]);
-      out.put(s_.periodic.hi[k]);
-    }
+  save_periodic(out);
+}
+
+template <int D>
+void DemSystem<D>::save_periodic(BinaryWriter& out) const {
+  if (!s_.periodic.any()) return;  // absent without periodic axes: the format stays as it was
+  out.tag("dem_periodic");
+  for (int k = 0; k < D; ++k) {
+    out.put<std::uint8_t>(s_.periodic.periodic[k]);
+    out.put(s_.periodic.lo[k]);
+    out.put(s_.periodic.hi[k]);
   }
+}
+
+template <int D>
+void DemSystem<D>::save_gathered_state(BinaryWriter& out, const Particles<D>& p,
+                                       const std::vector<ContactHistory<D>>& wall_hist,
+                                       const PairHistories<D>& pairs) const {
+  out.tag("dem_system");
+  out.put<std::int32_t>(D);
+  out.put(time_);
+  out.put(step_);
+  out.put(builds_);
+  out.put(next_id_);
+  out.put<std::uint8_t>(0);  // the list is rebuilt from the pairs below
+  out.put<std::uint8_t>(1);  // the forces are the owners'
+  p.for_each_field([&](const auto& a) { out.put(a); });
+  // Each pair once, in the row of its lower id (p is sorted by id: a partner's index is found
+  // by bisection): a half list by index.
+  ContactList<D> list;
+  list.keep_warm_starts(shaped());
+  list.offsets.assign(p.size() + 1, 0);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
+      if (pairs.partner[k] <= p.id[i]) continue;
+      const auto j = std::lower_bound(p.id.begin(), p.id.end(), pairs.partner[k]) - p.id.begin();
+      if (static_cast<std::size_t>(j) == p.size() || p.id[j] != pairs.partner[k]) continue;
+      list.nbr.push_back(static_cast<std::uint32_t>(j));
+      list.nbr_id.push_back(pairs.partner[k]);
+      list.hist.push_back(pairs.hist[k]);
+      if (shaped()) list.warm.push_back(pairs.warm[k]);
+    }
+    list.offsets[i + 1] = static_cast<std::uint32_t>(list.nbr.size());
+  }
+  out.tag("dem_lists");
+  list.save(out);
+  out.put(p.x);  // build positions: the list is rebuilt at the first step anyway
+  out.put(wall_hist);
+  save_periodic(out);
 }
 
 template <int D>
@@ -789,6 +941,7 @@ void DemSystem<D>::load_state(BinaryReader& in) {
   list_valid_ = in.get<std::uint8_t>() != 0;
   forces_valid_ = in.get<std::uint8_t>() != 0;
   p_.for_each_field([&](auto& a) { in.get(a); });
+  ghosts_ = 0;
   turns_valid_ = false;
   in.expect_tag("dem_lists");
   list_.load(in);

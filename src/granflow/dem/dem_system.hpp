@@ -99,6 +99,33 @@ struct ContactStats {
 };
 
 template <int D>
+class DemSystem;
+
+/// A domain decomposition's hold on a DemSystem (parallel/dem_domain.hpp), called at two points
+/// of each step: after the drift, to refresh the ghosts and agree on all ranks whether a list
+/// build is due; and in place of the list build, to move particles between ranks and choose
+/// the ghosts. Virtual at this level only: a few calls per step.
+template <int D>
+class DomainLink {
+ public:
+  virtual ~DomainLink() = default;
+  /// Refreshes the ghosts' states; returns whether any rank asks for a list build.
+  virtual bool after_drift(DemSystem<D>& s, bool rebuild_here) = 0;
+  /// Migrates, chooses the ghosts and builds the list (DemSystem::adopt_owned, adopt_ghosts).
+  virtual void rebuild(DemSystem<D>& s) = 0;
+};
+
+/// Every pair history that each of a set of particles takes part in, seen from that particle
+/// (CSR): what a particle carries to another rank, and what a gathered checkpoint's list holds.
+template <int D>
+struct PairHistories {
+  std::vector<std::uint32_t> offsets{0};  // particle i's entries: [offsets[i], offsets[i + 1])
+  std::vector<std::uint32_t> partner;     // the partner's id
+  std::vector<ContactHistory<D>> hist;
+  std::vector<WarmStart> warm;  // shaped grains only
+};
+
+template <int D>
 class DemSystem {
  public:
   explicit DemSystem(const DemSettings<D>& s = {}) : s_(s) {
@@ -197,6 +224,10 @@ class DemSystem {
   double time() const { return time_; }
   std::int64_t step_index() const { return step_; }
   std::size_t size() const { return p_.size(); }
+  /// The particles this system integrates: the first owned() of particles(); the others are
+  /// ghosts, copies of particles other ranks own (domain decomposition), whose forces are not
+  /// used. All of them without a decomposition.
+  std::size_t owned() const { return p_.size() - ghosts_; }
   std::int64_t list_builds() const { return builds_; }
   /// Index of the particle with stable id `id` (linear search; tests and set-up only).
   std::size_t index_of(std::uint32_t id) const {
@@ -230,6 +261,30 @@ class DemSystem {
   void save_state(BinaryWriter& out) const;
   void load_state(BinaryReader& in);
 
+  // --- domain decomposition (parallel/dem_domain.hpp) ----------------------------------------
+  /// Hands the list builds to `link` (none: back to this system alone).
+  void set_domain_link(DomainLink<D>* link) { link_ = link; }
+  /// The pair histories of the owned particles, from the current list (none without one).
+  PairHistories<D> owned_pair_histories() const;
+  /// The wall histories of particle i (walls().count() of them).
+  const ContactHistory<D>* wall_histories(std::size_t i) const {
+    return wall_hist_.data() + i * walls_.count();
+  }
+  /// Replaces the particles by the owned ones `p` (no ghosts yet), with their wall histories
+  /// (particle-major) and pair histories, which the next list build carries over; reorders
+  /// them for locality when a reorder is due.
+  void adopt_owned(Particles<D>&& p, std::vector<ContactHistory<D>>&& wall_hist,
+                   PairHistories<D>&& pairs);
+  /// Appends the ghosts `g` after the owned particles and builds the list: rows of owned
+  /// particles only, with their pairs among themselves and with ghosts.
+  void adopt_ghosts(const Particles<D>& g);
+  /// Writes the state of the whole system `p` gathered from all ranks (sorted by id, with its
+  /// wall and pair histories) in save_state's format: a checkpoint any number of ranks, or a
+  /// plain run, restarts from. The list is stored by id, each pair once, to be rebuilt.
+  void save_gathered_state(BinaryWriter& out, const Particles<D>& p,
+                           const std::vector<ContactHistory<D>>& wall_hist,
+                           const PairHistories<D>& pairs) const;
+
   /// Forces a list rebuild at the next step (and a reorder if `reorder`).
   void force_rebuild(bool reorder) {
     list_valid_ = false;
@@ -252,7 +307,11 @@ class DemSystem {
       turns_valid_ = true;
     }
   }
+  void save_periodic(BinaryWriter& out) const;
   void rebuild();
+  /// The grid and the list (rows of the owned particles), history carried from the previous
+  /// list through prev_index_.
+  void build_list();
   void reorder();
   /// Forces and torques at the current positions; with `kick`, may also do the second half
   /// kick (returns whether it did).
@@ -362,6 +421,8 @@ class DemSystem {
   std::int64_t step_ = 0;
   std::int64_t builds_ = 0;
   bool list_valid_ = false, forces_valid_ = false, force_reorder_ = false;
+  std::size_t ghosts_ = 0;         // the last ghosts_ particles are ghosts (owned())
+  DomainLink<D>* link_ = nullptr;  // a domain decomposition, if any
 
   // Verlet list (CSR) and its history, carried over from the previous list at each build.
   CellGrid<D> grid_;

@@ -67,7 +67,19 @@ void write_all(int fd, std::string_view bytes, const std::filesystem::path& path
   }
 }
 
+namespace {
+std::atomic<bool> g_file_writes{true};
+}  // namespace
+
+void set_file_writes(bool on) {
+  g_file_writes = on;
+}
+bool file_writes_enabled() {
+  return g_file_writes;
+}
+
 void write_file_atomic(const std::filesystem::path& path, std::string_view contents) {
+  if (!file_writes_enabled()) return;
   const auto fail = [&](const std::string& what, int err) {
     throw RunError("cannot write " + path.string() + ": " + what + ": " + errno_text(err));
   };
@@ -98,6 +110,7 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
 }
 
 std::size_t remove_stale_temporaries(const std::filesystem::path& dir) {
+  if (!file_writes_enabled()) return 0;  // the writing rank's to clean
   std::size_t removed = 0;
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {

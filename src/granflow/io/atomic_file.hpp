@@ -14,6 +14,11 @@ void write_all(int fd, std::string_view bytes, const std::filesystem::path& path
 /// Throws RunError naming the path on failure.
 void write_file_atomic(const std::filesystem::path& path, std::string_view contents);
 
+/// Whether this process writes files (write_file_atomic, GrowingTextFile, the run log): off on
+/// the ranks of an MPI run other than 0, whose one run folder rank 0 writes.
+void set_file_writes(bool on);
+bool file_writes_enabled();
+
 /// Removes the temporaries that a killed writer left in `dir` (".NAME.tmp-PID-N" whose process
 /// no longer exists); a restart calls it on the run folder. Returns how many were removed.
 std::size_t remove_stale_temporaries(const std::filesystem::path& dir);

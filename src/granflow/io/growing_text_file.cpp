@@ -27,6 +27,10 @@ void GrowingTextFile::flush() {
   const auto fail = [&](const char* what) {
     throw RunError("cannot write " + path_.string() + ": " + what + ": " + std::strerror(errno));
   };
+  if (!file_writes_enabled()) {
+    pending_.clear();
+    return;
+  }
   if (fd_ < 0) {
     write_file_atomic(path_, pending_);
     fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);

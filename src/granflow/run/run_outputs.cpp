@@ -58,8 +58,8 @@ void RunOutputs::resume(std::ostream& console) {
 }
 
 void RunOutputs::check_health() const {
-  if (auto problem = sim_.health_problem())
-    throw RunError(
+  if (auto problem = sim_.health_problem())  // the same verdict on every rank of an MPI run
+    throw CollectiveRunError(
         fmt::format("the run blew up at step {} (t = {:.6g} s): {}. The last good frame "
                     "and checkpoint are in {}",
                     sim_.step_index(), sim_.time(), *problem, dir_.string()));

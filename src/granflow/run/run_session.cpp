@@ -11,6 +11,8 @@
 #include "granflow/core/version.hpp"
 #include "granflow/io/atomic_file.hpp"
 #include "granflow/io/digest.hpp"
+#include "granflow/parallel/distribute.hpp"
+#include "granflow/parallel/mpi_session.hpp"
 
 namespace granflow {
 
@@ -45,9 +47,9 @@ RunSession::RunSession(const Config& cfg, const RunOptions& options, std::ostrea
       console_(console),
       threads_(prepare_folder(cfg, options)),
       log_(options.out_dir / "log.txt") {
-  log_.line(fmt::format("granflow {} ({}) {} case={} method={} threads={}", kVersion, kGitCommit,
-                        options_.restart ? "restart" : "run", cfg_.string("case.type"),
-                        cfg_.string("case.method"), threads_));
+  log_.line(fmt::format("granflow {} ({}) {} case={} method={} threads={} ranks={}", kVersion,
+                        kGitCommit, options_.restart ? "restart" : "run", cfg_.string("case.type"),
+                        cfg_.string("case.method"), threads_, parallel::mpi_size()));
   const auto setup_start = std::chrono::steady_clock::now();
   // A DEM bed is packed on first use (minutes at full resolution), then read from the cache.
   const fs::path cache = options_.cache_dir.empty()
@@ -57,6 +59,7 @@ RunSession::RunSession(const Config& cfg, const RunOptions& options, std::ostrea
     console_ << fmt::format(
         "granflow: setting up; a new DEM packing is made once and cached in {}\n", cache.string());
   sim_ = make_simulation(cfg_, cache.string(), options_.show_progress ? &console_ : nullptr);
+  sim_ = parallel::distribute_simulation(std::move(sim_));  // itself without MPI ranks
   measures_ = make_measures(cfg_);
   outputs_ = std::make_unique<RunOutputs>(options_.out_dir, cfg_, *sim_, *measures_, log_,
                                           digest_hex(cfg_.canonical_text()));
@@ -84,7 +87,9 @@ RunStatus RunSession::advance(double until, std::int64_t max_steps,
   RunStatus status = RunStatus::Completed;
   for (std::int64_t made = 0; made < max_steps && sim_->time() < until - 0.5 * dt; ++made) {
     const bool stop_at = options_.stop_at >= 0.0 && sim_->time() >= options_.stop_at - 0.5 * dt;
-    if (stop_at || (stop_requested && stop_requested())) {
+    // On MPI ranks a signal may reach the ranks between different steps: they agree first.
+    const bool asked = parallel::any_rank(stop_requested && stop_requested());
+    if (stop_at || asked) {
       outputs_->write_checkpoint_now();
       log_.line(fmt::format("{} at t={} step={}", stop_at ? "stopped" : "interrupted", sim_->time(),
                             sim_->step_index()));
@@ -140,6 +145,7 @@ std::string RunSession::finish() {
       wall > 0 ? static_cast<double>(steps) * static_cast<double>(sim_->particle_count()) / wall
                : 0.0;
   summary["threads"] = threads_;
+  summary["mpi_ranks"] = parallel::mpi_size();
   summary["version"] = kVersion;
   summary["git_commit"] = kGitCommit;
   summary["restarted"] = options_.restart;

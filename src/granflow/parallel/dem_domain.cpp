@@ -1,0 +1,345 @@
+// Built with MPI only (GRANFLOW_HAS_MPI).
+#if GRANFLOW_HAS_MPI
+#include "granflow/parallel/dem_domain.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+#include <type_traits>
+
+#include "granflow/core/error.hpp"
+
+namespace granflow::parallel {
+
+namespace {
+
+// Byte records: a particle's fields, histories, or a ghost's state, in a buffer per rank.
+template <class T>
+void put(std::vector<char>& b, const T& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  const auto* p = reinterpret_cast<const char*>(&v);
+  b.insert(b.end(), p, p + sizeof(T));
+}
+template <class T>
+T take(const char*& at) {
+  T v;
+  std::memcpy(&v, at, sizeof(T));
+  at += sizeof(T);
+  return v;
+}
+
+template <int D>
+void put_fields(std::vector<char>& b, const dem::Particles<D>& p, std::size_t i) {
+  p.for_each_field([&](const auto& a) { put(b, a[i]); });
+}
+template <int D>
+void take_fields(const char*& at, dem::Particles<D>& p) {
+  p.for_each_field(
+      [&](auto& a) { a.push_back(take<typename std::decay_t<decltype(a)>::value_type>(at)); });
+}
+template <int D>
+void copy_fields(const dem::Particles<D>& from, std::size_t i, dem::Particles<D>& to) {
+  std::vector<const void*> src;
+  from.for_each_field([&](const auto& a) { src.push_back(&a); });
+  std::size_t k = 0;
+  to.for_each_field([&](auto& a) {
+    a.push_back((*static_cast<const std::remove_reference_t<decltype(a)>*>(src[k++]))[i]);
+  });
+}
+template <int D>
+std::size_t fields_bytes() {
+  std::size_t n = 0;
+  dem::Particles<D> p;
+  p.for_each_field(
+      [&](const auto& a) { n += sizeof(typename std::decay_t<decltype(a)>::value_type); });
+  return n;
+}
+/// The state a ghost is refreshed with every step: after the drift, what the force needs.
+template <int D>
+constexpr std::size_t kStateBytes = sizeof(Vec<D>) * 2 + sizeof(Rot<D>) +
+                                    sizeof(dem::Orientation<D>);
+
+/// Appends particle i's pair histories in `from` to `to`.
+template <int D>
+void copy_pairs(const dem::PairHistories<D>& from, std::size_t i, dem::PairHistories<D>& to) {
+  for (std::uint32_t k = from.offsets[i]; k < from.offsets[i + 1]; ++k) {
+    to.partner.push_back(from.partner[k]);
+    to.hist.push_back(from.hist[k]);
+    if (!from.warm.empty()) to.warm.push_back(from.warm[k]);
+  }
+  to.offsets.push_back(static_cast<std::uint32_t>(to.partner.size()));
+}
+
+/// Sends out[r] to each rank r and returns what each rank sent here, concatenated in rank
+/// order (`from`: the byte counts).
+std::vector<char> exchange(MPI_Comm comm, const std::vector<std::vector<char>>& out,
+                           std::vector<int>& from) {
+  const int size = static_cast<int>(out.size());
+  std::vector<int> to(size), sdisp(size), rdisp(size);
+  for (int r = 0; r < size; ++r) {
+    if (out[r].size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw RunError("DEM domain decomposition: more than 2 GB to send to one rank");
+    to[r] = static_cast<int>(out[r].size());
+  }
+  from.assign(size, 0);
+  MPI_Alltoall(to.data(), 1, MPI_INT, from.data(), 1, MPI_INT, comm);
+  std::vector<char> send;
+  for (int r = 0; r < size; ++r) {
+    sdisp[r] = static_cast<int>(send.size());
+    send.insert(send.end(), out[r].begin(), out[r].end());
+  }
+  int total = 0;
+  for (int r = 0; r < size; ++r) {
+    rdisp[r] = total;
+    total += from[r];
+  }
+  std::vector<char> recv(static_cast<std::size_t>(total));
+  MPI_Alltoallv(send.data(), to.data(), sdisp.data(), MPI_BYTE, recv.data(), from.data(),
+                rdisp.data(), MPI_BYTE, comm);
+  return recv;
+}
+
+}  // namespace
+
+template <int D>
+DemDomain<D>::DemDomain(MPI_Comm comm, const dem::DemSystem<D>& whole) {
+  int size = 1;
+  MPI_Comm_size(comm, &size);
+  const auto& p = whole.particles();
+  grid_.periodic = whole.settings().periodic;
+  Vec<D> lo, hi, extent;
+  for (int k = 0; k < D; ++k) {
+    lo[k] = std::numeric_limits<double>::infinity();
+    hi[k] = -lo[k];
+  }
+  double rmax = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (int k = 0; k < D; ++k) {
+      lo[k] = std::min(lo[k], p.x[i][k]);
+      hi[k] = std::max(hi[k], p.x[i][k]);
+    }
+    rmax = std::max(rmax, p.r[i]);
+  }
+  for (int k = 0; k < D; ++k)
+    extent[k] =
+        grid_.periodic.periodic[k] ? grid_.periodic.length(k) : std::max(hi[k] - lo[k], 2.0 * rmax);
+  grid_.dims = BrickGrid<D>::choose_dims(size, extent);
+  halo_ = 2.0 * rmax * whole.reach_factor() + whole.settings().skin;
+  std::array<int, D> periods{};
+  for (int k = 0; k < D; ++k) periods[k] = grid_.periodic.periodic[k] ? 1 : 0;
+  MPI_Cart_create(comm, D, grid_.dims.data(), periods.data(), 0, &cart_);
+  MPI_Comm_rank(cart_, &rank_);
+  MPI_Comm_size(cart_, &size_);
+  std::array<int, D> c{};
+  MPI_Cart_coords(cart_, rank_, D, c.data());
+  if (c != grid_.coords_of(rank_)) throw RunError("MPI_Cart_create numbered the bricks otherwise");
+  for (int k = 0; k < D; ++k) grid_.cuts[k].assign(grid_.dims[k] - 1, 0.0);
+  send_index_.resize(size_);
+  recv_count_.assign(size_, 0);
+  send_buf_.resize(size_);
+  recv_buf_.resize(size_);
+}
+
+template <int D>
+DemDomain<D>::~DemDomain() {
+  if (cart_ != MPI_COMM_NULL) MPI_Comm_free(&cart_);
+}
+
+template <int D>
+void DemDomain<D>::balance(const dem::DemSystem<D>& s, bool collective) {
+  constexpr int kBins = 1024;
+  const auto& p = s.particles();
+  const std::size_t no = s.owned();
+  for (int k = 0; k < D; ++k) {
+    if (grid_.dims[k] == 1) continue;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    if (grid_.periodic.periodic[k]) {
+      lo = grid_.periodic.lo[k];
+      hi = grid_.periodic.hi[k];
+    } else {
+      for (std::size_t i = 0; i < no; ++i) {
+        lo = std::min(lo, p.x[i][k]);
+        hi = std::max(hi, p.x[i][k]);
+      }
+      if (collective) {
+        MPI_Allreduce(MPI_IN_PLACE, &lo, 1, MPI_DOUBLE, MPI_MIN, cart_);
+        MPI_Allreduce(MPI_IN_PLACE, &hi, 1, MPI_DOUBLE, MPI_MAX, cart_);
+      }
+      if (!(hi >= lo)) continue;            // no particles anywhere: keep the cuts
+      hi += 1e-9 * std::max(1.0, hi - lo);  // the highest position inside the last bin
+    }
+    std::vector<double> counts(kBins, 0.0);
+    const double scale = kBins / (hi - lo);
+    for (std::size_t i = 0; i < no; ++i) {
+      const auto b = static_cast<long>((p.x[i][k] - lo) * scale);
+      counts[std::clamp(b, 0L, static_cast<long>(kBins - 1))] += 1.0;
+    }
+    if (collective) MPI_Allreduce(MPI_IN_PLACE, counts.data(), kBins, MPI_DOUBLE, MPI_SUM, cart_);
+    grid_.cut_by_histogram(k, lo, hi, counts);
+  }
+  ++stats_.rebalances;
+  builds_since_balance_ = 0;
+}
+
+template <int D>
+void DemDomain<D>::migrate(dem::DemSystem<D>& s, bool whole) {
+  const auto& p = s.particles();
+  const std::size_t no = s.owned();
+  const int nw = s.walls().count();
+  const dem::PairHistories<D> pairs = s.owned_pair_histories();
+  const bool warm = s.shaped();
+  dem::Particles<D> kept;
+  std::vector<dem::ContactHistory<D>> kept_walls;
+  dem::PairHistories<D> kept_pairs;
+  std::vector<std::vector<char>> out(size_);
+  for (std::size_t i = 0; i < no; ++i) {
+    Vec<D> x = p.x[i];
+    grid_.periodic.wrap(x);
+    const int to = grid_.owner(x);
+    const dem::ContactHistory<D>* wh = s.wall_histories(i);
+    if (to == rank_) {
+      copy_fields(p, i, kept);
+      kept_walls.insert(kept_walls.end(), wh, wh + nw);
+      copy_pairs(pairs, i, kept_pairs);
+    } else if (!whole) {
+      std::vector<char>& b = out[to];
+      put_fields(b, p, i);
+      for (int w = 0; w < nw; ++w) put(b, wh[w]);
+      const std::uint32_t n = pairs.offsets[i + 1] - pairs.offsets[i];
+      put(b, n);
+      for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
+        put(b, pairs.partner[k]);
+        put(b, pairs.hist[k]);
+        if (warm) put(b, pairs.warm[k]);
+      }
+    }
+  }
+  if (!whole) {
+    std::vector<int> from;
+    const std::vector<char> in = exchange(cart_, out, from);
+    const char* at = in.data();
+    const char* end = in.data() + in.size();
+    while (at < end) {
+      take_fields(at, kept);
+      for (int w = 0; w < nw; ++w) kept_walls.push_back(take<dem::ContactHistory<D>>(at));
+      const auto n = take<std::uint32_t>(at);
+      for (std::uint32_t k = 0; k < n; ++k) {
+        kept_pairs.partner.push_back(take<std::uint32_t>(at));
+        kept_pairs.hist.push_back(take<dem::ContactHistory<D>>(at));
+        if (warm) kept_pairs.warm.push_back(take<dem::WarmStart>(at));
+      }
+      kept_pairs.offsets.push_back(static_cast<std::uint32_t>(kept_pairs.partner.size()));
+    }
+  }
+  s.adopt_owned(std::move(kept), std::move(kept_walls), std::move(kept_pairs));
+}
+
+template <int D>
+void DemDomain<D>::choose_ghosts(dem::DemSystem<D>& s) {
+  const auto& p = s.particles();
+  std::vector<std::vector<char>> out(size_);
+  for (auto& v : send_index_) v.clear();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    grid_.for_each_rank_near(p.x[i], halo_, [&](int r) {
+      if (r == rank_) return;
+      send_index_[r].push_back(static_cast<std::uint32_t>(i));
+      put_fields(out[r], p, i);
+    });
+  std::vector<int> from;
+  const std::vector<char> in = exchange(cart_, out, from);
+  const std::size_t record = fields_bytes<D>();
+  dem::Particles<D> g;
+  const char* at = in.data();
+  for (int r = 0; r < size_; ++r) {
+    recv_count_[r] = static_cast<int>(from[r] / record);
+    for (int k = 0; k < recv_count_[r]; ++k) take_fields(at, g);
+  }
+  s.adopt_ghosts(g);
+}
+
+template <int D>
+void DemDomain<D>::update_stats(const dem::DemSystem<D>& s) {
+  std::uint64_t owned = s.owned(), most = owned, total = owned;
+  MPI_Allreduce(MPI_IN_PLACE, &total, 1, MPI_UINT64_T, MPI_SUM, cart_);
+  MPI_Allreduce(MPI_IN_PLACE, &most, 1, MPI_UINT64_T, MPI_MAX, cart_);
+  stats_.total = total;
+  stats_.ghosts = s.particles().size() - owned;
+  stats_.imbalance =
+      total > 0 ? static_cast<double>(most) * size_ / static_cast<double>(total) : 1.0;
+}
+
+template <int D>
+void DemDomain<D>::distribute(dem::DemSystem<D>& s) {
+  const double t0 = MPI_Wtime();
+  balance(s, false);  // every rank holds every particle: the same cuts everywhere
+  migrate(s, true);
+  choose_ghosts(s);
+  update_stats(s);
+  stats_.migration_seconds += MPI_Wtime() - t0;
+}
+
+template <int D>
+void DemDomain<D>::rebuild(dem::DemSystem<D>& s) {
+  const double t0 = MPI_Wtime();
+  // Even out the counts when one rank holds 10 % more than the mean, at most every tenth
+  // build (a rebalance moves many particles).
+  constexpr double kImbalance = 1.1;
+  constexpr std::int64_t kBuildsBetween = 10;
+  if (++builds_since_balance_ >= kBuildsBetween && stats_.imbalance > kImbalance) balance(s, true);
+  migrate(s, false);
+  choose_ghosts(s);
+  update_stats(s);
+  stats_.migration_seconds += MPI_Wtime() - t0;
+}
+
+template <int D>
+bool DemDomain<D>::after_drift(dem::DemSystem<D>& s, bool rebuild_here) {
+  const double t0 = MPI_Wtime();
+  dem::Particles<D>& p = s.particles_mutable();
+  requests_.clear();
+  int slot = static_cast<int>(s.owned());
+  std::vector<int> first(size_);
+  for (int r = 0; r < size_; ++r) {
+    first[r] = slot;
+    slot += recv_count_[r];
+    if (recv_count_[r] == 0) continue;
+    recv_buf_[r].resize(static_cast<std::size_t>(recv_count_[r]) * kStateBytes<D>);
+    requests_.emplace_back();
+    MPI_Irecv(recv_buf_[r].data(), static_cast<int>(recv_buf_[r].size()), MPI_BYTE, r, 0, cart_,
+              &requests_.back());
+  }
+  for (int r = 0; r < size_; ++r) {
+    if (send_index_[r].empty()) continue;
+    std::vector<char>& b = send_buf_[r];
+    b.clear();
+    for (std::uint32_t i : send_index_[r]) {
+      put(b, p.x[i]);
+      put(b, p.v[i]);
+      put(b, p.w[i]);
+      put(b, p.q[i]);
+    }
+    requests_.emplace_back();
+    MPI_Isend(b.data(), static_cast<int>(b.size()), MPI_BYTE, r, 0, cart_, &requests_.back());
+  }
+  MPI_Waitall(static_cast<int>(requests_.size()), requests_.data(), MPI_STATUSES_IGNORE);
+  for (int r = 0; r < size_; ++r) {
+    const char* at = recv_buf_[r].data();
+    for (int k = 0; k < recv_count_[r]; ++k) {
+      const int g = first[r] + k;
+      p.x[g] = take<Vec<D>>(at);
+      p.v[g] = take<Vec<D>>(at);
+      p.w[g] = take<Rot<D>>(at);
+      p.q[g] = take<dem::Orientation<D>>(at);
+    }
+  }
+  int vote = rebuild_here ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, &vote, 1, MPI_INT, MPI_LOR, cart_);
+  stats_.exchange_seconds += MPI_Wtime() - t0;
+  return vote != 0;
+}
+
+template class DemDomain<2>;
+template class DemDomain<3>;
+
+}  // namespace granflow::parallel
+#endif  // GRANFLOW_HAS_MPI

@@ -1,0 +1,81 @@
+#pragma once
+// Spatial domain decomposition of a DEM system over MPI ranks (docs/parallel.md), as LAMMPS
+// and LIGGGHTS do it: each rank owns the particles in its brick (brick_grid.hpp) and holds,
+// after them, ghost copies of the other ranks' particles within one cut-off (2 R_max + skin)
+// of its brick. A pair across a brick face is computed on both ranks ("newton off": no
+// reverse communication); the contact kernel is exactly antisymmetric and both ranks see the
+// same bits of both particles, so the two copies of its history stay exact opposites.
+//
+// Each step the owners send their ghosts' positions, velocities, spins and orientations after
+// the drift, and the ranks vote on a list build. At a list build the particles move to the
+// rank that owns their position, carrying their wall histories and every pair history they
+// take part in; the ghosts are chosen anew; every so often the cuts move to even out the
+// counts.
+#include <mpi.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "granflow/dem/dem_system.hpp"
+#include "granflow/parallel/brick_grid.hpp"
+
+namespace granflow::parallel {
+
+struct DomainStats {
+  double exchange_seconds = 0.0;   // ghost refreshes and list-build votes, every step
+  double migration_seconds = 0.0;  // migrations and ghost choices at list builds
+  double imbalance = 1.0;          // most owned particles on a rank / the mean, last build
+  std::int64_t rebalances = 0;     // times the cuts moved
+  std::uint64_t total = 0;         // particles on all ranks
+  std::uint64_t ghosts = 0;        // this rank's ghosts, last build
+};
+
+template <int D>
+class DemDomain final : public dem::DomainLink<D> {
+ public:
+  /// The bricks for `whole` (the whole system, as every rank holds it at set-up) on the ranks
+  /// of `comm`, chosen from the particles' extent.
+  DemDomain(MPI_Comm comm, const dem::DemSystem<D>& whole);
+  ~DemDomain() override;
+  DemDomain(const DemDomain&) = delete;
+  DemDomain& operator=(const DemDomain&) = delete;
+
+  /// Keeps on this rank the particles of its brick, of `s` which every rank holds whole (set-up,
+  /// a checkpoint), with their histories, and builds the list with the ghosts.
+  void distribute(dem::DemSystem<D>& s);
+  bool after_drift(dem::DemSystem<D>& s, bool rebuild_here) override;
+  void rebuild(dem::DemSystem<D>& s) override;
+
+  MPI_Comm comm() const { return cart_; }
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  const BrickGrid<D>& grid() const { return grid_; }
+  const DomainStats& stats() const { return stats_; }
+
+ private:
+  /// New cuts from the histograms of the owned positions (`collective`: summed over the
+  /// ranks; else every rank holds them all).
+  void balance(const dem::DemSystem<D>& s, bool collective);
+  /// Each owned particle to the rank owning its position (`whole`: every rank holds all of
+  /// them; each keeps its own and sends nothing).
+  void migrate(dem::DemSystem<D>& s, bool whole);
+  void choose_ghosts(dem::DemSystem<D>& s);
+  void update_stats(const dem::DemSystem<D>& s);
+
+  MPI_Comm cart_ = MPI_COMM_NULL;
+  int rank_ = 0, size_ = 1;
+  BrickGrid<D> grid_;
+  double halo_ = 0.0;  // 2 R_max × reach + skin: the list's longest cut-off
+  // Ghosts: the owned particles sent to each rank (indices), and how many came from each.
+  std::vector<std::vector<std::uint32_t>> send_index_;
+  std::vector<int> recv_count_;
+  std::vector<std::vector<char>> send_buf_, recv_buf_;
+  std::vector<MPI_Request> requests_;
+  std::int64_t builds_since_balance_ = 0;
+  DomainStats stats_;
+};
+
+extern template class DemDomain<2>;
+extern template class DemDomain<3>;
+
+}  // namespace granflow::parallel

@@ -1,0 +1,290 @@
+#include "granflow/parallel/distribute.hpp"
+#include "granflow/parallel/mpi_session.hpp"
+
+#if !GRANFLOW_HAS_MPI
+namespace granflow::parallel {
+std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> sim) {
+  return sim;
+}
+}  // namespace granflow::parallel
+#else
+#include <algorithm>
+#include <cstring>
+#include <numeric>
+
+#include "granflow/core/error.hpp"
+#include "granflow/parallel/distributed_dem.hpp"
+
+namespace granflow::parallel {
+
+namespace {
+
+/// Every rank's `local` values, concatenated in rank order, on every rank.
+std::vector<double> all_gather(MPI_Comm comm, const std::vector<double>& local) {
+  int size = 1;
+  MPI_Comm_size(comm, &size);
+  int n = static_cast<int>(local.size());
+  std::vector<int> counts(size), disp(size);
+  MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+  int total = 0;
+  for (int r = 0; r < size; ++r) {
+    disp[r] = total;
+    total += counts[r];
+  }
+  std::vector<double> all(static_cast<std::size_t>(total));
+  MPI_Allgatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), disp.data(), MPI_DOUBLE,
+                 comm);
+  return all;
+}
+
+/// Every rank's bytes, concatenated in rank order, on rank 0 (empty elsewhere).
+std::vector<char> gather_to_root(MPI_Comm comm, const std::vector<char>& local) {
+  int size = 1, rank = 0;
+  MPI_Comm_size(comm, &size);
+  MPI_Comm_rank(comm, &rank);
+  int n = static_cast<int>(local.size());
+  std::vector<int> counts(size), disp(size);
+  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
+  int total = 0;
+  for (int r = 0; r < size; ++r) {
+    disp[r] = total;
+    total += counts[r];
+  }
+  std::vector<char> all(rank == 0 ? static_cast<std::size_t>(total) : 0);
+  MPI_Gatherv(local.data(), n, MPI_BYTE, all.data(), counts.data(), disp.data(), MPI_BYTE, 0, comm);
+  return all;
+}
+
+template <class T>
+void put(std::vector<char>& b, const T& v) {
+  const auto* p = reinterpret_cast<const char*>(&v);
+  b.insert(b.end(), p, p + sizeof(T));
+}
+template <class T>
+T take(const char*& at) {
+  T v;
+  std::memcpy(&v, at, sizeof(T));
+  at += sizeof(T);
+  return v;
+}
+
+/// The order that sorts `ids`.
+std::vector<std::size_t> order_by(const std::vector<double>& ids) {
+  std::vector<std::size_t> o(ids.size());
+  std::iota(o.begin(), o.end(), 0);
+  std::sort(o.begin(), o.end(), [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
+  return o;
+}
+
+/// values (`width` per particle) in the order o.
+std::vector<double> permuted(const std::vector<double>& v, const std::vector<std::size_t>& o,
+                             int width) {
+  std::vector<double> out(v.size());
+  for (std::size_t k = 0; k < o.size(); ++k)
+    for (int c = 0; c < width; ++c) out[k * width + c] = v[o[k] * width + c];
+  return out;
+}
+
+}  // namespace
+
+template <int D>
+DistributedDemSimulation<D>::DistributedDemSimulation(std::unique_ptr<dem::DemSimulation<D> > inner,
+                                                      MPI_Comm comm)
+    : inner_(std::move(inner)), domain_(std::make_unique<DemDomain<D> >(comm, inner_->system())) {
+  domain_->distribute(inner_->system());
+  inner_->system().set_domain_link(domain_.get());
+}
+
+template <int D>
+DistributedDemSimulation<D>::~DistributedDemSimulation() {
+  inner_->system().set_domain_link(nullptr);
+}
+
+template <int D>
+ParticleFrame DistributedDemSimulation<D>::particles() const {
+  const MPI_Comm comm = domain_->comm();
+  ParticleFrame local = inner_->particles();
+  const Field* id = local.find("id");
+  const std::vector<double> ids = all_gather(comm, id->values);
+  const std::vector<std::size_t> o = order_by(ids);
+  ParticleFrame f;
+  f.dimension = local.dimension;
+  f.time = local.time;
+  std::vector<double> xyz;
+  for (const auto& x : local.positions) xyz.insert(xyz.end(), x.begin(), x.end());
+  const std::vector<double> all = permuted(all_gather(comm, xyz), o, 3);
+  f.positions.resize(o.size());
+  for (std::size_t k = 0; k < o.size(); ++k)
+    f.positions[k] = {all[3 * k], all[3 * k + 1], all[3 * k + 2]};
+  f.extents = permuted(all_gather(comm, local.extents), o, 1);
+  if (!local.half_widths.empty())
+    f.half_widths = permuted(all_gather(comm, local.half_widths), o, 1);
+  if (!local.volumes.empty()) f.volumes = permuted(all_gather(comm, local.volumes), o, 1);
+  for (const Field& field : local.fields)
+    f.fields.push_back({field.name, field.components,
+                        permuted(all_gather(comm, field.values), o, field.components)});
+  return f;
+}
+
+template <int D>
+std::vector<Quantity> DistributedDemSimulation<D>::derived_quantities() const {
+  std::vector<Quantity> q = inner_->derived_quantities();
+  const BrickGrid<D>& g = domain_->grid();
+  std::string dims = std::to_string(g.dims[0]);
+  for (int k = 1; k < D; ++k) dims += " x " + std::to_string(g.dims[k]);
+  q.push_back({"mpi_ranks", static_cast<double>(domain_->size()), "-", "bricks " + dims});
+  return q;
+}
+
+template <int D>
+std::vector<Quantity> DistributedDemSimulation<D>::diagnostics() const {
+  const MPI_Comm comm = domain_->comm();
+  std::vector<Quantity> d = inner_->diagnostics();
+  for (Quantity& q : d) {
+    if (q.name == "list_builds" || q.name == "newton_iterations_per_solve") continue;
+    MPI_Allreduce(MPI_IN_PLACE, &q.value, 1, MPI_DOUBLE,
+                  q.name == "max_overlap_ratio" ? MPI_MAX : MPI_SUM, comm);
+  }
+  if (inner_->system().shaped()) {
+    const dem::ShapeSolveStats s = inner_->system().shape_solve_stats();
+    double sums[2] = {static_cast<double>(s.solves), static_cast<double>(s.iterations)};
+    MPI_Allreduce(MPI_IN_PLACE, sums, 2, MPI_DOUBLE, MPI_SUM, comm);
+    for (Quantity& q : d)
+      if (q.name == "newton_iterations_per_solve") q.value = sums[0] > 0 ? sums[1] / sums[0] : 0.0;
+  }
+  const DomainStats& st = domain_->stats();
+  double times[2] = {st.exchange_seconds, st.migration_seconds};
+  MPI_Allreduce(MPI_IN_PLACE, times, 2, MPI_DOUBLE, MPI_MAX, comm);
+  double ghosts = static_cast<double>(st.ghosts);
+  MPI_Allreduce(MPI_IN_PLACE, &ghosts, 1, MPI_DOUBLE, MPI_SUM, comm);
+  d.push_back({"mpi_ranks", static_cast<double>(domain_->size()), "-", ""});
+  d.push_back({"mpi_imbalance", st.imbalance, "-",
+               "most particles on one rank / the mean, at the last list build"});
+  d.push_back({"mpi_rebalances", static_cast<double>(st.rebalances), "-",
+               "times the brick cuts moved to even out the counts"});
+  d.push_back({"mpi_ghosts", ghosts, "-", "ghost copies on all ranks, at the last list build"});
+  d.push_back({"mpi_exchange_seconds", times[0], "s",
+               "ghost refreshes and list-build votes (the slowest rank)"});
+  d.push_back({"mpi_migration_seconds", times[1], "s",
+               "migrations, ghost choices and list builds (the slowest rank)"});
+  return d;
+}
+
+template <int D>
+std::optional<std::string> DistributedDemSimulation<D>::health_problem() const {
+  const MPI_Comm comm = domain_->comm();
+  const std::optional<std::string> mine = inner_->health_problem();
+  int first = mine ? domain_->rank() : domain_->size();
+  MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_INT, MPI_MIN, comm);
+  if (first == domain_->size()) return std::nullopt;
+  // The lowest rank with a problem tells every rank.
+  int n = first == domain_->rank() ? static_cast<int>(mine->size()) : 0;
+  MPI_Bcast(&n, 1, MPI_INT, first, comm);
+  std::string text =
+      first == domain_->rank() ? *mine : std::string(static_cast<std::size_t>(n), ' ');
+  MPI_Bcast(text.data(), n, MPI_CHAR, first, comm);
+  return text;
+}
+
+template <int D>
+void DistributedDemSimulation<D>::save_state(BinaryWriter& out) const {
+  const dem::DemSystem<D>& s = inner_->system();
+  const auto& p = s.particles();
+  const std::size_t no = s.owned();
+  const int nw = s.walls().count();
+  const bool warm = s.shaped();
+  const dem::PairHistories<D> pairs = s.owned_pair_histories();
+  // One record per owned particle: fields, wall histories, pair histories.
+  std::vector<char> mine;
+  for (std::size_t i = 0; i < no; ++i) {
+    p.for_each_field([&](const auto& a) { put(mine, a[i]); });
+    const dem::ContactHistory<D>* wh = s.wall_histories(i);
+    for (int w = 0; w < nw; ++w) put(mine, wh[w]);
+    put(mine, pairs.offsets[i + 1] - pairs.offsets[i]);
+    for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
+      put(mine, pairs.partner[k]);
+      put(mine, pairs.hist[k]);
+      if (warm) put(mine, pairs.warm[k]);
+    }
+  }
+  const std::vector<char> all = gather_to_root(domain_->comm(), mine);
+  if (domain_->rank() != 0) return;
+  // Unpack, then sort by id.
+  dem::Particles<D> q;
+  std::vector<dem::ContactHistory<D> > walls;
+  std::vector<std::vector<std::uint32_t> > partner;
+  std::vector<std::vector<dem::ContactHistory<D> > > hist;
+  std::vector<std::vector<dem::WarmStart> > warms;
+  for (const char* at = all.data(); at < all.data() + all.size();) {
+    q.for_each_field(
+        [&](auto& a) { a.push_back(take<typename std::decay_t<decltype(a)>::value_type>(at)); });
+    for (int w = 0; w < nw; ++w) walls.push_back(take<dem::ContactHistory<D> >(at));
+    const auto n = take<std::uint32_t>(at);
+    partner.emplace_back();
+    hist.emplace_back();
+    warms.emplace_back();
+    for (std::uint32_t k = 0; k < n; ++k) {
+      partner.back().push_back(take<std::uint32_t>(at));
+      hist.back().push_back(take<dem::ContactHistory<D> >(at));
+      if (warm) warms.back().push_back(take<dem::WarmStart>(at));
+    }
+  }
+  std::vector<std::size_t> o(q.size());
+  std::iota(o.begin(), o.end(), 0);
+  std::sort(o.begin(), o.end(), [&](std::size_t a, std::size_t b) { return q.id[a] < q.id[b]; });
+  dem::Particles<D> sorted;
+  std::vector<dem::ContactHistory<D> > sorted_walls;
+  dem::PairHistories<D> sorted_pairs;
+  for (std::size_t i : o) {
+    std::vector<const void*> src;
+    q.for_each_field([&](const auto& a) { src.push_back(&a); });
+    std::size_t k = 0;
+    sorted.for_each_field([&](auto& a) {
+      a.push_back((*static_cast<const std::remove_reference_t<decltype(a)>*>(src[k++]))[i]);
+    });
+    sorted_walls.insert(sorted_walls.end(), walls.begin() + i * nw, walls.begin() + (i + 1) * nw);
+    sorted_pairs.partner.insert(sorted_pairs.partner.end(), partner[i].begin(), partner[i].end());
+    sorted_pairs.hist.insert(sorted_pairs.hist.end(), hist[i].begin(), hist[i].end());
+    sorted_pairs.warm.insert(sorted_pairs.warm.end(), warms[i].begin(), warms[i].end());
+    sorted_pairs.offsets.push_back(static_cast<std::uint32_t>(sorted_pairs.partner.size()));
+  }
+  s.save_gathered_state(out, sorted, sorted_walls, sorted_pairs);
+}
+
+template <int D>
+void DistributedDemSimulation<D>::load_state(BinaryReader& in) {
+  // Every rank reads the whole system (the plain format), then keeps its brick's share.
+  dem::DemSystem<D>& s = inner_->system();
+  s.set_domain_link(nullptr);
+  inner_->load_state(in);
+  domain_->distribute(s);
+  s.set_domain_link(domain_.get());
+}
+
+template class DistributedDemSimulation<2>;
+template class DistributedDemSimulation<3>;
+
+namespace {
+template <int D>
+std::unique_ptr<Simulation> distribute_as(std::unique_ptr<Simulation>& sim) {
+  auto* dem = dynamic_cast<dem::DemSimulation<D>*>(sim.get());
+  if (dem == nullptr) return nullptr;
+  sim.release();
+  return std::make_unique<DistributedDemSimulation<D> >(
+      std::unique_ptr<dem::DemSimulation<D> >(dem), MPI_COMM_WORLD);
+}
+}  // namespace
+
+std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> sim) {
+  if (mpi_size() <= 1) return sim;
+  if (sim->method() != "dem")
+    throw InputError("case.method = \"" + sim->method() + "\": runs on one MPI rank only, not " +
+                     std::to_string(mpi_size()) +
+                     " (domain decomposition is DEM's); run it without mpirun or with -np 1");
+  if (auto d = distribute_as<2>(sim)) return d;
+  if (auto d = distribute_as<3>(sim)) return d;
+  throw InputError("this simulation cannot be distributed over MPI ranks");
+}
+
+}  // namespace granflow::parallel
+#endif  // GRANFLOW_HAS_MPI

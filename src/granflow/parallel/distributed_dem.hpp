@@ -1,0 +1,49 @@
+#pragma once
+// A DEM simulation over the ranks of an MPI run, behind the run driver's Simulation interface:
+// each rank steps its brick (dem_domain.hpp); frames are gathered, sorted by id, on every rank
+// (so that every rank's measures are the whole run's), diagnostics and the health check are
+// reduced over the ranks, and a checkpoint is the whole system gathered on rank 0 in the plain
+// format, which any number of ranks (or a plain run) restarts from.
+#include <mpi.h>
+
+#include <memory>
+
+#include "granflow/dem/dem_simulation.hpp"
+#include "granflow/parallel/dem_domain.hpp"
+
+namespace granflow::parallel {
+
+template <int D>
+class DistributedDemSimulation final : public Simulation {
+ public:
+  DistributedDemSimulation(std::unique_ptr<dem::DemSimulation<D>> inner, MPI_Comm comm);
+  ~DistributedDemSimulation() override;
+
+  std::string method() const override { return inner_->method(); }
+  int dimension() const override { return D; }
+  std::size_t particle_count() const override { return domain_->stats().total; }
+  double time() const override { return inner_->time(); }
+  std::int64_t step_index() const override { return inner_->step_index(); }
+  double time_step() const override { return inner_->time_step(); }
+  void step() override { inner_->step(); }
+
+  ParticleFrame particles() const override;
+  WallFrame walls() const override { return inner_->walls(); }
+  std::vector<Quantity> derived_quantities() const override;
+  std::vector<Quantity> diagnostics() const override;
+  std::optional<std::string> health_problem() const override;
+  void save_state(BinaryWriter& out) const override;
+  void load_state(BinaryReader& in) override;
+
+  const DemDomain<D>& domain() const { return *domain_; }
+  dem::DemSystem<D>& system() { return inner_->system(); }
+
+ private:
+  std::unique_ptr<dem::DemSimulation<D>> inner_;
+  std::unique_ptr<DemDomain<D>> domain_;
+};
+
+extern template class DistributedDemSimulation<2>;
+extern template class DistributedDemSimulation<3>;
+
+}  // namespace granflow::parallel

@@ -1,0 +1,92 @@
+#include "granflow/parallel/mpi_session.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <streambuf>
+
+#include "granflow/io/atomic_file.hpp"
+
+#if GRANFLOW_HAS_MPI
+#include <mpi.h>
+#endif
+
+namespace granflow::parallel {
+
+namespace {
+bool g_active = false;
+int g_rank = 0, g_size = 1;
+
+// Swallows what the ranks other than 0 would print to std::cerr (progress, "done" lines): rank
+// 0 speaks for the run. A rank's own failure goes to the C stream stderr, which stays open.
+class NullBuffer : public std::streambuf {
+ protected:
+  int overflow(int c) override { return c == EOF ? 0 : c; }
+};
+NullBuffer g_null;
+
+bool launched_by_mpi() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE"})
+    if (std::getenv(v) != nullptr) return true;
+  return false;
+}
+}  // namespace
+
+MpiSession::MpiSession(int& argc, char**& argv) {
+#if GRANFLOW_HAS_MPI
+  if (!launched_by_mpi()) return;
+  int provided = 0;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  MPI_Comm_rank(MPI_COMM_WORLD, &g_rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &g_size);
+  g_active = true;
+  if (g_rank != 0) {
+    set_file_writes(false);
+    if (std::freopen("/dev/null", "w", stdout) == nullptr) std::fclose(stdout);
+    std::cerr.rdbuf(&g_null);
+  }
+#else
+  (void)argc;
+  (void)argv;
+#endif
+}
+
+MpiSession::~MpiSession() {
+#if GRANFLOW_HAS_MPI
+  if (g_active) MPI_Finalize();
+#endif
+}
+
+bool mpi_active() {
+  return g_active;
+}
+int mpi_rank() {
+  return g_rank;
+}
+int mpi_size() {
+  return g_size;
+}
+bool built_with_mpi() {
+  return GRANFLOW_HAS_MPI != 0;
+}
+
+bool any_rank(bool here) {
+#if GRANFLOW_HAS_MPI
+  if (g_active && g_size > 1) {
+    int v = here ? 1 : 0;
+    MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT, MPI_LOR, MPI_COMM_WORLD);
+    return v != 0;
+  }
+#endif
+  return here;
+}
+
+void mpi_abort(int code) {
+  std::fflush(stderr);
+#if GRANFLOW_HAS_MPI
+  if (g_active) MPI_Abort(MPI_COMM_WORLD, code);
+#endif
+  std::exit(code);
+}
+
+}  // namespace granflow::parallel

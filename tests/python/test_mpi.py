@@ -1,0 +1,144 @@
+"""`mpirun -np N granflow run`: one rank is the plain run bit for bit; 2, 3 and 4 ranks give its
+positions to round-off over the first 100 steps (compared by id after the gather) and its
+measures within the chaos band; a run stopped on 2 ranks continues on 3; SPH and the studies
+refuse several ranks with one clear message (docs/parallel.md)."""
+import glob
+import json
+import os
+import shutil
+import subprocess
+import unittest
+
+import numpy as np
+
+from support import BINARY, case_file, fresh_dir, read_bytes, set_args
+from granflow.report import read_vtp
+
+MPIRUN = shutil.which("mpirun")
+# A 2-core machine run as root, in a container: what Open MPI needs to start there.
+ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+           OMPI_MCA_btl_vader_single_copy_mechanism="none", OMPI_MCA_rmaps_base_oversubscribe="1")
+
+# 100 steps of Δt = 4e-5 s (2D) or 2e-5 s (3D slab), one frame at the end.
+COLUMN_2D = {"dem.diameter_scale": 3, "dem.time_step": 4e-5, "case.end_time": 0.004,
+             "output.interval": 0.004}
+DRUM_2D = dict(COLUMN_2D)
+SLAB_3D = {"case.dimension": 3, "dem.slab_thickness": 0.025, "dem.diameter_scale": 3,
+           "dem.time_step": 2e-5, "case.end_time": 0.002, "output.interval": 0.002}
+RODS_2D = {"dem.diameter_scale": 3, "case.end_time": 0.00125, "output.interval": 0.00125}
+# Positions after 100 steps: the sums of contact forces run in another order on several ranks,
+# so they differ by round-off, which the contacts amplify (measured: below 1e-16 m in these
+# cases; 1e-12 m is a thousandth of a micrometre against millimetre grains). Shaped grains: each
+# contact's Newton solve stops at its tolerance, so a round-off change of its warm start moves
+# its answer within that tolerance (measured: 1e-13 m after 320 steps); 1e-9 m for them.
+POSITION_TOLERANCE_M = 1e-12
+SHAPED_POSITION_TOLERANCE_M = 1e-9
+
+
+def mpi_run(ranks, case, overrides, out, *extra):
+    cmd = [MPIRUN, "--oversubscribe", "-np", str(ranks), BINARY, "run", case_file(case),
+           "--out", out, "--quiet", "--threads", "1"] + set_args(overrides) + list(extra)
+    r = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
+    return r.returncode, r.stdout + r.stderr
+
+
+def plain_run(case, overrides, out, *extra):
+    cmd = [BINARY, "run", case_file(case), "--out", out, "--quiet", "--threads", "1"] + \
+        set_args(overrides) + list(extra)
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    return r.returncode, r.stdout + r.stderr
+
+
+def last_positions(out):
+    """The last frame's positions, in id order."""
+    frame = read_vtp(sorted(glob.glob(os.path.join(out, "frames", "particles_*.vtp")))[-1])
+    order = np.argsort(frame["fields"]["id"][:, 0])
+    return frame["points"][order]
+
+
+def summary(out):
+    with open(os.path.join(out, "summary.json")) as f:
+        return json.load(f)
+
+
+@unittest.skipIf(MPIRUN is None, "no mpirun (openmpi-bin)")
+class Mpi(unittest.TestCase):
+    def test_one_rank_is_the_plain_run_bit_for_bit(self):
+        d = fresh_dir("mpi_one_rank")
+        plain, one = os.path.join(d, "plain"), os.path.join(d, "one")
+        self.assertEqual(plain_run("column_collapse_dem.toml", COLUMN_2D, plain)[0], 0)
+        code, text = mpi_run(1, "column_collapse_dem.toml", COLUMN_2D, one)
+        self.assertEqual(code, 0, text)
+        for f in ["checkpoint.bin", "measures.csv", "surface.csv", "frames/particles_000001.vtp"]:
+            self.assertEqual(read_bytes(os.path.join(plain, f)), read_bytes(os.path.join(one, f)), f)
+        self.assertEqual(summary(plain)["measures"], summary(one)["measures"])
+
+    def check_ranks_agree(self, case, overrides, name, tolerance=POSITION_TOLERANCE_M):
+        d = fresh_dir("mpi_" + name)
+        ref = None
+        for ranks in (1, 2, 3, 4):
+            out = os.path.join(d, "np%d" % ranks)
+            code, text = mpi_run(ranks, case, overrides, out)
+            self.assertEqual(code, 0, text)
+            x = last_positions(out)
+            s = summary(out)
+            self.assertEqual(s["mpi_ranks"], ranks)
+            if ref is None:
+                ref = x
+                continue
+            self.assertEqual(x.shape, ref.shape, "np = %d lost or gained particles" % ranks)
+            self.assertLess(np.abs(x - ref).max(), tolerance, "np = %d" % ranks)
+            self.assertGreater(s["diagnostics"]["mpi_ghosts"], 0)
+
+    def test_2d_column_on_2_3_4_ranks_agrees_with_one(self):
+        self.check_ranks_agree("column_collapse_dem.toml", COLUMN_2D, "column")
+
+    def test_3d_slab_on_2_3_4_ranks_agrees_with_one(self):
+        self.check_ranks_agree("column_collapse_dem.toml", SLAB_3D, "slab")
+
+    def test_drum_on_2_3_4_ranks_agrees_with_one(self):
+        self.check_ranks_agree("drum_dem.toml", DRUM_2D, "drum")
+
+    def test_rod_column_on_2_3_4_ranks_agrees_with_one(self):
+        self.check_ranks_agree("column_collapse_dem_rods_2d.toml", RODS_2D, "rods",
+                               SHAPED_POSITION_TOLERANCE_M)
+
+    def test_column_end_and_a_restart_on_other_ranks_stay_in_the_chaos_band(self):
+        # 0.2 s of collapse: one rank straight; 2 ranks straight; 2 ranks stopped at 0.1 s and
+        # continued on 3. Run-outs within ±1.5 cm (the band of the seed-to-seed spread).
+        d = fresh_dir("mpi_restart")
+        case = dict(COLUMN_2D, **{"case.end_time": 0.2, "output.interval": 0.05})
+        one, two, moved = (os.path.join(d, n) for n in ("one", "two", "moved"))
+        for ranks, out in ((1, one), (2, two)):
+            code, text = mpi_run(ranks, "column_collapse_dem.toml", case, out)
+            self.assertEqual(code, 0, text)
+        code, text = mpi_run(2, "column_collapse_dem.toml", case, moved, "--stop-at", "0.1")
+        self.assertEqual(code, 1, text)  # stopped as asked, with a checkpoint
+        r = subprocess.run([MPIRUN, "--oversubscribe", "-np", "3", BINARY, "run", "--restart", moved,
+                            "--quiet", "--threads", "1"],
+                           capture_output=True, text=True, env=ENV, timeout=600)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        r1 = summary(one)["measures"]["runout_m"]
+        for out in (two, moved):
+            s = summary(out)
+            self.assertEqual(s["particles"], summary(one)["particles"])
+            self.assertAlmostEqual(s["measures"]["runout_m"], r1, delta=0.015)
+        self.assertEqual(summary(moved)["mpi_ranks"], 3)
+
+    def test_sph_and_studies_refuse_several_ranks_once(self):
+        d = fresh_dir("mpi_refuse")
+        code, text = mpi_run(2, "column_collapse_sph.toml", {"case.end_time": 0.01},
+                             os.path.join(d, "sph"))
+        self.assertEqual(code, 2, text)
+        self.assertEqual(text.count("granflow: error:"), 1, text)
+        self.assertIn("one MPI rank only", text)
+        r = subprocess.run([MPIRUN, "--oversubscribe", "-np", "2", BINARY, "sweep",
+                            case_file("column_collapse_dem.toml"), "--vary", "dem.friction=0.3,0.4",
+                            "--out", os.path.join(d, "sweep")],
+                           capture_output=True, text=True, env=ENV, timeout=120)
+        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        self.assertIn("without mpirun", r.stdout + r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
