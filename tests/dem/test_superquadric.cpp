@@ -1,13 +1,20 @@
 // Shaped grains in 3D (docs/dem.md "Shaped grains"): the superquadric's gauge against finite
 // differences, its support function against the surface, its volume and inertia against
-// quadrature and the closed forms of the sphere and ellipsoid.
+// quadrature and the closed forms of the sphere and ellipsoid; its contact geometry against
+// closed forms (spheres, an ellipsoid on a plane) and against the independent support-function
+// search, the symmetry of a pair, and the warm start.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
+#include <string>
 #include <tuple>
 
+#include "granflow/dem/shape/quaternion.hpp"
 #include "granflow/dem/shape/superquadric.hpp"
+#include "granflow/dem/shape/superquadric_contact.hpp"
 
 using namespace granflow;
 using namespace granflow::dem;
@@ -48,6 +55,17 @@ std::array<double, 4> quadrature(const Superquadric& s, int cells) {
       m[3] += w * 2.0 * z * z * z / 3.0;
     }
   return m;
+}
+
+std::string scientific(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+
+Quaternion random_rotation(std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  return Quaternion{n(rng), n(rng), n(rng), n(rng)}.normalized();
 }
 
 }  // namespace
@@ -186,4 +204,193 @@ TEST(Superquadric, VolumeAndInertiaMatchQuadrature) {
     for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(m[k] / q[k + 1] - 1.0));
   }
   RecordProperty("worst_relative_difference", std::to_string(worst));
+}
+
+// Two spheres (n1 = n2 = 2, a = b = c) in any orientation: the overlap R_i + R_j − d, the normal
+// along the centre line and the arms −R_i n, +R_j n, to 1e-12 of the radii, converged at the
+// start (the centre-line point is exact); a sphere on a plane likewise.
+TEST(Superquadric, SpheresGiveTheSphereGeometry) {
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double ra = 1.0e-3, rb = 1.5e-3;
+  const Superquadric a = Superquadric::make(ra, ra, ra, 2.0, 2.0);
+  const Superquadric b = Superquadric::make(rb, rb, rb, 2.0, 2.0);
+  for (int k = 0; k < 50; ++k) {
+    const Vec3 e = unit_random(rng);
+    const Vec3 xi{{0.1, 0.2, -0.3}};
+    const Vec3 xj = xi + (ra + rb) * (1.0 - 0.001 - 0.049 * u(rng)) * e;
+    const PlacedGrain i{&a, xi, random_rotation(rng)}, j{&b, xj, random_rotation(rng)};
+    const GrainContact c = superquadric_pair_contact(i, j);
+    ASSERT_TRUE(c.touching) << k;
+    EXPECT_FALSE(c.fallback);
+    EXPECT_EQ(c.iterations, 0);
+    const Vec3 n = (xi - xj) / norm(xi - xj);
+    EXPECT_NEAR(c.overlap, ra + rb - norm(xi - xj), 1e-12 * (ra + rb)) << k;
+    for (int q = 0; q < 3; ++q) {
+      EXPECT_NEAR(c.normal[q], n[q], 1e-12) << k;
+      EXPECT_NEAR(c.arm_i[q], -ra * n[q], 1e-12 * ra) << k;
+      EXPECT_NEAR(c.arm_j[q], rb * n[q], 1e-12 * rb) << k;
+    }
+    // On a plane through the origin with normal −e: the overlap R − distance, the arm −R n.
+    const Vec3 pn = -e;
+    const PlacedGrain s{&a, 0.9 * ra * e * -1.0, random_rotation(rng)};
+    const GrainContact w = superquadric_plane_contact(s, Vec3{}, pn);
+    ASSERT_TRUE(w.touching);
+    EXPECT_NEAR(w.overlap, 0.1 * ra, 1e-12 * ra);
+    for (int q = 0; q < 3; ++q) EXPECT_NEAR(w.arm_i[q], -ra * pn[q], 1e-12 * ra);
+  }
+  // Apart: no contact.
+  const PlacedGrain i{&a, Vec3{}, Quaternion{}}, j{&b, Vec3{{0.0, 0.0, 2.6e-3}}, Quaternion{}};
+  EXPECT_FALSE(superquadric_pair_contact(i, j).touching);
+  EXPECT_FALSE(
+      superquadric_plane_contact(i, Vec3{{0.0, 0.0, -1.1e-3}}, Vec3{{0.0, 0.0, 1.0}}).touching);
+}
+
+// An ellipsoid on a plane, in random orientations and heights: the overlap from the closed-form
+// support function h(u) = √Σ (a_k u_k)² (u the plane's inward normal in the body frame) to 1e-12
+// of h, and the contact point at depth h below the centre.
+TEST(Superquadric, EllipsoidOnPlaneMatchesClosedForm) {
+  std::mt19937_64 rng(19);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Superquadric e = Superquadric::make(2e-3, 1e-3, 3e-3, 2.0, 2.0);
+  const Vec3 point{{0.0, 0.0, 0.01}}, n = unit_random(rng);
+  int touching = 0;
+  for (int k = 0; k < 200; ++k) {
+    const Quaternion q = random_rotation(rng);
+    const Vec3 ub = q.rotate_inverse(-n);
+    const double h = std::hypot(e.a * ub[0], e.b * ub[1], e.c * ub[2]);
+    const double height = 3e-3 * u(rng);
+    const GrainContact c =
+        superquadric_plane_contact(PlacedGrain{&e, point + height * n, q}, point, n);
+    if (h - height > 0.0) {
+      ++touching;
+      ASSERT_TRUE(c.touching) << k;
+      EXPECT_NEAR(c.overlap, h - height, 1e-12 * h) << k;
+      EXPECT_NEAR(dot(c.arm_i, n), -h, 1e-12 * h) << k;
+      EXPECT_NEAR(e.gauge(q.rotate_inverse(c.arm_i)), 1.0, 1e-12);
+    } else {
+      EXPECT_FALSE(c.touching) << k;
+    }
+  }
+  EXPECT_GT(touching, 100);
+}
+
+namespace {
+
+/// A random pair of the family `f` (0: ellipsoids, 1: the paper's rods n1 = 2, n2 = 20, d = 3 mm,
+/// L = 50 mm, 2: the circular rods n2 = 2, n1 = 20, same size) placed at an overlap of 0.1–5 % of
+/// the centre distance at first touch.
+struct RandomPair {
+  Superquadric a, b;
+  PlacedGrain i{nullptr, {}, {}}, j{nullptr, {}, {}};
+};
+
+void place_pair(int f, std::mt19937_64& rng, RandomPair& p) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  if (f == 0) {
+    p.a = Superquadric::make(1e-3, 1e-3 * (0.4 + 0.6 * u(rng)), 1e-3 * (0.4 + 1.6 * u(rng)), 2.0,
+                             2.0);
+    p.b = Superquadric::make(1.4e-3, 1.4e-3 * (0.4 + 0.6 * u(rng)), 1.4e-3 * (0.4 + 1.6 * u(rng)),
+                             2.0, 2.0);
+  } else {
+    const double n1 = f == 1 ? 2.0 : 20.0, n2 = f == 1 ? 20.0 : 2.0;
+    p.a = Superquadric::make(1.5e-3, 1.5e-3, 25e-3, n1, n2);
+    p.b = p.a;
+  }
+  p.i = PlacedGrain{&p.a, Vec3{{0.05, 0.02, 0.01}}, random_rotation(rng)};
+  p.j = PlacedGrain{&p.b, p.i.centre + unit_random(rng), random_rotation(rng)};
+  // k is proportional to the centre distance: place j at 0.1–5 % inside first touch.
+  const double k1 = superquadric_touching_scale(p.i, p.j);
+  p.j.centre = p.i.centre + (p.j.centre - p.i.centre) * ((1.0 - 0.001 - 0.049 * u(rng)) / k1);
+}
+
+}  // namespace
+
+// Ellipsoids, the paper's rods and circular rods in random placements and orientations at
+// 0.1–5 % overlap: Newton's midway point agrees with the independent search (support functions
+// and nested golden sections) — k to 1e-10, overlaps to 1e-7 of the smallest half-axis, normals
+// to 1e-6, contact points to 1e-6 of the smallest half-axis (the golden sections' limits on
+// flat optima) — and swapping the grains gives the same contact points and overlap (to 1e-11 of
+// the half-axis) and the opposite normal (to 1e-11): Newton's tolerance.
+TEST(Superquadric, NewtonAgreesWithSearchAndIsSymmetric) {
+  std::mt19937_64 rng(23);
+  for (int f = 0; f < 3; ++f) {
+    int touching = 0, iterations = 0;
+    double worst_k = 0.0, worst_overlap = 0.0, worst_normal = 0.0, worst_arm = 0.0;
+    double worst_swap = 0.0;
+    for (int k = 0; k < 100; ++k) {
+      RandomPair p;
+      place_pair(f, rng, p);
+      const double size = std::min({p.a.a, p.a.b, p.a.c, p.b.a, p.b.b, p.b.c});
+      const GrainContact c = superquadric_pair_contact(p.i, p.j);
+      const GrainContact s = superquadric_pair_contact_by_search(p.i, p.j);
+      const GrainContact r = superquadric_pair_contact(p.j, p.i);
+      ASSERT_TRUE(s.touching) << f << " " << k;
+      ASSERT_TRUE(c.touching) << f << " " << k;
+      ASSERT_TRUE(r.touching) << f << " " << k;
+      ++touching;
+      iterations += c.iterations;
+      EXPECT_FALSE(c.fallback) << f << " " << k;
+      EXPECT_FALSE(r.fallback) << f << " " << k;
+      EXPECT_NEAR(c.scale_k, s.scale_k, 1e-10) << f << " " << k;
+      EXPECT_NEAR(c.overlap, s.overlap, 1e-7 * size) << f << " " << k;
+      EXPECT_NEAR(c.overlap, r.overlap, 1e-11 * size) << f << " " << k;
+      worst_k = std::max(worst_k, std::abs(c.scale_k - s.scale_k));
+      worst_overlap = std::max(worst_overlap, std::abs(c.overlap - s.overlap) / size);
+      worst_normal = std::max(worst_normal, norm(c.normal - s.normal));
+      worst_arm =
+          std::max(worst_arm, std::max(norm(c.arm_i - s.arm_i), norm(c.arm_j - s.arm_j)) / size);
+      worst_swap = std::max({worst_swap, norm(c.normal + r.normal), norm(c.arm_i - r.arm_j) / size,
+                             norm(c.arm_j - r.arm_i) / size});
+      for (int q = 0; q < 3; ++q) {
+        EXPECT_NEAR(c.normal[q], s.normal[q], 1e-6) << f << " " << k;
+        EXPECT_NEAR(c.arm_i[q], s.arm_i[q], 1e-6 * size) << f << " " << k;
+        EXPECT_NEAR(c.arm_j[q], s.arm_j[q], 1e-6 * size) << f << " " << k;
+        EXPECT_NEAR(c.normal[q], -r.normal[q], 1e-11) << f << " " << k;
+        EXPECT_NEAR(c.arm_i[q], r.arm_j[q], 1e-11 * size) << f << " " << k;
+        EXPECT_NEAR(c.arm_j[q], r.arm_i[q], 1e-11 * size) << f << " " << k;
+      }
+    }
+    const std::string family = "_family_" + std::to_string(f);
+    RecordProperty("worst_k" + family, scientific(worst_k));
+    RecordProperty("worst_overlap" + family, scientific(worst_overlap));
+    RecordProperty("worst_normal" + family, scientific(worst_normal));
+    RecordProperty("worst_arm" + family, scientific(worst_arm));
+    RecordProperty("worst_swap" + family, scientific(worst_swap));
+    RecordProperty("newton_iterations_per_contact_family_" + std::to_string(f),
+                   std::to_string(static_cast<double>(iterations) / touching));
+  }
+}
+
+// The warm start: after a step's worth of motion (j moved by 1e-3 of the smaller half-axis
+// and both turned by 1e-3 rad), Newton started from the last solve needs fewer iterations in
+// total than from the centre line, for the same contact (overlap to 1e-11 of the half-axis).
+TEST(Superquadric, WarmStartReducesIterations) {
+  std::mt19937_64 rng(29);
+  for (int f = 0; f < 3; ++f) {
+    int cold = 0, warm_total = 0;
+    for (int k = 0; k < 40; ++k) {
+      RandomPair p;
+      place_pair(f, rng, p);
+      const double size = std::min({p.a.a, p.a.b, p.a.c, p.b.a, p.b.b, p.b.c});
+      std::array<double, 4> warm{};
+      ASSERT_TRUE(superquadric_pair_contact(p.i, p.j, &warm).touching);
+      p.j.centre += 1e-3 * size * unit_random(rng);
+      p.i.orientation = (p.i.orientation * Quaternion::from_axis_angle(unit_random(rng), 1e-3));
+      p.j.orientation = (p.j.orientation * Quaternion::from_axis_angle(unit_random(rng), 1e-3));
+      const GrainContact c = superquadric_pair_contact(p.i, p.j);
+      const GrainContact w = superquadric_pair_contact(p.i, p.j, &warm);
+      ASSERT_EQ(c.touching, w.touching);
+      EXPECT_FALSE(w.fallback);
+      if (c.touching) {
+        EXPECT_NEAR(c.overlap, w.overlap, 1e-11 * size);
+      }
+      cold += c.iterations;
+      warm_total += w.iterations;
+    }
+    EXPECT_LT(warm_total, cold) << f;
+    RecordProperty("iterations_cold_family_" + std::to_string(f), std::to_string(cold / 40.0));
+    RecordProperty("iterations_warm_family_" + std::to_string(f),
+                   std::to_string(warm_total / 40.0));
+  }
 }

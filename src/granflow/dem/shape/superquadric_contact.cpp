@@ -1,0 +1,398 @@
+#include "granflow/dem/shape/superquadric_contact.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace granflow::dem {
+
+namespace {
+
+constexpr int kMaxNewton = 40;
+constexpr int kMaxHalvings = 12;
+constexpr double kTolerance = 1e-12;  // residual, in units of the smaller grain's size
+
+/// A placed grain with its rotation matrix (body → world; rows) computed once per solve.
+struct Frame {
+  const Superquadric* shape;
+  Vec3 centre;
+  Mat3 r;
+  explicit Frame(const PlacedGrain& g)
+      : shape(g.shape), centre(g.centre), r(g.orientation.to_matrix()) {}
+  Vec3 to_world(const Vec3& v) const { return r * v; }
+  Vec3 to_body(const Vec3& v) const {
+    return Vec3{{r[0][0] * v[0] + r[1][0] * v[1] + r[2][0] * v[2],
+                 r[0][1] * v[0] + r[1][1] * v[1] + r[2][1] * v[2],
+                 r[0][2] * v[0] + r[1][2] * v[1] + r[2][2] * v[2]}};
+  }
+  /// R H Rᵀ.
+  Sym3 to_world(const Sym3& h) const {
+    double m[3][3];  // R H
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        m[i][j] = r[i][0] * h(0, j) + r[i][1] * h(1, j) + r[i][2] * h(2, j);
+    auto at = [&](int i, int j) {
+      return m[i][0] * r[j][0] + m[i][1] * r[j][1] + m[i][2] * r[j][2];
+    };
+    return Sym3{at(0, 0), at(1, 1), at(2, 2), at(0, 1), at(0, 2), at(1, 2)};
+  }
+  double gauge(const Vec3& x) const { return shape->gauge(to_body(x - centre)); }
+  /// The support function of the placed grain about its centre in the world direction u.
+  double support(const Vec3& u, Vec3& point) const {
+    Vec3 pb;
+    const double h = shape->support(to_body(u), pb);
+    point = to_world(pb);
+    return h;
+  }
+};
+
+/// G, ∇G and the Hessian of a placed grain at the world point X, in world components.
+struct WorldGauge {
+  double G;
+  Vec3 g;
+  Sym3 H;
+};
+
+WorldGauge world_gauge(const Frame& f, const Vec3& x) {
+  WorldGauge w;
+  Vec3 gb;
+  Sym3 hb;
+  f.shape->gauge(f.to_body(x - f.centre), w.G, gb, hb);
+  w.g = f.to_world(gb);
+  w.H = f.to_world(hb);
+  return w;
+}
+
+/// The t >= 0 where the line x + t e (e a unit vector) leaves the grain (G = 1), x inside:
+/// Newton on the convex G along the line, whose first step overshoots and whose iterates then
+/// converge from outside.
+double exit_distance(const Frame& f, const Vec3& x, const Vec3& e, double scale) {
+  const Vec3 p0 = f.to_body(x - f.centre), eb = f.to_body(e);
+  double t = 0.0;
+  for (int it = 0; it < 60; ++it) {
+    Vec3 g;
+    const double phi = f.shape->gauge(p0 + t * eb, g) - 1.0;
+    const double slope = dot(g, eb);
+    if (!(slope > 0.0)) break;
+    const double step = phi / slope;
+    t -= step;
+    if (std::abs(step) <= 1e-14 * scale) break;
+  }
+  return std::max(t, 0.0);
+}
+
+/// Fills the contact from the midway point X and its normal.
+GrainContact finish_pair(const Frame& i, const Frame& j, const Vec3& x, const Vec3& normal,
+                         double k, double scale) {
+  GrainContact c;
+  c.touching = true;
+  c.normal = normal;
+  c.scale_k = k;
+  const double ti = exit_distance(i, x, -normal, scale);
+  const double tj = exit_distance(j, x, normal, scale);
+  c.overlap = ti + tj;
+  c.arm_i = x - ti * normal - i.centre;
+  c.arm_j = x + tj * normal - j.centre;
+  return c;
+}
+
+/// Whether the grains' bounding boxes (the superquadric lies inside [−a, a] × [−b, b] × [−c, c])
+/// are apart along one of the 15 separating axes of two boxes (faces, and edge cross products).
+bool boxes_apart(const Frame& i, const Frame& j) {
+  const Vec3 d = j.centre - i.centre;
+  auto extent = [](const Frame& f, const Vec3& u) {
+    const Vec3 ub = f.to_body(u);
+    return f.shape->a * std::abs(ub[0]) + f.shape->b * std::abs(ub[1]) +
+           f.shape->c * std::abs(ub[2]);
+  };
+  auto apart = [&](const Vec3& u) { return std::abs(dot(u, d)) > extent(i, u) + extent(j, u); };
+  Vec3 ai[3], aj[3];
+  for (int k = 0; k < 3; ++k) {
+    ai[k] = Vec3{{i.r[0][k], i.r[1][k], i.r[2][k]}};
+    aj[k] = Vec3{{j.r[0][k], j.r[1][k], j.r[2][k]}};
+    if (apart(ai[k]) || apart(aj[k])) return true;
+  }
+  for (int p = 0; p < 3; ++p)
+    for (int q = 0; q < 3; ++q) {
+      const Vec3 u = cross(ai[p], aj[q]);
+      if (norm2(u) > 1e-12 && apart(u)) return true;  // parallel edges: covered by the faces
+    }
+  return false;
+}
+
+/// Solves the 4 × 4 system m z = rhs by Gaussian elimination with partial pivoting; false if
+/// singular.
+bool solve4(double m[4][4], double rhs[4], double z[4]) {
+  int perm[4] = {0, 1, 2, 3};
+  for (int col = 0; col < 4; ++col) {
+    int best = col;
+    for (int r = col + 1; r < 4; ++r)
+      if (std::abs(m[perm[r]][col]) > std::abs(m[perm[best]][col])) best = r;
+    std::swap(perm[col], perm[best]);
+    const double piv = m[perm[col]][col];
+    if (!(std::abs(piv) > 0.0) || !std::isfinite(piv)) return false;
+    for (int r = col + 1; r < 4; ++r) {
+      const double f = m[perm[r]][col] / piv;
+      for (int k = col; k < 4; ++k) m[perm[r]][k] -= f * m[perm[col]][k];
+      rhs[perm[r]] -= f * rhs[perm[col]];
+    }
+  }
+  for (int col = 3; col >= 0; --col) {
+    double s = rhs[perm[col]];
+    for (int k = col + 1; k < 4; ++k) s -= m[perm[col]][k] * z[k];
+    z[col] = s / m[perm[col]][col];
+  }
+  return std::isfinite(z[0]) && std::isfinite(z[1]) && std::isfinite(z[2]) && std::isfinite(z[3]);
+}
+
+/// A unit vector normal to the unit vector n, and a second one completing the right-handed frame.
+void tangents(const Vec3& n, Vec3& t1, Vec3& t2) {
+  const Vec3 helper = std::abs(n[0]) < 0.6 ? Vec3{{1.0, 0.0, 0.0}} : Vec3{{0.0, 1.0, 0.0}};
+  t1 = cross(n, helper);
+  t1 = t1 / norm(t1);
+  t2 = cross(n, t1);
+}
+
+/// The minimum of f on [lo, hi] by golden section (f convex), to 60 reductions (3e-13 of the
+/// interval); returns the argument and sets `value`.
+template <class F>
+double golden_minimum(F&& f, double lo, double hi, double& value) {
+  const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
+  double x1 = hi - golden * (hi - lo), x2 = lo + golden * (hi - lo);
+  double f1 = f(x1), f2 = f(x2);
+  for (int it = 0; it < 60; ++it) {
+    if (f1 > f2) {
+      lo = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = lo + golden * (hi - lo);
+      f2 = f(x2);
+    } else {
+      hi = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = hi - golden * (hi - lo);
+      f1 = f(x1);
+    }
+  }
+  value = std::min(f1, f2);
+  return f1 < f2 ? x1 : x2;
+}
+
+/// The minimum of the convex f(s, r) on the square of half-width w about (s0, r0) by nested golden
+/// sections (the minimum over r of a convex function is convex in s).
+template <class F>
+double nested_minimum(F&& f, double s0, double r0, double w, double& s, double& r) {
+  double value;
+  auto over_r = [&](double sv) {
+    double v;
+    golden_minimum([&](double rv) { return f(sv, rv); }, r0 - w, r0 + w, v);
+    return v;
+  };
+  s = golden_minimum(over_r, s0 - w, s0 + w, value);
+  r = golden_minimum([&](double rv) { return f(s, rv); }, r0 - w, r0 + w, value);
+  return value;
+}
+
+/// The search's first stage: the separating direction u (unit, from i towards j) where the scaled
+/// grains touch, and k. In the plane u = d̂ + s t1 + r t2, k = |d| / h_M(u) with h_M convex.
+double touching_direction(const Frame& i, const Frame& j, Vec3& direction) {
+  const Vec3 d = j.centre - i.centre;
+  const double dist = norm(d);
+  const Vec3 dh = d / dist;
+  Vec3 t1, t2;
+  tangents(dh, t1, t2);
+  auto h_m = [&](const Vec3& u) {
+    Vec3 p;
+    return i.support(u, p) + j.support(-u, p);
+  };
+  auto on_plane = [&](double s, double r) { return h_m(dh + s * t1 + r * t2); };
+  // A Fibonacci sampling of the half sphere u·d > 0 for the start.
+  constexpr int kSamples = 1024;
+  const double spacing = std::sqrt(2.0 * M_PI / kSamples);
+  const double turn = M_PI * (3.0 - std::sqrt(5.0));
+  double s0 = 0.0, r0 = 0.0, best = on_plane(0.0, 0.0);
+  for (int q = 0; q < kSamples; ++q) {
+    const double z = (q + 0.5) / kSamples, rho = std::sqrt(1.0 - z * z), phi = q * turn;
+    const double s = rho * std::cos(phi) / z, r = rho * std::sin(phi) / z;
+    const double v = on_plane(s, r);
+    if (v < best) {
+      best = v;
+      s0 = s;
+      r0 = r;
+    }
+  }
+  // The window: a few sample spacings, in plane units (d tan θ / dθ = 1 + tan² θ); widened and
+  // moved while the minimum lies on its border.
+  double w = 4.0 * spacing * (1.0 + s0 * s0 + r0 * r0);
+  double s = s0, r = r0, value = best;
+  for (int tries = 0; tries < 8; ++tries) {
+    value = nested_minimum(on_plane, s0, r0, w, s, r);
+    if (std::abs(s - s0) < 0.98 * w && std::abs(r - r0) < 0.98 * w) break;
+    s0 = s;
+    r0 = r;
+    w *= 2.0;
+  }
+  const Vec3 u = dh + s * t1 + r * t2;
+  direction = u / norm(u);
+  return dist / value;
+}
+
+}  // namespace
+
+GrainContact superquadric_pair_contact(const PlacedGrain& pi, const PlacedGrain& pj,
+                                       std::array<double, 4>* warm) {
+  GrainContact none;
+  const Vec3 d = pj.centre - pi.centre;
+  const double dist = norm(d);
+  auto forget = [&] {
+    if (warm) *warm = {0.0, 0.0, 0.0, 0.0};
+  };
+  if (dist >= pi.shape->rb + pj.shape->rb) {
+    forget();
+    return none;
+  }
+  const Frame i(pi), j(pj);
+  if (boxes_apart(i, j)) {
+    forget();
+    return none;
+  }
+  const double scale =
+      std::min({i.shape->a, i.shape->b, i.shape->c, j.shape->a, j.shape->b, j.shape->c});
+  const Vec3 mid = 0.5 * (i.centre + j.centre);
+
+  Vec3 x;
+  double lambda;
+  if (warm && ((*warm)[0] != 0.0 || (*warm)[1] != 0.0 || (*warm)[2] != 0.0 || (*warm)[3] != 0.0)) {
+    // Start where this pair's last solve ended.
+    x = mid + Vec3{{(*warm)[0], (*warm)[1], (*warm)[2]}};
+    lambda = std::exp((*warm)[3]);
+  } else {
+    // Start: the centre-line point where G_i = G_j (G is linear along rays from each centre).
+    const double gi_at_j = i.gauge(j.centre), gj_at_i = j.gauge(i.centre);
+    x = i.centre + (gj_at_i / (gi_at_j + gj_at_i)) * d;
+    Vec3 gi, gj;
+    i.shape->gauge(i.to_body(x - i.centre), gi);
+    j.shape->gauge(j.to_body(x - j.centre), gj);
+    lambda = norm(gi) / norm(gj);
+  }
+  // The merit ||r||² of the residual (r1 in units of the smaller grain's size); a trial point's
+  // gauges are kept for the next iteration when it is taken.
+  auto merit = [&](const WorldGauge& a, const WorldGauge& b, double l) {
+    const Vec3 r1 = a.g + l * b.g;
+    return norm2(r1) * scale * scale + (a.G - b.G) * (a.G - b.G);
+  };
+  WorldGauge wi = world_gauge(i, x), wj = world_gauge(j, x);
+  int it = 0;
+  bool converged = false;
+  for (; it < kMaxNewton; ++it) {
+    const Vec3 r1 = wi.g + lambda * wj.g;
+    const double r2 = wi.G - wj.G;
+    if (norm(r1) * scale <= kTolerance && std::abs(r2) <= kTolerance) {
+      converged = true;
+      break;
+    }
+    double m[4][4];
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) m[r][c] = wi.H(r, c) + lambda * wj.H(r, c);
+      m[r][3] = wj.g[r];
+      m[3][r] = wi.g[r] - wj.g[r];
+    }
+    m[3][3] = 0.0;
+    double rhs[4] = {-r1[0], -r1[1], -r1[2], -r2}, z[4];
+    if (!solve4(m, rhs, z)) break;
+    const Vec3 dx{{z[0], z[1], z[2]}};
+    const double dl = z[3];
+    // Bounded step: at most half the smaller grain's size, λ kept positive.
+    double alpha = 1.0;
+    const double len = norm(dx);
+    if (len > 0.5 * scale) alpha = 0.5 * scale / len;
+    if (lambda + alpha * dl < 0.1 * lambda) alpha = 0.9 * lambda / -dl;
+    const double m0 = merit(wi, wj, lambda);
+    int halvings = 0;
+    WorldGauge ti, tj;
+    for (;; alpha *= 0.5, ++halvings) {
+      if (halvings == kMaxHalvings) break;
+      const Vec3 y = x + alpha * dx;
+      ti = world_gauge(i, y);
+      tj = world_gauge(j, y);
+      if (merit(ti, tj, lambda + alpha * dl) < m0) break;
+    }
+    if (halvings == kMaxHalvings) break;
+    x += alpha * dx;
+    lambda += alpha * dl;
+    wi = ti;
+    wj = tj;
+  }
+  if (!converged) {
+    forget();
+    GrainContact c = superquadric_pair_contact_by_search(pi, pj);
+    c.iterations = it;
+    c.fallback = true;
+    return c;
+  }
+  const double k = wi.G;
+  if (warm) *warm = {x[0] - mid[0], x[1] - mid[1], x[2] - mid[2], std::log(lambda)};
+  if (!(k < 1.0)) {
+    none.iterations = it;
+    none.scale_k = k;
+    return none;
+  }
+  // The normal from both gradients (opposite at X): swapping i and j only flips its sign.
+  Vec3 n = wj.g / norm(wj.g) - wi.g / norm(wi.g);
+  n = n / norm(n);
+  GrainContact c = finish_pair(i, j, x, n, k, scale);
+  c.iterations = it;
+  return c;
+}
+
+double superquadric_touching_scale(const PlacedGrain& pi, const PlacedGrain& pj) {
+  Vec3 u;
+  return touching_direction(Frame(pi), Frame(pj), u);
+}
+
+GrainContact superquadric_pair_contact_by_search(const PlacedGrain& pi, const PlacedGrain& pj) {
+  GrainContact none;
+  const Frame i(pi), j(pj);
+  const double scale =
+      std::min({i.shape->a, i.shape->b, i.shape->c, j.shape->a, j.shape->b, j.shape->c});
+  // 1. The separating direction u and the scaling k at which the grains touch.
+  Vec3 u;
+  const double k = touching_direction(i, j, u);
+  if (!std::isfinite(k)) {
+    none.resolved = false;
+    return none;
+  }
+  none.scale_k = k;
+  if (!(k < 1.0)) return none;
+  // 2. The midway point lies on the common tangent plane of the scaled grains, through
+  //    x_i + k s_i(u), where max(G_i, G_j) = k is least: a convex search over the plane.
+  Vec3 si;
+  i.support(u, si);
+  const Vec3 x0 = i.centre + k * si;
+  Vec3 e1, e2;
+  tangents(u, e1, e2);
+  auto on_plane = [&](double s, double r) {
+    const Vec3 y = x0 + s * e1 + r * e2;
+    return std::max(i.gauge(y), j.gauge(y));
+  };
+  const double reach = 2.0 * std::max(i.shape->rb, j.shape->rb);
+  double s, r;
+  nested_minimum(on_plane, 0.0, 0.0, reach, s, r);
+  return finish_pair(i, j, x0 + s * e1 + r * e2, -u, k, scale);
+}
+
+GrainContact superquadric_plane_contact(const PlacedGrain& i, const Vec3& point,
+                                        const Vec3& normal) {
+  GrainContact c;
+  Vec3 sb;
+  const double h = i.shape->support(i.orientation.rotate_inverse(-normal), sb);
+  const double delta = h - dot(i.centre - point, normal);
+  if (!(delta > 0.0)) return c;
+  c.touching = true;
+  c.normal = normal;
+  c.overlap = delta;
+  c.arm_i = i.orientation.rotate(sb);
+  return c;
+}
+
+}  // namespace granflow::dem
