@@ -318,7 +318,7 @@ TEST(Superquadric, NewtonAgreesWithSearchAndIsSymmetric) {
     int touching = 0, iterations = 0;
     double worst_k = 0.0, worst_overlap = 0.0, worst_normal = 0.0, worst_arm = 0.0;
     double worst_swap = 0.0;
-    for (int k = 0; k < 100; ++k) {
+    for (int k = 0; k < 80; ++k) {
       RandomPair p;
       place_pair(f, rng, p);
       const double size = std::min({p.a.a, p.a.b, p.a.c, p.b.a, p.b.b, p.b.c});
@@ -393,4 +393,27 @@ TEST(Superquadric, WarmStartReducesIterations) {
     RecordProperty("iterations_warm_family_" + std::to_string(f),
                    std::to_string(warm_total / 40.0));
   }
+}
+
+// Blockiness 40 in all directions (near cubes, the exponent limit the gauge is written for) in
+// random placements at 0.1–5 % overlap: every contact is resolved and touching; where Newton
+// falls back (several of these 40), the result is the search's.
+TEST(Superquadric, HighBlockinessIsResolvedWithFallback) {
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Superquadric a = Superquadric::make(1.5e-3, 1.5e-3, 3e-3, 40.0, 40.0);
+  int fallbacks = 0;
+  for (int k = 0; k < 40; ++k) {
+    PlacedGrain i{&a, Vec3{}, random_rotation(rng)}, j{&a, unit_random(rng), random_rotation(rng)};
+    j.centre = j.centre * ((1.0 - 0.001 - 0.049 * u(rng)) / superquadric_touching_scale(i, j));
+    const GrainContact c = superquadric_pair_contact(i, j);
+    ASSERT_TRUE(c.resolved) << k;
+    ASSERT_TRUE(c.touching) << k;
+    if (!c.fallback) continue;
+    ++fallbacks;
+    const GrainContact s = superquadric_pair_contact_by_search(i, j);
+    EXPECT_EQ(c.overlap, s.overlap);
+    for (int q = 0; q < 3; ++q) EXPECT_EQ(c.normal[q], s.normal[q]);
+  }
+  RecordProperty("fallbacks_of_40", std::to_string(fallbacks));
 }

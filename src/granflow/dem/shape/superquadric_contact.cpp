@@ -284,6 +284,26 @@ GrainContact superquadric_pair_contact(const PlacedGrain& pi, const PlacedGrain&
   WorldGauge wi = world_gauge(i, x), wj = world_gauge(j, x);
   int it = 0;
   bool converged = false;
+  // Tries the step (dx, dl): bounded to half the smaller grain's size with λ kept positive, then
+  // halved up to `halvings` times until the merit decreases; takes it if it does.
+  auto take_step = [&](Vec3 dx, double dl, double m0, int halvings) {
+    double alpha = 1.0;
+    const double len = norm(dx);
+    if (len > 0.5 * scale) alpha = 0.5 * scale / len;
+    if (lambda + alpha * dl < 0.1 * lambda) alpha = 0.9 * lambda / -dl;
+    for (int h = 0; h <= halvings; ++h, alpha *= 0.5) {
+      const Vec3 y = x + alpha * dx;
+      const WorldGauge ti = world_gauge(i, y), tj = world_gauge(j, y);
+      if (merit(ti, tj, lambda + alpha * dl) < m0) {
+        x = y;
+        lambda += alpha * dl;
+        wi = ti;
+        wj = tj;
+        return true;
+      }
+    }
+    return false;
+  };
   for (; it < kMaxNewton; ++it) {
     const Vec3 r1 = wi.g + lambda * wj.g;
     const double r2 = wi.G - wj.G;
@@ -291,37 +311,46 @@ GrainContact superquadric_pair_contact(const PlacedGrain& pi, const PlacedGrain&
       converged = true;
       break;
     }
-    double m[4][4];
+    // The Jacobian of (r1, r2) in (X, λ).
+    double jac[4][4];
     for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) m[r][c] = wi.H(r, c) + lambda * wj.H(r, c);
-      m[r][3] = wj.g[r];
-      m[3][r] = wi.g[r] - wj.g[r];
+      for (int c = 0; c < 3; ++c) jac[r][c] = wi.H(r, c) + lambda * wj.H(r, c);
+      jac[r][3] = wj.g[r];
+      jac[3][r] = wi.g[r] - wj.g[r];
     }
-    m[3][3] = 0.0;
-    double rhs[4] = {-r1[0], -r1[1], -r1[2], -r2}, z[4];
-    if (!solve4(m, rhs, z)) break;
-    const Vec3 dx{{z[0], z[1], z[2]}};
-    const double dl = z[3];
-    // Bounded step: at most half the smaller grain's size, λ kept positive.
-    double alpha = 1.0;
-    const double len = norm(dx);
-    if (len > 0.5 * scale) alpha = 0.5 * scale / len;
-    if (lambda + alpha * dl < 0.1 * lambda) alpha = 0.9 * lambda / -dl;
+    jac[3][3] = 0.0;
     const double m0 = merit(wi, wj, lambda);
-    int halvings = 0;
-    WorldGauge ti, tj;
-    for (;; alpha *= 0.5, ++halvings) {
-      if (halvings == kMaxHalvings) break;
-      const Vec3 y = x + alpha * dx;
-      ti = world_gauge(i, y);
-      tj = world_gauge(j, y);
-      if (merit(ti, tj, lambda + alpha * dl) < m0) break;
+    double m[4][4], rhs[4] = {-r1[0], -r1[1], -r1[2], -r2}, z[4];
+    std::copy(&jac[0][0], &jac[0][0] + 16, &m[0][0]);
+    if (solve4(m, rhs, z) && take_step(Vec3{{z[0], z[1], z[2]}}, z[3], m0, kMaxHalvings)) continue;
+    // Newton's step failed: the Jacobian is near singular where both grains are nearly flat
+    // (blocky faces, H ≈ 0 along them). Levenberg–Marquardt steps instead, descent directions of
+    // the merit for every damping μ: (JᵀJ + μ tr(JᵀJ)/4 I) z = −Jᵀρ in the scaled unknowns
+    // (X/scale, λ) and residual ρ = (scale r1, r2), μ growing tenfold until the merit decreases.
+    double js[4][4];
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c)
+        js[r][c] = jac[r][c] * (r < 3 ? scale : 1.0) * (c < 3 ? scale : 1.0);
+    const double rho[4] = {scale * r1[0], scale * r1[1], scale * r1[2], r2};
+    double normal_eq[4][4], grad[4], trace = 0.0;
+    for (int r = 0; r < 4; ++r) {
+      grad[r] = 0.0;
+      for (int k = 0; k < 4; ++k) grad[r] -= js[k][r] * rho[k];
+      for (int c = 0; c < 4; ++c) {
+        normal_eq[r][c] = 0.0;
+        for (int k = 0; k < 4; ++k) normal_eq[r][c] += js[k][r] * js[k][c];
+      }
+      trace += normal_eq[r][r];
     }
-    if (halvings == kMaxHalvings) break;
-    x += alpha * dx;
-    lambda += alpha * dl;
-    wi = ti;
-    wj = tj;
+    bool stepped = false;
+    for (double mu = 1e-8; mu <= 1e2 && !stepped; mu *= 10.0) {
+      std::copy(&normal_eq[0][0], &normal_eq[0][0] + 16, &m[0][0]);
+      for (int r = 0; r < 4; ++r) m[r][r] += 0.25 * mu * trace;
+      std::copy(grad, grad + 4, rhs);
+      if (!solve4(m, rhs, z)) continue;
+      stepped = take_step(Vec3{{scale * z[0], scale * z[1], scale * z[2]}}, z[3], m0, 0);
+    }
+    if (!stepped) break;
   }
   if (!converged) {
     forget();

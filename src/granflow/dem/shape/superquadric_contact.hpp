@@ -6,7 +6,9 @@
 // where the two gauges are equal and their gradients opposite,
 //   ∇G_i(X) + λ ∇G_j(X) = 0,  G_i(X) − G_j(X) = 0,  λ > 0,
 // solved by Newton's method on (X, λ) (four unknowns) from the point of the centre line where
-// G_i = G_j (exact for spheres), with a bounded step and a backtracking line search. With gauges
+// G_i = G_j (exact for spheres), with a bounded step and a backtracking line search; where the
+// Newton step fails (both grains nearly flat, the Jacobian near singular), Levenberg–Marquardt
+// steps on the same residual take over. With gauges
 // (degree-one homogeneous) the midway point is where the grains, scaled by k = G_i(X) = G_j(X)
 // about their centres, touch: they overlap iff k < 1. The normal n (from j to i) is the common
 // direction of the gradients at X; each grain's contact point is where the line X + t n leaves it
