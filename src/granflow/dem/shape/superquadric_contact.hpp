@@ -18,7 +18,7 @@
 // convexity alone: k = |d| / min h_M(u) over the plane u·d = |d| (d = x_j − x_i,
 // h_M(u) = h_i(u) + h_j(−u) the support function of the Minkowski difference, convex), and X
 // where max(G_i, G_j) is least on the common tangent plane of the scaled grains (convex too);
-// both by nested golden sections after a sampling of directions. It is some thousand times
+// both by nested golden sections after a sampling of directions. It is some hundred times
 // slower, and always defined.
 #include <array>
 
