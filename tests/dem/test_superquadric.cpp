@@ -6,11 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <random>
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include "granflow/dem/shape/quaternion.hpp"
 #include "granflow/dem/shape/superquadric.hpp"
