@@ -54,8 +54,10 @@ int cmd_check(const std::string& case_path, const std::vector<std::string>& sets
 
 int cmd_run(const std::string& case_path, const std::vector<std::string>& sets,
             const std::string& out, const std::string& restart_dir, int threads, bool quiet,
-            double stop_at) {
+            double stop_at, const std::string& bricks, bool no_balance) {
   RunOptions opt;
+  opt.bricks = bricks;
+  opt.balance = !no_balance;
   opt.threads = threads;
   opt.show_progress = !quiet;
   opt.stop_at = stop_at;
@@ -139,11 +141,11 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", fmt::format("granflow {} ({})", kVersion, kGitCommit));
 
-  std::string case_path, out, restart_dir, dir;
+  std::string case_path, out, restart_dir, dir, bricks;
   std::vector<std::string> sets, vary, fits, targets;
   std::string target_profile;
   int threads = 0, jobs = 0, max_evals = 12;
-  bool quiet = false;
+  bool quiet = false, no_balance = false;
   double stop_at = -1.0, xtol = 0.0;
 
   auto* run = app.add_subcommand("run", "Run a case; writes a run folder");
@@ -156,6 +158,12 @@ int main(int argc, char** argv) {
   run->add_option("--stop-at", stop_at,
                   "Stop at this simulated time with a checkpoint, as if interrupted");
   run->add_flag("--quiet", quiet, "No progress line");
+  run->add_option("--bricks", bricks,
+                  "MPI (mpirun -np N): the grid of bricks, AxB or AxBxC with product N "
+                  "(default: the least face area for the particles' extent; docs/parallel.md)");
+  run->add_flag("--no-balance", no_balance,
+                "MPI: brick cuts even over the case's domain box, never moved (default: they "
+                "follow the particles)");
 
   auto* check = app.add_subcommand("check", "Validate a case and print its derived quantities");
   check->add_option("case", case_path, "Case file (TOML)")->required();
@@ -198,7 +206,9 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   try {
-    if (*run) return cmd_run(case_path, sets, out, restart_dir, threads, quiet, stop_at);
+    if (*run)
+      return cmd_run(case_path, sets, out, restart_dir, threads, quiet, stop_at, bricks,
+                     no_balance);
     if (*check) return cmd_check(case_path, sets);
     if ((*sweep || *calibrate) && parallel::mpi_active())
       throw InputError(std::string(*sweep ? "sweep" : "calibrate") +

@@ -1,12 +1,15 @@
 """`mpirun -np N granflow run`: one rank is the plain run bit for bit; 2, 3 and 4 ranks give its
 positions to round-off over the first 100 steps (compared by id after the gather) and its
 measures within the chaos band; a run stopped on 2 ranks continues on 3; SPH and the studies
-refuse several ranks with one clear message (docs/parallel.md)."""
+refuse several ranks with one clear message; bricks across a periodic axis and bricks that hold
+no particle work (docs/parallel.md)."""
 import glob
 import json
 import os
 import shutil
+import signal
 import subprocess
+import time
 import unittest
 
 import numpy as np
@@ -73,12 +76,13 @@ class Mpi(unittest.TestCase):
             self.assertEqual(read_bytes(os.path.join(plain, f)), read_bytes(os.path.join(one, f)), f)
         self.assertEqual(summary(plain)["measures"], summary(one)["measures"])
 
-    def check_ranks_agree(self, case, overrides, name, tolerance=POSITION_TOLERANCE_M):
+    def check_ranks_agree(self, case, overrides, name, tolerance=POSITION_TOLERANCE_M,
+                          ranks_and_args=((1,), (2,), (3,), (4,))):
         d = fresh_dir("mpi_" + name)
         ref = None
-        for ranks in (1, 2, 3, 4):
+        for ranks, *extra in ranks_and_args:
             out = os.path.join(d, "np%d" % ranks)
-            code, text = mpi_run(ranks, case, overrides, out)
+            code, text = mpi_run(ranks, case, overrides, out, *extra)
             self.assertEqual(code, 0, text)
             x = last_positions(out)
             s = summary(out)
@@ -89,6 +93,7 @@ class Mpi(unittest.TestCase):
             self.assertEqual(x.shape, ref.shape, "np = %d lost or gained particles" % ranks)
             self.assertLess(np.abs(x - ref).max(), tolerance, "np = %d" % ranks)
             self.assertGreater(s["diagnostics"]["mpi_ghosts"], 0)
+        return s
 
     def test_2d_column_on_2_3_4_ranks_agrees_with_one(self):
         self.check_ranks_agree("column_collapse_dem.toml", COLUMN_2D, "column")
@@ -98,6 +103,20 @@ class Mpi(unittest.TestCase):
 
     def test_drum_on_2_3_4_ranks_agrees_with_one(self):
         self.check_ranks_agree("drum_dem.toml", DRUM_2D, "drum")
+
+    def test_periodic_slab_cut_across_its_periodic_axis_agrees_with_one_rank(self):
+        # Two bricks along z, the periodic axis: each holds the other's particles as ghosts,
+        # reached across the periodic face as well as the inner one.
+        slab = dict(SLAB_3D, **{"dem.periodic_z": True, "dem.slab_thickness": 0.04})
+        self.check_ranks_agree("column_collapse_dem.toml", slab, "periodic",
+                               ranks_and_args=((1,), (2, "--bricks", "1x1x2")))
+
+    def test_ranks_that_hold_only_walls_agree_with_one_rank(self):
+        # The drum cut in four slabs even over its box: the upper ones hold the wall and no
+        # particle (the bed lies in the lower half).
+        s = self.check_ranks_agree("drum_dem.toml", DRUM_2D, "empty",
+                                   ranks_and_args=((1,), (4, "--bricks", "1x4", "--no-balance")))
+        self.assertEqual(s["diagnostics"]["mpi_fewest_particles"], 0)
 
     def test_rod_column_on_2_3_4_ranks_agrees_with_one(self):
         self.check_ranks_agree("column_collapse_dem_rods_2d.toml", RODS_2D, "rods",
@@ -114,16 +133,54 @@ class Mpi(unittest.TestCase):
             self.assertEqual(code, 0, text)
         code, text = mpi_run(2, "column_collapse_dem.toml", case, moved, "--stop-at", "0.1")
         self.assertEqual(code, 1, text)  # stopped as asked, with a checkpoint
+        plain = os.path.join(d, "plain")  # the same checkpoint continued without MPI
+        shutil.copytree(moved, plain)
+        r = subprocess.run([BINARY, "run", "--restart", plain, "--quiet", "--threads", "1"],
+                           capture_output=True, text=True, timeout=600)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         r = subprocess.run([MPIRUN, "--oversubscribe", "-np", "3", BINARY, "run", "--restart", moved,
                             "--quiet", "--threads", "1"],
                            capture_output=True, text=True, env=ENV, timeout=600)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         r1 = summary(one)["measures"]["runout_m"]
-        for out in (two, moved):
+        for out in (two, moved, plain):
             s = summary(out)
             self.assertEqual(s["particles"], summary(one)["particles"])
             self.assertAlmostEqual(s["measures"]["runout_m"], r1, delta=0.015)
         self.assertEqual(summary(moved)["mpi_ranks"], 3)
+
+    def test_a_blow_up_stops_every_rank_with_one_message(self):
+        d = fresh_dir("mpi_blow_up")
+        out = os.path.join(d, "run")
+        code, text = mpi_run(2, "column_collapse_dem.toml",
+                             dict(COLUMN_2D, **{"dem.time_step": 1e-3, "dem.accept_time_step": True,
+                                                "case.end_time": 0.5}), out)
+        self.assertEqual(code, 1, text)
+        self.assertEqual(text.count("granflow: run failed:"), 1, text)
+        self.assertIn("blew up", text)
+        self.assertTrue(os.path.exists(os.path.join(out, "checkpoint.bin")))
+
+    def test_sigterm_stops_every_rank_at_one_step_with_a_checkpoint(self):
+        d = fresh_dir("mpi_sigterm")
+        out = os.path.join(d, "run")
+        case = dict(COLUMN_2D, **{"case.end_time": 5.0, "output.interval": 0.01})
+        cmd = [MPIRUN, "--oversubscribe", "-np", "2", BINARY, "run",
+               case_file("column_collapse_dem.toml"), "--out", out, "--quiet", "--threads",
+               "1"] + set_args(case)
+        p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                             env=ENV)
+        frame = os.path.join(out, "frames", "particles_000002.vtp")
+        for _ in range(600):  # until it steps (at most a minute)
+            if os.path.exists(frame) or p.poll() is not None:
+                break
+            time.sleep(0.1)
+        p.send_signal(signal.SIGTERM)
+        text = p.communicate(timeout=120)[0]
+        self.assertEqual(p.returncode, 1, text)
+        self.assertEqual(text.count("granflow: interrupted"), 1, text)
+        with open(os.path.join(out, "log.txt")) as f:
+            self.assertIn("interrupted at", f.read())
+        self.assertTrue(os.path.exists(os.path.join(out, "checkpoint.bin")))
 
     def test_sph_and_studies_refuse_several_ranks_once(self):
         d = fresh_dir("mpi_refuse")

@@ -39,6 +39,7 @@ class DemSimulation final : public Simulation {
   void save_state(BinaryWriter& out) const override { sys_.save_state(out); }
   void load_state(BinaryReader& in) override { sys_.load_state(in); }
 
+  const HealthLimits<D>& limits() const { return limits_; }
   DemSystem<D>& system() { return sys_; }
   const DemSystem<D>& system() const { return sys_; }
 

@@ -102,7 +102,8 @@ std::vector<char> exchange(MPI_Comm comm, const std::vector<std::vector<char>>& 
 }  // namespace
 
 template <int D>
-DemDomain<D>::DemDomain(MPI_Comm comm, const dem::DemSystem<D>& whole) {
+DemDomain<D>::DemDomain(MPI_Comm comm, const dem::DemSystem<D>& whole,
+                        const std::array<int, D>& dims, const dem::HealthLimits<D>* fixed) {
   int size = 1;
   MPI_Comm_size(comm, &size);
   const auto& p = whole.particles();
@@ -123,7 +124,7 @@ DemDomain<D>::DemDomain(MPI_Comm comm, const dem::DemSystem<D>& whole) {
   for (int k = 0; k < D; ++k)
     extent[k] =
         grid_.periodic.periodic[k] ? grid_.periodic.length(k) : std::max(hi[k] - lo[k], 2.0 * rmax);
-  grid_.dims = BrickGrid<D>::choose_dims(size, extent);
+  grid_.dims = dims[0] > 0 ? dims : BrickGrid<D>::choose_dims(size, extent);
   halo_ = 2.0 * rmax * whole.reach_factor() + whole.settings().skin;
   std::array<int, D> periods{};
   for (int k = 0; k < D; ++k) periods[k] = grid_.periodic.periodic[k] ? 1 : 0;
@@ -133,7 +134,15 @@ DemDomain<D>::DemDomain(MPI_Comm comm, const dem::DemSystem<D>& whole) {
   std::array<int, D> c{};
   MPI_Cart_coords(cart_, rank_, D, c.data());
   if (c != grid_.coords_of(rank_)) throw RunError("MPI_Cart_create numbered the bricks otherwise");
-  for (int k = 0; k < D; ++k) grid_.cuts[k].assign(grid_.dims[k] - 1, 0.0);
+  balance_ = fixed == nullptr;
+  for (int k = 0; k < D; ++k) {
+    grid_.cuts[k].assign(grid_.dims[k] - 1, 0.0);
+    if (fixed == nullptr) continue;
+    const double lo_k = grid_.periodic.periodic[k] ? grid_.periodic.lo[k] : fixed->domain_lo[k];
+    const double hi_k = grid_.periodic.periodic[k] ? grid_.periodic.hi[k] : fixed->domain_hi[k];
+    for (int c = 1; c < grid_.dims[k]; ++c)
+      grid_.cuts[k][c - 1] = lo_k + (hi_k - lo_k) * c / grid_.dims[k];
+  }
   send_index_.resize(size_);
   recv_count_.assign(size_, 0);
   send_buf_.resize(size_);
@@ -259,7 +268,9 @@ void DemDomain<D>::choose_ghosts(dem::DemSystem<D>& s) {
 
 template <int D>
 void DemDomain<D>::update_stats(const dem::DemSystem<D>& s) {
-  std::uint64_t owned = s.owned(), most = owned, total = owned;
+  std::uint64_t owned = s.owned(), most = owned, total = owned, fewest = owned;
+  MPI_Allreduce(MPI_IN_PLACE, &fewest, 1, MPI_UINT64_T, MPI_MIN, cart_);
+  stats_.fewest = fewest;
   MPI_Allreduce(MPI_IN_PLACE, &total, 1, MPI_UINT64_T, MPI_SUM, cart_);
   MPI_Allreduce(MPI_IN_PLACE, &most, 1, MPI_UINT64_T, MPI_MAX, cart_);
   stats_.total = total;
@@ -271,7 +282,7 @@ void DemDomain<D>::update_stats(const dem::DemSystem<D>& s) {
 template <int D>
 void DemDomain<D>::distribute(dem::DemSystem<D>& s) {
   const double t0 = MPI_Wtime();
-  balance(s, false);  // every rank holds every particle: the same cuts everywhere
+  if (balance_) balance(s, false);  // every rank holds every particle: the same cuts everywhere
   migrate(s, true);
   choose_ghosts(s);
   update_stats(s);
@@ -285,7 +296,8 @@ void DemDomain<D>::rebuild(dem::DemSystem<D>& s) {
   // build (a rebalance moves many particles).
   constexpr double kImbalance = 1.1;
   constexpr std::int64_t kBuildsBetween = 10;
-  if (++builds_since_balance_ >= kBuildsBetween && stats_.imbalance > kImbalance) balance(s, true);
+  if (balance_ && ++builds_since_balance_ >= kBuildsBetween && stats_.imbalance > kImbalance)
+    balance(s, true);
   migrate(s, false);
   choose_ghosts(s);
   update_stats(s);

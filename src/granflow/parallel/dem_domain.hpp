@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "granflow/dem/dem_simulation.hpp"
 #include "granflow/dem/dem_system.hpp"
 #include "granflow/parallel/brick_grid.hpp"
 
@@ -27,6 +28,7 @@ struct DomainStats {
   double imbalance = 1.0;          // most owned particles on a rank / the mean, last build
   std::int64_t rebalances = 0;     // times the cuts moved
   std::uint64_t total = 0;         // particles on all ranks
+  std::uint64_t fewest = 0;        // the fewest owned particles on a rank, last build
   std::uint64_t ghosts = 0;        // this rank's ghosts, last build
 };
 
@@ -34,8 +36,11 @@ template <int D>
 class DemDomain final : public dem::DomainLink<D> {
  public:
   /// The bricks for `whole` (the whole system, as every rank holds it at set-up) on the ranks
-  /// of `comm`, chosen from the particles' extent.
-  DemDomain(MPI_Comm comm, const dem::DemSystem<D>& whole);
+  /// of `comm`: the grid `dims`, or where it is all zero the one chosen from the particles'
+  /// extent. With `fixed` (the case's domain box) the cuts are even over that box and never
+  /// move; without, they follow the particles (balance).
+  DemDomain(MPI_Comm comm, const dem::DemSystem<D>& whole, const std::array<int, D>& dims = {},
+            const dem::HealthLimits<D>* fixed = nullptr);
   ~DemDomain() override;
   DemDomain(const DemDomain&) = delete;
   DemDomain& operator=(const DemDomain&) = delete;
@@ -72,6 +77,7 @@ class DemDomain final : public dem::DomainLink<D> {
   std::vector<std::vector<char>> send_buf_, recv_buf_;
   std::vector<MPI_Request> requests_;
   std::int64_t builds_since_balance_ = 0;
+  bool balance_ = true;
   DomainStats stats_;
 };
 

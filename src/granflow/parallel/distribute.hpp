@@ -1,6 +1,8 @@
 #pragma once
 // A simulation spread over the ranks of an MPI run (docs/parallel.md).
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "granflow/core/simulation.hpp"
 
@@ -9,6 +11,12 @@ namespace granflow::parallel {
 /// `sim` (set up whole on every rank) split over the ranks of MPI_COMM_WORLD by domain
 /// decomposition: its particles, frames, diagnostics, health and checkpoints then span all
 /// ranks. `sim` itself where there is one rank. DEM only: InputError for SPH on several ranks.
-std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> sim);
+/// `bricks`: the grid of bricks, "AxB" (2D) or "AxBxC" (3D), whose product is the rank count;
+/// empty: the grid of least face area for the particles' extent. `balance`: the cuts follow
+/// the particles (set-up, and when a rank holds 10 % more than the mean); off: even over the
+/// case's domain box, never moved.
+std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> sim,
+                                                  const std::string& bricks = {},
+                                                  bool balance = true);
 
 }  // namespace granflow::parallel

@@ -1,13 +1,19 @@
+#include "granflow/core/error.hpp"
 #include "granflow/parallel/distribute.hpp"
 #include "granflow/parallel/mpi_session.hpp"
 
 #if !GRANFLOW_HAS_MPI
 namespace granflow::parallel {
-std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> sim) {
+std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> sim,
+                                                  const std::string& bricks, bool) {
+  if (!bricks.empty())
+    throw InputError("--bricks " + bricks + ": this granflow is built without MPI");
   return sim;
 }
 }  // namespace granflow::parallel
 #else
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstring>
 #include <numeric>
@@ -88,9 +94,12 @@ std::vector<double> permuted(const std::vector<double>& v, const std::vector<std
 }  // namespace
 
 template <int D>
-DistributedDemSimulation<D>::DistributedDemSimulation(std::unique_ptr<dem::DemSimulation<D> > inner,
-                                                      MPI_Comm comm)
-    : inner_(std::move(inner)), domain_(std::make_unique<DemDomain<D> >(comm, inner_->system())) {
+DistributedDemSimulation<D>::DistributedDemSimulation(std::unique_ptr<dem::DemSimulation<D>> inner,
+                                                      MPI_Comm comm, const std::array<int, D>& dims,
+                                                      bool balance)
+    : inner_(std::move(inner)),
+      domain_(std::make_unique<DemDomain<D>>(comm, inner_->system(), dims,
+                                             balance ? nullptr : &inner_->limits())) {
   domain_->distribute(inner_->system());
   inner_->system().set_domain_link(domain_.get());
 }
@@ -160,6 +169,8 @@ std::vector<Quantity> DistributedDemSimulation<D>::diagnostics() const {
   d.push_back({"mpi_ranks", static_cast<double>(domain_->size()), "-", ""});
   d.push_back({"mpi_imbalance", st.imbalance, "-",
                "most particles on one rank / the mean, at the last list build"});
+  d.push_back({"mpi_fewest_particles", static_cast<double>(st.fewest), "-",
+               "the fewest particles a rank owned, at the last list build"});
   d.push_back({"mpi_rebalances", static_cast<double>(st.rebalances), "-",
                "times the brick cuts moved to even out the counts"});
   d.push_back({"mpi_ghosts", ghosts, "-", "ghost copies on all ranks, at the last list build"});
@@ -211,21 +222,21 @@ void DistributedDemSimulation<D>::save_state(BinaryWriter& out) const {
   if (domain_->rank() != 0) return;
   // Unpack, then sort by id.
   dem::Particles<D> q;
-  std::vector<dem::ContactHistory<D> > walls;
-  std::vector<std::vector<std::uint32_t> > partner;
-  std::vector<std::vector<dem::ContactHistory<D> > > hist;
-  std::vector<std::vector<dem::WarmStart> > warms;
+  std::vector<dem::ContactHistory<D>> walls;
+  std::vector<std::vector<std::uint32_t>> partner;
+  std::vector<std::vector<dem::ContactHistory<D>>> hist;
+  std::vector<std::vector<dem::WarmStart>> warms;
   for (const char* at = all.data(); at < all.data() + all.size();) {
     q.for_each_field(
         [&](auto& a) { a.push_back(take<typename std::decay_t<decltype(a)>::value_type>(at)); });
-    for (int w = 0; w < nw; ++w) walls.push_back(take<dem::ContactHistory<D> >(at));
+    for (int w = 0; w < nw; ++w) walls.push_back(take<dem::ContactHistory<D>>(at));
     const auto n = take<std::uint32_t>(at);
     partner.emplace_back();
     hist.emplace_back();
     warms.emplace_back();
     for (std::uint32_t k = 0; k < n; ++k) {
       partner.back().push_back(take<std::uint32_t>(at));
-      hist.back().push_back(take<dem::ContactHistory<D> >(at));
+      hist.back().push_back(take<dem::ContactHistory<D>>(at));
       if (warm) warms.back().push_back(take<dem::WarmStart>(at));
     }
   }
@@ -233,7 +244,7 @@ void DistributedDemSimulation<D>::save_state(BinaryWriter& out) const {
   std::iota(o.begin(), o.end(), 0);
   std::sort(o.begin(), o.end(), [&](std::size_t a, std::size_t b) { return q.id[a] < q.id[b]; });
   dem::Particles<D> sorted;
-  std::vector<dem::ContactHistory<D> > sorted_walls;
+  std::vector<dem::ContactHistory<D>> sorted_walls;
   dem::PairHistories<D> sorted_pairs;
   for (std::size_t i : o) {
     std::vector<const void*> src;
@@ -266,23 +277,59 @@ template class DistributedDemSimulation<3>;
 
 namespace {
 template <int D>
-std::unique_ptr<Simulation> distribute_as(std::unique_ptr<Simulation>& sim) {
+std::unique_ptr<Simulation> distribute_as(std::unique_ptr<Simulation>& sim,
+                                          const std::vector<int>& bricks, bool balance) {
   auto* dem = dynamic_cast<dem::DemSimulation<D>*>(sim.get());
   if (dem == nullptr) return nullptr;
+  std::array<int, D> dims{};
+  if (!bricks.empty()) {
+    if (bricks.size() != static_cast<std::size_t>(D))
+      throw InputError(fmt::format("--bricks: {} numbers for a {}D case; give {}", bricks.size(), D,
+                                   D == 2 ? "AxB" : "AxBxC"));
+    std::copy(bricks.begin(), bricks.end(), dims.begin());
+  }
   sim.release();
-  return std::make_unique<DistributedDemSimulation<D> >(
-      std::unique_ptr<dem::DemSimulation<D> >(dem), MPI_COMM_WORLD);
+  return std::make_unique<DistributedDemSimulation<D>>(std::unique_ptr<dem::DemSimulation<D>>(dem),
+                                                       MPI_COMM_WORLD, dims, balance);
+}
+
+/// "AxB[xC]" as numbers, each at least 1, whose product is the rank count.
+std::vector<int> parse_bricks(const std::string& text) {
+  std::vector<int> dims;
+  std::size_t at = 0;
+  int product = 1;
+  const auto bad = [&](const std::string& why) {
+    return InputError(
+        fmt::format("--bricks {}: {}; give AxB (2D) or AxBxC (3D) whose product is "
+                    "the number of ranks, {}",
+                    text, why, mpi_size()));
+  };
+  while (at <= text.size()) {
+    const std::size_t x = std::min(text.find('x', at), text.size());
+    const std::string part = text.substr(at, x - at);
+    if (part.empty() || part.find_first_not_of("0123456789") != std::string::npos ||
+        part.size() > 6)
+      throw bad("not a whole number: '" + part + "'");
+    dims.push_back(std::stoi(part));
+    if (dims.back() < 1) throw bad("a brick count below 1");
+    product *= dims.back();
+    at = x + 1;
+  }
+  if (product != mpi_size()) throw bad(fmt::format("the product is {}", product));
+  return dims;
 }
 }  // namespace
 
-std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> sim) {
+std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> sim,
+                                                  const std::string& bricks, bool balance) {
+  const std::vector<int> dims = bricks.empty() ? std::vector<int>{} : parse_bricks(bricks);
   if (mpi_size() <= 1) return sim;
   if (sim->method() != "dem")
     throw InputError("case.method = \"" + sim->method() + "\": runs on one MPI rank only, not " +
                      std::to_string(mpi_size()) +
                      " (domain decomposition is DEM's); run it without mpirun or with -np 1");
-  if (auto d = distribute_as<2>(sim)) return d;
-  if (auto d = distribute_as<3>(sim)) return d;
+  if (auto d = distribute_as<2>(sim, dims, balance)) return d;
+  if (auto d = distribute_as<3>(sim, dims, balance)) return d;
   throw InputError("this simulation cannot be distributed over MPI ranks");
 }
 

@@ -16,7 +16,9 @@ namespace granflow::parallel {
 template <int D>
 class DistributedDemSimulation final : public Simulation {
  public:
-  DistributedDemSimulation(std::unique_ptr<dem::DemSimulation<D>> inner, MPI_Comm comm);
+  /// `dims`: the brick grid (all zero: chosen from the extent); `balance`: see DemDomain.
+  DistributedDemSimulation(std::unique_ptr<dem::DemSimulation<D>> inner, MPI_Comm comm,
+                           const std::array<int, D>& dims, bool balance);
   ~DistributedDemSimulation() override;
 
   std::string method() const override { return inner_->method(); }

@@ -59,7 +59,8 @@ RunSession::RunSession(const Config& cfg, const RunOptions& options, std::ostrea
     console_ << fmt::format(
         "granflow: setting up; a new DEM packing is made once and cached in {}\n", cache.string());
   sim_ = make_simulation(cfg_, cache.string(), options_.show_progress ? &console_ : nullptr);
-  sim_ = parallel::distribute_simulation(std::move(sim_));  // itself without MPI ranks
+  sim_ = parallel::distribute_simulation(std::move(sim_), options_.bricks,
+                                         options_.balance);  // itself on 1 rank
   measures_ = make_measures(cfg_);
   outputs_ = std::make_unique<RunOutputs>(options_.out_dir, cfg_, *sim_, *measures_, log_,
                                           digest_hex(cfg_.canonical_text()));
