@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
   std::string case_path, out, restart_dir, dir, bricks;
   std::vector<std::string> sets, vary, fits, targets;
   std::string target_profile;
-  int threads = 0, jobs = 0, max_evals = 12;
+  int threads = 0, jobs = 0, max_evals = 12, ranks_per_run = 1;
   bool quiet = false, no_balance = false;
   double stop_at = -1.0, xtol = 0.0;
 
@@ -176,6 +176,10 @@ int main(int argc, char** argv) {
   sweep->add_option("--out", out, "Sweep folder (default runs/<case>-sweep)");
   sweep->add_option("--threads", threads, "Thread budget shared by the runs (default: all cores)");
   sweep->add_option("--jobs", jobs, "Runs at once (default: the thread budget)");
+  sweep
+      ->add_option("--ranks-per-run", ranks_per_run,
+                   "Run each case through mpirun on this many MPI ranks (docs/parallel.md)")
+      ->check(CLI::Range(1, 100000));
 
   auto* calibrate = app.add_subcommand("calibrate", "Fit one key to a target with Brent's method");
   calibrate->add_option("case", case_path, "Case file (TOML)")->required();
@@ -188,6 +192,10 @@ int main(int argc, char** argv) {
   calibrate->add_option("--threads", threads, "Threads per run");
   calibrate->add_option("--max-evals", max_evals, "Most runs to make")->check(CLI::Range(3, 200));
   calibrate->add_option("--xtol", xtol, "Tolerance on the key (default 1% of the interval)");
+  calibrate
+      ->add_option("--ranks-per-run", ranks_per_run,
+                   "Run each case through mpirun on this many MPI ranks (docs/parallel.md)")
+      ->check(CLI::Range(1, 100000));
 
   auto* report = app.add_subcommand(
       "report", "Make the report (HTML + PNG) of a run, sweep or comparison folder");
@@ -212,26 +220,25 @@ int main(int argc, char** argv) {
     if (*check) return cmd_check(case_path, sets);
     if ((*sweep || *calibrate) && parallel::mpi_active())
       throw InputError(std::string(*sweep ? "sweep" : "calibrate") +
-                       " runs its cases as child processes: start it without mpirun");
+                       " runs its cases as child processes: start it without mpirun (with "
+                       "--ranks-per-run N each case runs on N ranks)");
     if (*sweep) {
       SweepOptions o{case_path,
                      sets,
                      vary,
                      out.empty() ? default_out(case_path, "-sweep") : fs::path(out),
                      threads > 0 ? threads : omp_get_max_threads(),
-                     jobs};
+                     jobs,
+                     ranks_per_run};
       return run_sweep(o, std::cerr);
     }
     if (*calibrate) {
-      CalibrationOptions o{case_path,
-                           sets,
-                           fits.front(),
-                           targets,
-                           target_profile,
-                           out.empty() ? default_out(case_path, "-calibrate") : fs::path(out),
-                           threads,
-                           max_evals,
-                           xtol};
+      CalibrationOptions o{
+          case_path,      sets,
+          fits.front(),   targets,
+          target_profile, out.empty() ? default_out(case_path, "-calibrate") : fs::path(out),
+          threads,        max_evals,
+          xtol,           ranks_per_run};
       return run_calibration(o, std::cerr);
     }
     if (*report) return cmd_report(dir, out);

@@ -182,6 +182,20 @@ class Mpi(unittest.TestCase):
             self.assertIn("interrupted at", f.read())
         self.assertTrue(os.path.exists(os.path.join(out, "checkpoint.bin")))
 
+    def test_a_sweep_runs_each_case_on_several_ranks(self):
+        d = fresh_dir("mpi_sweep")
+        out = os.path.join(d, "sweep")
+        r = subprocess.run([BINARY, "sweep", case_file("column_collapse_dem.toml"), "--vary",
+                            "dem.friction=0.3,0.4", "--ranks-per-run", "2", "--threads", "1",
+                            "--out", out] + set_args(COLUMN_2D),
+                           capture_output=True, text=True, env=ENV, timeout=600)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        runs = sorted(glob.glob(os.path.join(out, "*", "summary.json")))
+        self.assertEqual(len(runs), 2, r.stdout + r.stderr)
+        for path in runs:
+            with open(path) as f:
+                self.assertEqual(json.load(f)["mpi_ranks"], 2, path)
+
     def test_sph_and_studies_refuse_several_ranks_once(self):
         d = fresh_dir("mpi_refuse")
         code, text = mpi_run(2, "column_collapse_sph.toml", {"case.end_time": 0.01},

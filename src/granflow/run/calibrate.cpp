@@ -85,7 +85,7 @@ int run_calibration(const CalibrationOptions& o, std::ostream& console) {
     r.name = fmt::format("eval_{:02d}_{}", evals.size() + 1, r.sets[0]);
     r.dir = o.out_dir / r.name;
     std::vector<StudyRun> runs = {r};
-    execute_study_runs(o.case_path, sets, runs, 1, o.threads > 0 ? o.threads : 0);
+    execute_study_runs(o.case_path, sets, runs, 1, o.threads > 0 ? o.threads : 0, o.ranks_per_run);
     double f = std::numeric_limits<double>::quiet_NaN();
     if (runs[0].exit_code != 0) {
       ++failures;

@@ -19,6 +19,7 @@ struct CalibrationOptions {
   int threads = 0;
   int max_evaluations = 12;
   double x_tolerance = 0.0;  // 0: 1 % of the interval
+  int ranks_per_run = 1;     // > 1: each run through `mpirun -np ranks_per_run`
 };
 
 /// Returns the exit code: 0 on success, 1 if a run failed, 2 for bad input.

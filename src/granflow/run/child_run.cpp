@@ -16,6 +16,7 @@ namespace {
 pid_t spawn(const ChildRun& run) {
   const std::string exe = std::filesystem::canonical("/proc/self/exe").string();
   std::vector<std::string> args = {exe};
+  if (run.ranks > 1) args = {"mpirun", "-np", std::to_string(run.ranks), exe};
   args.insert(args.end(), run.args.begin(), run.args.end());
   const pid_t pid = fork();
   if (pid < 0) throw RunError("cannot start a child run (fork failed)");
@@ -29,7 +30,7 @@ pid_t spawn(const ChildRun& run) {
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
-    execv(argv[0], argv.data());
+    execvp(argv[0], argv.data());
     _exit(127);
   }
   return pid;

@@ -10,6 +10,7 @@ namespace granflow {
 struct ChildRun {
   std::vector<std::string> args;  // arguments after "granflow"
   std::filesystem::path log;      // stdout+stderr of the child go here
+  int ranks = 1;                  // > 1: started as `mpirun -np ranks granflow …`
   int exit_code = -1;             // filled in by run_children
 };
 

@@ -12,7 +12,7 @@ namespace granflow {
 namespace fs = std::filesystem;
 
 void execute_study_runs(const std::string& case_path, const std::vector<std::string>& common_sets,
-                        std::vector<StudyRun>& runs, int jobs, int threads) {
+                        std::vector<StudyRun>& runs, int jobs, int threads, int ranks) {
   std::vector<ChildRun> children;
   for (const auto& r : runs) {
     std::vector<std::string> sets = common_sets;
@@ -27,6 +27,7 @@ void execute_study_runs(const std::string& case_path, const std::vector<std::str
       c.args.push_back(s);
     }
     c.log = r.dir / "console.log";
+    c.ranks = ranks;
     children.push_back(std::move(c));
   }
   run_children(children, jobs);

@@ -19,8 +19,9 @@ struct StudyRun {
 };
 
 /// Validates every run's overrides up front (an InputError names the bad one), then runs them
-/// as child processes, `jobs` at a time with `threads` each, and reads their summaries.
+/// as child processes, `jobs` at a time with `threads` each (on `ranks` MPI ranks each, through
+/// mpirun, when above 1), and reads their summaries.
 void execute_study_runs(const std::string& case_path, const std::vector<std::string>& common_sets,
-                        std::vector<StudyRun>& runs, int jobs, int threads);
+                        std::vector<StudyRun>& runs, int jobs, int threads, int ranks = 1);
 
 }  // namespace granflow

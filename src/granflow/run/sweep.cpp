@@ -81,7 +81,7 @@ int run_sweep(const SweepOptions& o, std::ostream& console) {
   console << fmt::format("granflow sweep: {} runs, {} at a time with {} thread(s) each, in {}\n",
                          runs.size(), jobs, threads, o.out_dir.string());
 
-  execute_study_runs(o.case_path, o.sets, runs, jobs, threads);
+  execute_study_runs(o.case_path, o.sets, runs, jobs, threads, o.ranks_per_run);
 
   std::vector<SweepRow> rows;
   int failed = 0;

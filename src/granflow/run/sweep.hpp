@@ -14,7 +14,8 @@ struct SweepOptions {
   std::vector<std::string> vary;  // "key=v1,v2,..." (one or two)
   std::filesystem::path out_dir;
   int thread_budget = 1;
-  int jobs = 0;  // runs at once; 0: min(thread budget, runs)
+  int jobs = 0;           // runs at once; 0: min(thread budget, runs)
+  int ranks_per_run = 1;  // > 1: each run through `mpirun -np ranks_per_run` (docs/parallel.md)
 };
 
 /// A key and its values from "key=v1,v2,...". Throws InputError on a malformed argument.
