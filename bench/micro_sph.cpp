@@ -29,7 +29,8 @@ namespace {
 
 void BM_SphStep(benchmark::State& state) {
   const int across = static_cast<int>(state.range(0));
-  SphSolver s = bench::make_sph_collapse(across, 1);
+  const auto sim = bench::make_sph_collapse(across, 1);
+  SphSolver& s = sph_solver_of(*sim);
   s.step();  // the first pair-list build and first accelerations outside the timing
   const auto rebuilds0 = s.rebuild_count();
   for (auto _ : state) s.step();

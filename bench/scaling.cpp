@@ -157,7 +157,8 @@ dem::DemSystem<D> settled_bed(std::size_t n, int threads, dem::ListMode list) {
 int run_sph(int across, int threads, long long steps) {
   using namespace sph;
   const Timer setup;
-  SphSolver s = bench::make_sph_collapse(across, threads);
+  const auto sim = bench::make_sph_collapse(across, threads);
+  SphSolver& s = sph_solver_of(*sim);
   s.step();  // untimed: the first pair-list build
   const double setup_s = setup.wall_s();
   const Timer t;

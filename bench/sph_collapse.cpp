@@ -1,5 +1,5 @@
-// Throughput of the SPH solver on the paper's column collapse (PHYSICS.md §3): N = 1326
-// (51 × 26, ψ = 5°, matched potential) for 1 s of physical time on 1 and 2 threads, and
+// Throughput of the SPH solver on the paper's column collapse (PHYSICS.md §3), the shipped case
+// with its defaults: N = 1326 (51 × 26) for 1 s of physical time on 1 and 2 threads, and
 // N = 20 000 (200 × 100) and N ≈ 1e5 (447 × 224) for short runs, to show the cost per
 // particle-step and the threads' speed-up at scale. Run:
 //   build/sph_collapse --benchmark_counters_tabular=true
@@ -26,7 +26,8 @@ void BM_SphCollapse(benchmark::State& state) {
   std::size_t n = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    SphSolver s = granflow::bench::make_sph_collapse(across, threads);
+    const auto sim = granflow::bench::make_sph_collapse(across, threads);
+    SphSolver& s = granflow::sph_solver_of(*sim);
     n = s.size();
     state.ResumeTiming();
     if (end_time > 0.0)

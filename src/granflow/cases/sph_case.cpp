@@ -221,6 +221,8 @@ class SphSimulation final : public Simulation {
     solver_.load_state(in);
   }
 
+  SphSolver& solver() { return solver_; }
+
  private:
   SphSolver solver_;
   double extent_, half_width_, k0_;
@@ -348,6 +350,12 @@ std::unique_ptr<Simulation> make_sph_simulation(const Config& cfg) {
   const double extent = 0.5 * scene.spacing_y, half_width = 0.5 * scene.spacing_x;
   return guard_time_step(cfg, std::make_unique<SphSimulation>(std::move(scene), p, extent,
                                                               half_width, k0, "column_collapse"));
+}
+
+sph::SphSolver& sph_solver_of(Simulation& sim) {
+  auto* s = dynamic_cast<SphSimulation*>(&sim);
+  if (s == nullptr) throw std::invalid_argument("not an SPH simulation");
+  return s->solver();
 }
 
 }  // namespace granflow

@@ -4,6 +4,7 @@
 
 #include "granflow/config/config.hpp"
 #include "granflow/core/simulation.hpp"
+#include "granflow/sph/sph_solver.hpp"
 
 namespace granflow {
 
@@ -13,5 +14,9 @@ ParameterTable sph_parameters();
 /// Builds the SPH scene (boundary particles, material particles with their initial stress).
 /// Throws InputError for inconsistent settings.
 std::unique_ptr<Simulation> make_sph_simulation(const Config& cfg);
+
+/// The solver an SPH simulation of make_sph_simulation steps (benchmarks step it directly).
+/// Throws std::invalid_argument for another method's simulation.
+sph::SphSolver& sph_solver_of(Simulation& sim);
 
 }  // namespace granflow
