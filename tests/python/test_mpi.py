@@ -39,8 +39,9 @@ SHAPED_POSITION_TOLERANCE_M = 1e-9
 
 
 def mpi_run(ranks, case, overrides, out, *extra):
+    threads = [] if "--threads" in extra else ["--threads", "1"]
     cmd = [MPIRUN, "--oversubscribe", "-np", str(ranks), BINARY, "run", case_file(case),
-           "--out", out, "--quiet", "--threads", "1"] + set_args(overrides) + list(extra)
+           "--out", out, "--quiet"] + threads + set_args(overrides) + list(extra)
     r = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
     return r.returncode, r.stdout + r.stderr
 
@@ -103,6 +104,13 @@ class Mpi(unittest.TestCase):
 
     def test_drum_on_2_3_4_ranks_agrees_with_one(self):
         self.check_ranks_agree("drum_dem.toml", DRUM_2D, "drum")
+
+    def test_ranks_with_two_threads_each_agree_with_one_rank(self):
+        # OpenMP inside each rank (threads from 100 particles on, so that the coarse slab uses
+        # them): the threaded half list sums in another order, which is round-off again.
+        slab = dict(SLAB_3D, **{"dem.parallel_min_particles": 100})
+        self.check_ranks_agree("column_collapse_dem.toml", slab, "hybrid",
+                               ranks_and_args=((1,), (2, "--threads", "2")))
 
     def test_periodic_slab_cut_across_its_periodic_axis_agrees_with_one_rank(self):
         # Two bricks along z, the periodic axis: each holds the other's particles as ghosts,
