@@ -88,6 +88,17 @@ class ContactList {
       }
     return {};
   }
+  /// Gives back the capacity beyond what the arrays hold (after a domain decomposition keeps a
+  /// share of a whole system's list).
+  void shrink_memory() {
+    for (auto* v : {&offsets, &nbr, &nbr_id, &old_offsets_, &old_nbr_id_}) v->shrink_to_fit();
+    hist.shrink_to_fit();
+    old_hist_.shrink_to_fit();
+    warm.shrink_to_fit();
+    old_warm_.shrink_to_fit();
+    parts_.clear();
+    parts_.shrink_to_fit();
+  }
   std::size_t memory_bytes() const {
     auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
     std::size_t s =

@@ -285,6 +285,20 @@ class DemSystem {
                            const std::vector<ContactHistory<D>>& wall_hist,
                            const PairHistories<D>& pairs) const;
 
+  /// Gives back the capacity of the particle and list arrays beyond their sizes (after a domain
+  /// decomposition leaves this rank a share of a whole system).
+  void shrink_memory() {
+    p_.for_each_field([](auto& a) { a.shrink_to_fit(); });
+    list_.shrink_memory();
+    for (auto* v : {&prev_index_, &perm_, &wall_mask_}) v->shrink_to_fit();
+    x_build_.shrink_to_fit();
+    wall_hist_.shrink_to_fit();
+    scratch_h_.clear();
+    scratch_h_.shrink_to_fit();
+    scratch_.clear();
+    scratch_.shrink_to_fit();
+  }
+
   /// Forces a list rebuild at the next step (and a reorder if `reorder`).
   void force_rebuild(bool reorder) {
     list_valid_ = false;

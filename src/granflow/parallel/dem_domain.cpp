@@ -285,6 +285,7 @@ void DemDomain<D>::distribute(dem::DemSystem<D>& s) {
   if (balance_) balance(s, false);  // every rank holds every particle: the same cuts everywhere
   migrate(s, true);
   choose_ghosts(s);
+  s.shrink_memory();  // the whole system's arrays, now holding this rank's share
   update_stats(s);
   stats_.migration_seconds += MPI_Wtime() - t0;
 }

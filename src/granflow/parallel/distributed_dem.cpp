@@ -150,7 +150,9 @@ std::vector<Quantity> DistributedDemSimulation<D>::diagnostics() const {
   const MPI_Comm comm = domain_->comm();
   std::vector<Quantity> d = inner_->diagnostics();
   for (Quantity& q : d) {
-    if (q.name == "list_builds" || q.name == "newton_iterations_per_solve") continue;
+    if (q.name == "list_builds" || q.name == "newton_iterations_per_solve" ||
+        q.name == "memory_bytes_per_particle")
+      continue;
     MPI_Allreduce(MPI_IN_PLACE, &q.value, 1, MPI_DOUBLE,
                   q.name == "max_overlap_ratio" ? MPI_MAX : MPI_SUM, comm);
   }
@@ -166,6 +168,9 @@ std::vector<Quantity> DistributedDemSimulation<D>::diagnostics() const {
   MPI_Allreduce(MPI_IN_PLACE, times, 2, MPI_DOUBLE, MPI_MAX, comm);
   double ghosts = static_cast<double>(st.ghosts);
   MPI_Allreduce(MPI_IN_PLACE, &ghosts, 1, MPI_DOUBLE, MPI_SUM, comm);
+  const dem::DemSystem<D>& s = inner_->system();
+  double bytes = s.owned() > 0 ? static_cast<double>(s.memory_bytes()) / s.owned() : 0.0;
+  MPI_Allreduce(MPI_IN_PLACE, &bytes, 1, MPI_DOUBLE, MPI_MAX, comm);
   d.push_back({"mpi_ranks", static_cast<double>(domain_->size()), "-", ""});
   d.push_back({"mpi_imbalance", st.imbalance, "-",
                "most particles on one rank / the mean, at the last list build"});
@@ -174,6 +179,9 @@ std::vector<Quantity> DistributedDemSimulation<D>::diagnostics() const {
   d.push_back({"mpi_rebalances", static_cast<double>(st.rebalances), "-",
                "times the brick cuts moved to even out the counts"});
   d.push_back({"mpi_ghosts", ghosts, "-", "ghost copies on all ranks, at the last list build"});
+  std::erase_if(d, [](const Quantity& q) { return q.name == "memory_bytes_per_particle"; });
+  d.push_back({"memory_bytes_per_particle", bytes, "B",
+               "particle and list arrays (ghosts included) per owned particle, the largest rank"});
   d.push_back({"mpi_exchange_seconds", times[0], "s",
                "ghost refreshes and list-build votes (the slowest rank)"});
   d.push_back({"mpi_migration_seconds", times[1], "s",
