@@ -73,9 +73,6 @@ std::vector<Quantity> DemSimulation<D>::diagnostics() const {
       {"max_overlap_ratio", c.max_overlap_ratio, "-", "max overlap / smaller diameter"},
       {"contacts", static_cast<double>(c.contacts), "-", "particle-particle + particle-wall"},
       {"list_builds", static_cast<double>(sys_.list_builds()), "-", "Verlet list rebuilds"},
-      {"memory_bytes_per_particle",
-       sys_.size() > 0 ? static_cast<double>(sys_.memory_bytes()) / sys_.size() : 0.0, "B",
-       "particle and list arrays (capacity) per particle"},
   };
   if (sys_.shaped()) {
     const ShapeSolveStats s = sys_.shape_solve_stats();

@@ -150,9 +150,7 @@ std::vector<Quantity> DistributedDemSimulation<D>::diagnostics() const {
   const MPI_Comm comm = domain_->comm();
   std::vector<Quantity> d = inner_->diagnostics();
   for (Quantity& q : d) {
-    if (q.name == "list_builds" || q.name == "newton_iterations_per_solve" ||
-        q.name == "memory_bytes_per_particle")
-      continue;
+    if (q.name == "list_builds" || q.name == "newton_iterations_per_solve") continue;
     MPI_Allreduce(MPI_IN_PLACE, &q.value, 1, MPI_DOUBLE,
                   q.name == "max_overlap_ratio" ? MPI_MAX : MPI_SUM, comm);
   }
@@ -179,7 +177,6 @@ std::vector<Quantity> DistributedDemSimulation<D>::diagnostics() const {
   d.push_back({"mpi_rebalances", static_cast<double>(st.rebalances), "-",
                "times the brick cuts moved to even out the counts"});
   d.push_back({"mpi_ghosts", ghosts, "-", "ghost copies on all ranks, at the last list build"});
-  std::erase_if(d, [](const Quantity& q) { return q.name == "memory_bytes_per_particle"; });
   d.push_back({"memory_bytes_per_particle", bytes, "B",
                "particle and list arrays (ghosts included) per owned particle, the largest rank"});
   d.push_back({"mpi_exchange_seconds", times[0], "s",
