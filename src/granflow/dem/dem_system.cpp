@@ -866,24 +866,27 @@ std::size_t DemSystem<D>::memory_bytes() const {
 
 template <int D>
 void DemSystem<D>::save_state(BinaryWriter& out) const {
+  write_state(out, list_valid_, forces_valid_, p_, list_, x_build_, wall_hist_);
+}
+
+template <int D>
+void DemSystem<D>::write_state(BinaryWriter& out, bool list_valid, bool forces_valid,
+                               const Particles<D>& p, const ContactList<D>& list,
+                               const std::vector<Vec<D>>& x_build,
+                               const std::vector<ContactHistory<D>>& wall_hist) const {
   out.tag("dem_system");
   out.put<std::int32_t>(D);
   out.put(time_);
   out.put(step_);
   out.put(builds_);
   out.put(next_id_);
-  out.put<std::uint8_t>(list_valid_);
-  out.put<std::uint8_t>(forces_valid_);
-  p_.for_each_field([&](const auto& a) { out.put(a); });
+  out.put<std::uint8_t>(list_valid);
+  out.put<std::uint8_t>(forces_valid);
+  p.for_each_field([&](const auto& a) { out.put(a); });
   out.tag("dem_lists");
-  list_.save(out);
-  out.put(x_build_);
-  out.put(wall_hist_);
-  save_periodic(out);
-}
-
-template <int D>
-void DemSystem<D>::save_periodic(BinaryWriter& out) const {
+  list.save(out);
+  out.put(x_build);
+  out.put(wall_hist);
   if (!s_.periodic.any()) return;  // absent without periodic axes: the format stays as it was
   out.tag("dem_periodic");
   for (int k = 0; k < D; ++k) {
@@ -897,15 +900,6 @@ template <int D>
 void DemSystem<D>::save_gathered_state(BinaryWriter& out, const Particles<D>& p,
                                        const std::vector<ContactHistory<D>>& wall_hist,
                                        const PairHistories<D>& pairs) const {
-  out.tag("dem_system");
-  out.put<std::int32_t>(D);
-  out.put(time_);
-  out.put(step_);
-  out.put(builds_);
-  out.put(next_id_);
-  out.put<std::uint8_t>(0);  // the list is rebuilt from the pairs below
-  out.put<std::uint8_t>(1);  // the forces are the owners'
-  p.for_each_field([&](const auto& a) { out.put(a); });
   // Each pair once, in the row of its lower id (p is sorted by id: a partner's index is found
   // by bisection): a half list by index.
   ContactList<D> list;
@@ -923,11 +917,9 @@ void DemSystem<D>::save_gathered_state(BinaryWriter& out, const Particles<D>& p,
     }
     list.offsets[i + 1] = static_cast<std::uint32_t>(list.nbr.size());
   }
-  out.tag("dem_lists");
-  list.save(out);
-  out.put(p.x);  // build positions: the list is rebuilt at the first step anyway
-  out.put(wall_hist);
-  save_periodic(out);
+  // Not valid: rebuilt at the first step (the build positions are any); the forces are the
+  // owners'.
+  write_state(out, false, true, p, list, p.x, wall_hist);
 }
 
 template <int D>

@@ -321,7 +321,11 @@ class DemSystem {
       turns_valid_ = true;
     }
   }
-  void save_periodic(BinaryWriter& out) const;
+  /// The state in save_state's format, from the given particles, list, build positions and wall
+  /// histories (this system's or a gathered whole system's).
+  void write_state(BinaryWriter& out, bool list_valid, bool forces_valid, const Particles<D>& p,
+                   const ContactList<D>& list, const std::vector<Vec<D>>& x_build,
+                   const std::vector<ContactHistory<D>>& wall_hist) const;
   void rebuild();
   /// The grid and the list (rows of the owned particles), history carried from the previous
   /// list through prev_index_.

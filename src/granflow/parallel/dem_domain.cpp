@@ -8,67 +8,16 @@
 #include <type_traits>
 
 #include "granflow/core/error.hpp"
+#include "granflow/parallel/particle_records.hpp"
 
 namespace granflow::parallel {
 
 namespace {
 
-// Byte records: a particle's fields, histories, or a ghost's state, in a buffer per rank.
-template <class T>
-void put(std::vector<char>& b, const T& v) {
-  static_assert(std::is_trivially_copyable_v<T>);
-  const auto* p = reinterpret_cast<const char*>(&v);
-  b.insert(b.end(), p, p + sizeof(T));
-}
-template <class T>
-T take(const char*& at) {
-  T v;
-  std::memcpy(&v, at, sizeof(T));
-  at += sizeof(T);
-  return v;
-}
-
-template <int D>
-void put_fields(std::vector<char>& b, const dem::Particles<D>& p, std::size_t i) {
-  p.for_each_field([&](const auto& a) { put(b, a[i]); });
-}
-template <int D>
-void take_fields(const char*& at, dem::Particles<D>& p) {
-  p.for_each_field(
-      [&](auto& a) { a.push_back(take<typename std::decay_t<decltype(a)>::value_type>(at)); });
-}
-template <int D>
-void copy_fields(const dem::Particles<D>& from, std::size_t i, dem::Particles<D>& to) {
-  std::vector<const void*> src;
-  from.for_each_field([&](const auto& a) { src.push_back(&a); });
-  std::size_t k = 0;
-  to.for_each_field([&](auto& a) {
-    a.push_back((*static_cast<const std::remove_reference_t<decltype(a)>*>(src[k++]))[i]);
-  });
-}
-template <int D>
-std::size_t fields_bytes() {
-  std::size_t n = 0;
-  dem::Particles<D> p;
-  p.for_each_field(
-      [&](const auto& a) { n += sizeof(typename std::decay_t<decltype(a)>::value_type); });
-  return n;
-}
 /// The state a ghost is refreshed with every step: after the drift, what the force needs.
 template <int D>
 constexpr std::size_t kStateBytes = sizeof(Vec<D>) * 2 + sizeof(Rot<D>) +
                                     sizeof(dem::Orientation<D>);
-
-/// Appends particle i's pair histories in `from` to `to`.
-template <int D>
-void copy_pairs(const dem::PairHistories<D>& from, std::size_t i, dem::PairHistories<D>& to) {
-  for (std::uint32_t k = from.offsets[i]; k < from.offsets[i + 1]; ++k) {
-    to.partner.push_back(from.partner[k]);
-    to.hist.push_back(from.hist[k]);
-    if (!from.warm.empty()) to.warm.push_back(from.warm[k]);
-  }
-  to.offsets.push_back(static_cast<std::uint32_t>(to.partner.size()));
-}
 
 /// Sends out[r] to each rank r and returns what each rank sent here, concatenated in rank
 /// order (`from`: the byte counts).
@@ -205,22 +154,13 @@ void DemDomain<D>::migrate(dem::DemSystem<D>& s, bool whole) {
     Vec<D> x = p.x[i];
     grid_.periodic.wrap(x);
     const int to = grid_.owner(x);
-    const dem::ContactHistory<D>* wh = s.wall_histories(i);
     if (to == rank_) {
+      const dem::ContactHistory<D>* wh = s.wall_histories(i);
       copy_fields(p, i, kept);
       kept_walls.insert(kept_walls.end(), wh, wh + nw);
       copy_pairs(pairs, i, kept_pairs);
     } else if (!whole) {
-      std::vector<char>& b = out[to];
-      put_fields(b, p, i);
-      for (int w = 0; w < nw; ++w) put(b, wh[w]);
-      const std::uint32_t n = pairs.offsets[i + 1] - pairs.offsets[i];
-      put(b, n);
-      for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
-        put(b, pairs.partner[k]);
-        put(b, pairs.hist[k]);
-        if (warm) put(b, pairs.warm[k]);
-      }
+      put_particle(out[to], s, pairs, i);
     }
   }
   if (!whole) {
@@ -228,17 +168,7 @@ void DemDomain<D>::migrate(dem::DemSystem<D>& s, bool whole) {
     const std::vector<char> in = exchange(cart_, out, from);
     const char* at = in.data();
     const char* end = in.data() + in.size();
-    while (at < end) {
-      take_fields(at, kept);
-      for (int w = 0; w < nw; ++w) kept_walls.push_back(take<dem::ContactHistory<D>>(at));
-      const auto n = take<std::uint32_t>(at);
-      for (std::uint32_t k = 0; k < n; ++k) {
-        kept_pairs.partner.push_back(take<std::uint32_t>(at));
-        kept_pairs.hist.push_back(take<dem::ContactHistory<D>>(at));
-        if (warm) kept_pairs.warm.push_back(take<dem::WarmStart>(at));
-      }
-      kept_pairs.offsets.push_back(static_cast<std::uint32_t>(kept_pairs.partner.size()));
-    }
+    while (at < end) take_particle(at, nw, warm, kept, kept_walls, kept_pairs);
   }
   s.adopt_owned(std::move(kept), std::move(kept_walls), std::move(kept_pairs));
 }

@@ -20,6 +20,7 @@ std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> si
 
 #include "granflow/core/error.hpp"
 #include "granflow/parallel/distributed_dem.hpp"
+#include "granflow/parallel/particle_records.hpp"
 
 namespace granflow::parallel {
 
@@ -59,19 +60,6 @@ std::vector<char> gather_to_root(MPI_Comm comm, const std::vector<char>& local) 
   std::vector<char> all(rank == 0 ? static_cast<std::size_t>(total) : 0);
   MPI_Gatherv(local.data(), n, MPI_BYTE, all.data(), counts.data(), disp.data(), MPI_BYTE, 0, comm);
   return all;
-}
-
-template <class T>
-void put(std::vector<char>& b, const T& v) {
-  const auto* p = reinterpret_cast<const char*>(&v);
-  b.insert(b.end(), p, p + sizeof(T));
-}
-template <class T>
-T take(const char*& at) {
-  T v;
-  std::memcpy(&v, at, sizeof(T));
-  at += sizeof(T);
-  return v;
 }
 
 /// The order that sorts `ids`.
@@ -205,46 +193,21 @@ std::optional<std::string> DistributedDemSimulation<D>::health_problem() const {
 template <int D>
 void DistributedDemSimulation<D>::save_state(BinaryWriter& out) const {
   const dem::DemSystem<D>& s = inner_->system();
-  const auto& p = s.particles();
   const std::size_t no = s.owned();
   const int nw = s.walls().count();
   const bool warm = s.shaped();
   const dem::PairHistories<D> pairs = s.owned_pair_histories();
-  // One record per owned particle: fields, wall histories, pair histories.
+  // One record per owned particle (particle_records.hpp), gathered on rank 0.
   std::vector<char> mine;
-  for (std::size_t i = 0; i < no; ++i) {
-    p.for_each_field([&](const auto& a) { put(mine, a[i]); });
-    const dem::ContactHistory<D>* wh = s.wall_histories(i);
-    for (int w = 0; w < nw; ++w) put(mine, wh[w]);
-    put(mine, pairs.offsets[i + 1] - pairs.offsets[i]);
-    for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
-      put(mine, pairs.partner[k]);
-      put(mine, pairs.hist[k]);
-      if (warm) put(mine, pairs.warm[k]);
-    }
-  }
+  for (std::size_t i = 0; i < no; ++i) put_particle(mine, s, pairs, i);
   const std::vector<char> all = gather_to_root(domain_->comm(), mine);
   if (domain_->rank() != 0) return;
-  // Unpack, then sort by id.
   dem::Particles<D> q;
   std::vector<dem::ContactHistory<D>> walls;
-  std::vector<std::vector<std::uint32_t>> partner;
-  std::vector<std::vector<dem::ContactHistory<D>>> hist;
-  std::vector<std::vector<dem::WarmStart>> warms;
-  for (const char* at = all.data(); at < all.data() + all.size();) {
-    q.for_each_field(
-        [&](auto& a) { a.push_back(take<typename std::decay_t<decltype(a)>::value_type>(at)); });
-    for (int w = 0; w < nw; ++w) walls.push_back(take<dem::ContactHistory<D>>(at));
-    const auto n = take<std::uint32_t>(at);
-    partner.emplace_back();
-    hist.emplace_back();
-    warms.emplace_back();
-    for (std::uint32_t k = 0; k < n; ++k) {
-      partner.back().push_back(take<std::uint32_t>(at));
-      hist.back().push_back(take<dem::ContactHistory<D>>(at));
-      if (warm) warms.back().push_back(take<dem::WarmStart>(at));
-    }
-  }
+  dem::PairHistories<D> qp;
+  for (const char* at = all.data(); at < all.data() + all.size();)
+    take_particle(at, nw, warm, q, walls, qp);
+  // Sorted by id: the plain format's order.
   std::vector<std::size_t> o(q.size());
   std::iota(o.begin(), o.end(), 0);
   std::sort(o.begin(), o.end(), [&](std::size_t a, std::size_t b) { return q.id[a] < q.id[b]; });
@@ -252,17 +215,9 @@ void DistributedDemSimulation<D>::save_state(BinaryWriter& out) const {
   std::vector<dem::ContactHistory<D>> sorted_walls;
   dem::PairHistories<D> sorted_pairs;
   for (std::size_t i : o) {
-    std::vector<const void*> src;
-    q.for_each_field([&](const auto& a) { src.push_back(&a); });
-    std::size_t k = 0;
-    sorted.for_each_field([&](auto& a) {
-      a.push_back((*static_cast<const std::remove_reference_t<decltype(a)>*>(src[k++]))[i]);
-    });
+    copy_fields(q, i, sorted);
     sorted_walls.insert(sorted_walls.end(), walls.begin() + i * nw, walls.begin() + (i + 1) * nw);
-    sorted_pairs.partner.insert(sorted_pairs.partner.end(), partner[i].begin(), partner[i].end());
-    sorted_pairs.hist.insert(sorted_pairs.hist.end(), hist[i].begin(), hist[i].end());
-    sorted_pairs.warm.insert(sorted_pairs.warm.end(), warms[i].begin(), warms[i].end());
-    sorted_pairs.offsets.push_back(static_cast<std::uint32_t>(sorted_pairs.partner.size()));
+    copy_pairs(qp, i, sorted_pairs);
   }
   s.save_gathered_state(out, sorted, sorted_walls, sorted_pairs);
 }

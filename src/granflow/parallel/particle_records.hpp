@@ -1,0 +1,98 @@
+#pragma once
+// Particles as byte records, for sending them between ranks: the fields of Particles (all of
+// them, through for_each_field), and a whole particle as it migrates or is gathered: fields,
+// wall histories and every pair history it takes part in, seen from it.
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
+#include <vector>
+
+#include "granflow/dem/dem_system.hpp"
+
+namespace granflow::parallel {
+
+template <class T>
+void put(std::vector<char>& b, const T& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  const auto* p = reinterpret_cast<const char*>(&v);
+  b.insert(b.end(), p, p + sizeof(T));
+}
+template <class T>
+T take(const char*& at) {
+  T v;
+  std::memcpy(&v, at, sizeof(T));
+  at += sizeof(T);
+  return v;
+}
+
+/// Particle i's fields appended to b; take_fields appends a particle read from `at` to p.
+template <int D>
+void put_fields(std::vector<char>& b, const dem::Particles<D>& p, std::size_t i) {
+  p.for_each_field([&](const auto& a) { put(b, a[i]); });
+}
+template <int D>
+void take_fields(const char*& at, dem::Particles<D>& p) {
+  p.for_each_field(
+      [&](auto& a) { a.push_back(take<typename std::decay_t<decltype(a)>::value_type>(at)); });
+}
+/// The bytes of one particle's fields.
+template <int D>
+std::size_t fields_bytes() {
+  std::size_t n = 0;
+  dem::Particles<D> p;
+  p.for_each_field(
+      [&](const auto& a) { n += sizeof(typename std::decay_t<decltype(a)>::value_type); });
+  return n;
+}
+/// Appends particle i of `from` to `to`.
+template <int D>
+void copy_fields(const dem::Particles<D>& from, std::size_t i, dem::Particles<D>& to) {
+  std::vector<const void*> src;
+  from.for_each_field([&](const auto& a) { src.push_back(&a); });
+  std::size_t k = 0;
+  to.for_each_field([&](auto& a) {
+    a.push_back((*static_cast<const std::remove_reference_t<decltype(a)>*>(src[k++]))[i]);
+  });
+}
+/// Appends particle i's pair histories in `from` to `to` (one more row).
+template <int D>
+void copy_pairs(const dem::PairHistories<D>& from, std::size_t i, dem::PairHistories<D>& to) {
+  for (std::uint32_t k = from.offsets[i]; k < from.offsets[i + 1]; ++k) {
+    to.partner.push_back(from.partner[k]);
+    to.hist.push_back(from.hist[k]);
+    if (!from.warm.empty()) to.warm.push_back(from.warm[k]);
+  }
+  to.offsets.push_back(static_cast<std::uint32_t>(to.partner.size()));
+}
+
+/// Owned particle i of `s` whole (fields, wall histories, its pairs in `pairs`) appended to b.
+template <int D>
+void put_particle(std::vector<char>& b, const dem::DemSystem<D>& s,
+                  const dem::PairHistories<D>& pairs, std::size_t i) {
+  put_fields(b, s.particles(), i);
+  const dem::ContactHistory<D>* wh = s.wall_histories(i);
+  for (int w = 0; w < s.walls().count(); ++w) put(b, wh[w]);
+  put(b, pairs.offsets[i + 1] - pairs.offsets[i]);
+  for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
+    put(b, pairs.partner[k]);
+    put(b, pairs.hist[k]);
+    if (s.shaped()) put(b, pairs.warm[k]);
+  }
+}
+/// A particle of put_particle read from `at` and appended to p, walls and pairs (`walls`
+/// wall histories each, warm starts if `warm`).
+template <int D>
+void take_particle(const char*& at, int walls_per_particle, bool warm, dem::Particles<D>& p,
+                   std::vector<dem::ContactHistory<D>>& walls, dem::PairHistories<D>& pairs) {
+  take_fields(at, p);
+  for (int w = 0; w < walls_per_particle; ++w) walls.push_back(take<dem::ContactHistory<D>>(at));
+  const auto n = take<std::uint32_t>(at);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    pairs.partner.push_back(take<std::uint32_t>(at));
+    pairs.hist.push_back(take<dem::ContactHistory<D>>(at));
+    if (warm) pairs.warm.push_back(take<dem::WarmStart>(at));
+  }
+  pairs.offsets.push_back(static_cast<std::uint32_t>(pairs.partner.size()));
+}
+
+}  // namespace granflow::parallel
