@@ -34,17 +34,25 @@ ParameterTable dem_parameters() {
                  "Mass fraction of each diameter (same length as dem.diameters, sum 1)", true),
       real_param("dem.diameter_scale", 1.0, "-", 0, 100,
                  "Resolution: multiplies every diameter (e.g. 3 for a coarse test)", true),
-      real_param("dem.rod_length", 0.05, "m", 0, inf, "2D: disks are rods of this length", true),
+      real_param("dem.rod_length", 0.05, "m", 0, inf,
+                 "2D: disks are rods of this length; 3D: the length of paper_rod and "
+                 "circular_rod grains (all of them)",
+                 true),
       string_param("dem.shape", "sphere", {"sphere", "paper_rod", "circular_rod", "superquadric"},
                    "Grain shape (docs/dem.md Shaped grains): sphere (2D: disk); paper_rod, the "
-                   "paper's superquadric read literally (2D section: a rounded square of "
-                   "blockiness 20 and side d); circular_rod (2D section: the disk); "
-                   "superquadric (2D: the section of dem.superquadric.*); 2D only"),
+                   "paper's superquadric read literally, n1 = 2, n2 = 20, a = b = d/2, "
+                   "c = dem.rod_length/2, axis along z (2D: its section, a rounded square of "
+                   "blockiness 20 and side d); circular_rod, n2 = 2, n1 = 20 (2D: the disk); "
+                   "superquadric, dem.superquadric.* (2D: its x–y section)"),
       real_param("dem.superquadric.blockiness", 2.0, "-", 2, 64,
                  "dem.shape = superquadric: blockiness n2 of the x–y section (2: ellipse, 20: "
                  "nearly a rectangle)"),
       real_param("dem.superquadric.axis_ratio", 1.0, "-", 0, 1,
                  "dem.shape = superquadric: b/a of the section (a: the grain's radius d/2)", true),
+      real_param("dem.superquadric.blockiness_z", 2.0, "-", 2, 64,
+                 "dem.shape = superquadric, 3D: blockiness n1 of the profile along z"),
+      real_param("dem.superquadric.length_ratio", 1.0, "-", 0, inf,
+                 "dem.shape = superquadric, 3D: c/a, the half-axis along z over the radius", true),
       real_param("dem.time_step", 1.25e-5, "s", 0, 1, "Time step Δt", true),
       bool_param("dem.accept_time_step", false,
                  "Run even if Δt exceeds the safe fraction of the Rayleigh / contact time"),
@@ -157,24 +165,44 @@ struct DemInputs {
   ContactSettings run_pp, run_wall, pack_pp, pack_wall;
   double impact_speed = 0;
   double rayleigh_time = 0, contact_time = 0;
-  bool shaped = false;                                           // superellipse sections (2D)
-  dem::Superellipse section = dem::Superellipse::make(1, 1, 2);  // for a grain of radius 1
+  bool shaped = false;                                           // 2D sections, 3D superquadrics
+  dem::Superellipse section = dem::Superellipse::make(1, 1, 2);  // 2D: for a grain of radius 1
+  dem::Superquadric grain = dem::Superquadric::make(1, 1, 1, 2, 2);  // 3D: radius 1
+  double grain_half_length = 0.0;  // 3D rods: c of every grain (0: c scales with the radius)
 };
 
-/// The grain shape of dem.shape (docs/dem.md Shaped grains): in 2D the section of the rod.
+/// The grain shape of dem.shape (docs/dem.md Shaped grains): in 2D the section of the rod, in
+/// 3D the superquadric.
 void read_shape(const Config& cfg, int dim, DemInputs& in) {
   const std::string& shape = cfg.string("dem.shape");
-  if (shape == "sphere" || shape == "circular_rod") return;  // the disk: its section is a circle
-  if (dim == 3)
-    cfg.fail("dem.shape", fmt::format("\"{}\" is a 2D section in this version; 3D superquadric "
-                                      "grains are not available; allowed in 3D: sphere",
-                                      shape));
+  if (shape == "sphere") return;
+  if (dim == 2 && shape == "circular_rod") return;  // the disk: its section is a circle
+  if (dim == 3) {
+    if (shape == "paper_rod" || shape == "circular_rod") {
+      // PHYSICS.md Shaped grains: n2 shapes the x–y section, n1 the profile along the axis z.
+      const bool paper = shape == "paper_rod";
+      in.grain = dem::Superquadric::make(1, 1, 1, paper ? 2.0 : 20.0, paper ? 20.0 : 2.0);
+      in.grain_half_length = 0.5 * cfg.real("dem.rod_length");
+    } else {
+      const double n1 = cfg.real("dem.superquadric.blockiness_z");
+      const double n2 = cfg.real("dem.superquadric.blockiness");
+      const double b = cfg.real("dem.superquadric.axis_ratio");
+      const double c = cfg.real("dem.superquadric.length_ratio");
+      if (n1 == 2.0 && n2 == 2.0 && b == 1.0 && c == 1.0) return;  // the sphere itself
+      in.grain = dem::Superquadric::make(1, b, c, n1, n2);
+    }
+    if (in.drum)
+      cfg.fail("dem.shape", fmt::format("\"{}\": 3D shaped grains have no contact with the "
+                                        "drum's cylinder; allowed in a 3D drum: sphere",
+                                        shape));
+  }
   if (cfg.string("dem.neighbor_list") == "full")
     cfg.fail("dem.neighbor_list",
              "full lists need a contact exactly antisymmetric in its two grains, which the "
              "shaped grains' Newton solve is only to round-off; allowed with dem.shape = " +
                  shape + ": half");
   in.shaped = true;
+  if (dim == 3) return;
   if (shape == "paper_rod") {
     in.section = dem::Superellipse::make(1.0, 1.0, 20.0);
   } else {
@@ -256,18 +284,30 @@ DemInputs read_inputs(const Config& cfg, int dim) {
   if (in.periodic_z && dim != 3)
     cfg.fail("dem.periodic_z", "a 2D case has no z axis; allowed: false, or case.dimension = 3");
   if (dim == 3) {
+    const double rod = 2.0 * in.grain_half_length;  // 3D rods: their length (else 0)
     in.thickness = cfg.real("dem.slab_thickness");
-    if (in.thickness == 0.0) in.thickness = 5.0 * in.d_max;
+    if (in.thickness == 0.0) in.thickness = rod > 0.0 ? rod : 5.0 * in.d_max;
     if (in.thickness < 1.2 * in.d_max)
       cfg.fail("dem.slab_thickness",
                fmt::format("is thinner than 1.2 × the largest particle ({:.4g} m)", in.d_max));
-    const double need = 2.0 * (in.d_max + in.skin);
+    if (in.thickness < rod)
+      cfg.fail("dem.slab_thickness",
+               fmt::format("is thinner than the rods (dem.rod_length = {:.4g} m), which lie across "
+                           "the slab; allowed: a thickness >= {:.4g} m, or 0 (the rod length)",
+                           rod, rod));
+    // The largest bounding diameter (a sphere's diameter).
+    const double reach_d =
+        !in.shaped ? in.d_max
+        : rod > 0.0
+            ? std::max(in.d_max * dem::Superellipse::make(1, 1, in.grain.n2).rb, rod)
+            : in.d_max * in.grain.rb;
+    const double need = 2.0 * (reach_d + in.skin);
     if (in.periodic_z && in.thickness < need)
       cfg.fail("dem.slab_thickness",
                fmt::format("gives a periodic length of {:.4g} m in z (dem.periodic_z = true), "
                            "shorter than 2 × (largest diameter {:.4g} m + skin {:.4g} m) = {:.4g} "
                            "m; allowed: a thickness >= {:.4g} m, or dem.periodic_z = false",
-                           in.thickness, in.d_max, in.skin, need, need));
+                           in.thickness, reach_d, in.skin, need, need));
   }
 
   in.material = {cfg.real("material.youngs_modulus"), cfg.real("material.poisson_ratio"),
@@ -299,11 +339,28 @@ DemInputs read_inputs(const Config& cfg, int dim) {
   // time shortened by how much faster a grain turns about a contact at its bounding radius than
   // a disk does about its rim: √((I / m r_b²) / (1/2)), at most 1.
   double turn_factor = 1.0;
-  if (in.shaped) {
+  if (in.shaped && dim == 2) {
     const dem::Superellipse sec = in.section.scaled(0.5 * in.d_min);
     dem::section_mass_and_inertia(sec, in.material.density, cfg.real("dem.rod_length"), m, inertia);
     r_eff = 0.5 * sec.equivalent_radius();
     turn_factor = std::min(1.0, std::sqrt(inertia / (m * sec.rb * sec.rb) / 0.5));
+  } else if (in.shaped) {
+    // 3D: the grain's mass ρV and R* of the volume-equivalent radius; the contact point's
+    // effective mass along the normal, 1/m_c = 1/m + Σ_k ρ_k²/I_k, bounded with the lever arms
+    // ρ_k of the bounding box's corners about each body axis k (for a grain whose normal force
+    // turns it, the contact is that much stiffer): t_c shortened by √(m_c / m).
+    dem::DemSettings<3> s3;
+    s3.shaped = true;
+    s3.grain = in.grain;
+    s3.grain_half_length = in.grain_half_length;
+    const dem::DemSystem<3> probe(s3);
+    const dem::Superquadric g = probe.grain_shape(0.5 * in.d_min);
+    m = in.material.density * g.volume();
+    r_eff = 0.5 * probe.equivalent_radius(0.5 * in.d_min);
+    const Vec3 ip = g.principal_inertia(in.material.density);
+    const double lever = m * ((g.b * g.b + g.c * g.c) / ip[0] + (g.a * g.a + g.c * g.c) / ip[1] +
+                              (g.a * g.a + g.b * g.b) / ip[2]);
+    turn_factor = std::min(1.0, 1.0 / std::sqrt(1.0 + lever));
   }
   const double m_eff = 0.5 * m;
   const double e_star = in.material.youngs_modulus /
@@ -420,6 +477,10 @@ DemSystem<D> make_system(const Config& cfg, const DemInputs& in, double packing_
   s.rod_length = cfg.real("dem.rod_length");
   s.shaped = in.shaped;
   s.section = in.section;
+  if constexpr (D == 3) {
+    s.grain = in.grain;
+    s.grain_half_length = in.grain_half_length;
+  }
   DemSystem<D> sys(s);
   const int mat = sys.add_material(in.material);
   sys.set_pair_settings(mat, mat, packing ? in.pack_pp : in.run_pp);
@@ -534,9 +595,10 @@ template <int D>
 std::string packing_key(const DemInputs& in, const DemSettings<D>& s, const dem::PackingRequest& r,
                         const std::string& walls) {
   // The version names the algorithm and the state's layout (v3: rms-speed rest, trim until the
-  // height, the report stored with the state; v4: orientations in the state), so a cache written
+  // height, the report stored with the state; v4: orientations in the state; v5: the principal
+  // moments in the state, 3D shaped grains), so a cache written
   // otherwise is not read.
-  std::string k = fmt::format("granflow-dem-packing-v4\ndim={}\n", D);
+  std::string k = fmt::format("granflow-dem-packing-v5\ndim={}\n", D);
   auto num = [&k](const char* name, double v) { k += fmt::format("{}={}\n", name, v); };
   auto list = [&k](const char* name, const std::vector<double>& v) {
     k += fmt::format("{}=[{}]\n", name, fmt::join(v, ","));
@@ -567,10 +629,20 @@ std::string packing_key(const DemInputs& in, const DemSettings<D>& s, const dem:
   num("skin", s.skin);
   num("rod_length", s.rod_length);
   k += fmt::format("shaped={}\n", s.shaped);
-  if (s.shaped) {
+  if (s.shaped && D == 2) {
     num("section_a", s.section.a);
     num("section_b", s.section.b);
     num("section_n", s.section.n);
+  }
+  if constexpr (D == 3) {
+    if (s.shaped) {
+      num("grain_a", s.grain.a);
+      num("grain_b", s.grain.b);
+      num("grain_c", s.grain.c);
+      num("grain_n1", s.grain.n1);
+      num("grain_n2", s.grain.n2);
+      num("grain_half_length", s.grain_half_length);
+    }
   }
   k += fmt::format("list={}\nreorder={}\nperiodic_z={}\n", static_cast<int>(s.list),
                    s.reorder_interval, in.periodic_z);
@@ -794,7 +866,15 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
   q.push_back({"packing_seconds", pack_seconds, "s",
                loaded ? "wall time when it was packed (read from the cache now)"
                       : "wall time of this packing"});
-  if (in.shaped)
+  if (in.shaped && D == 3) {
+    const dem::Superquadric g = run.grain_shape(0.5 * in.d_min);
+    q.push_back({"grain_blockiness", in.grain.n2, "-",
+                 fmt::format("grains are the superquadric (|x/a|^n2 + |y/b|^n2)^(n1/n2) + "
+                             "|z/c|^n1 = 1, n1 = {:.3g}, n2 = {:.3g} ({}); smallest a = {:.4g} m, "
+                             "b = {:.4g} m, c = {:.4g} m; R* from the volume-equivalent radius",
+                             in.grain.n1, in.grain.n2, cfg.string("dem.shape"), g.a, g.b, g.c)});
+  }
+  if (in.shaped && D == 2)
     q.push_back({"section_blockiness", in.section.n, "-",
                  fmt::format("grains are the superellipse |x/a|^n + |y/b|^n = 1, a = d/2, b/a = "
                              "{:.3g} ({}); R* from the area-equivalent radius",

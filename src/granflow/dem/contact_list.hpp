@@ -19,8 +19,16 @@ namespace granflow::dem {
 
 /// What a contact solve of shaped grains keeps between steps to start from (warm start): the
 /// midway point relative to the midpoint of the two centres, and log λ (docs/dem.md Shaped
-/// grains). Symmetric in the two grains but for the sign of log λ; all zero: none.
-using WarmStart = std::array<double, 3>;
+/// grains): (x, y, log λ, 0) in 2D, (x, y, z, log λ) in 3D. Symmetric in the two grains but for
+/// the sign of log λ; all zero: none.
+using WarmStart = std::array<double, 4>;
+
+/// The warm start of a pair seen from its other grain: the same point, log λ negated.
+template <int D>
+inline WarmStart warm_start_from_partner(WarmStart w) {
+  w[D] = -w[D];
+  return w;
+}
 
 template <int D>
 class ContactList {
@@ -153,7 +161,7 @@ void ContactList<D>::build(std::size_t n, const std::vector<std::uint32_t>& id,
         if (old_nbr_id_[q] == id[i]) {
           h.xi = -old_hist_[q].xi;
           h.mk = -old_hist_[q].mk;
-          if (warm_starts) w = WarmStart{old_warm_[q][0], old_warm_[q][1], -old_warm_[q][2]};
+          if (warm_starts) w = warm_start_from_partner<D>(old_warm_[q]);
           break;
         }
     }

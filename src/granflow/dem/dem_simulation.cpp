@@ -59,6 +59,34 @@ ParticleFrame DemSimulation<D>::particles() const {
       f.fields.push_back(std::move(axes));
       f.fields.push_back(std::move(block));
     }
+  } else {
+    if (sys_.shaped()) {
+      // Shaped grains: the orientation quaternion (w, x, y, z), the superquadric's half-axes
+      // (a, b, c) and blockiness (n1, n2), the height and half-width above the centre from the
+      // support function, and the volume.
+      Field quat{"orientation", 4, std::vector<double>(4 * n)};
+      Field axes{"shape_half_axes", 3, std::vector<double>(3 * n)};
+      Field block{"shape_blockiness", 2, std::vector<double>(2 * n)};
+      f.half_widths.resize(n);
+      f.volumes.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        for (int k = 0; k < 4; ++k) quat.values[4 * i + k] = p.q[i][k];
+        const Superquadric s = sys_.grain_shape(p.r[i]);
+        axes.values[3 * i] = s.a;
+        axes.values[3 * i + 1] = s.b;
+        axes.values[3 * i + 2] = s.c;
+        block.values[2 * i] = s.n1;
+        block.values[2 * i + 1] = s.n2;
+        const Quaternion q{p.q[i][0], p.q[i][1], p.q[i][2], p.q[i][3]};
+        Vec3 pt;
+        f.extents[i] = s.support(q.rotate_inverse(Vec3{{0.0, 1.0, 0.0}}), pt);
+        f.half_widths[i] = s.support(q.rotate_inverse(Vec3{{1.0, 0.0, 0.0}}), pt);
+        f.volumes[i] = s.volume();
+      }
+      f.fields.push_back(std::move(quat));
+      f.fields.push_back(std::move(axes));
+      f.fields.push_back(std::move(block));
+    }
   }
   return f;
 }

@@ -81,7 +81,7 @@ void DemSystem<D>::step() {
   // periodic axes the drift wraps the position and the displacement is the minimum image.
 #pragma omp parallel for num_threads(threads()) reduction(| : moved) schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
-    half_kick(i);
+    half_kick(i, turn);  // 3D shaped grains turn here (rigid_kick)
     if constexpr (D == 2)
       if (turn) p_.q[i] += p_.w[i] * dt;
     if (periodic) {
@@ -124,7 +124,7 @@ void DemSystem<D>::reorder() {
   // Locality: particles sorted by cell (PHYSICS-independent; ids stay stable).
   double rmax = 0.0;
   for (double r : p_.r) rmax = std::max(rmax, r);
-  grid_.build(p_.x, 2.0 * rmax * reach_factor() + s_.skin, s_.periodic);
+  grid_.build(p_.x, pair_reach(rmax, rmax, reach_factor()) + s_.skin, s_.periodic);
   // For the half list on several threads, layers across the longest axis: a row's partners
   // then lie within about one layer of later rows, which keeps the chunks' halos small
   // (update_chunks). Otherwise the grid's order, a little faster on one thread (and the full
@@ -175,7 +175,7 @@ void DemSystem<D>::build_list() {
   double rmax = 0.0;
   for (double r : p_.r) rmax = std::max(rmax, r);
   const double reach = reach_factor();
-  grid_.build(p_.x, 2.0 * rmax * reach + s_.skin, s_.periodic);
+  grid_.build(p_.x, pair_reach(rmax, rmax, reach) + s_.skin, s_.periodic);
   const bool half = s_.list == ListMode::Half;
   const double skin = s_.skin;
   const std::size_t no = owned();
@@ -187,7 +187,7 @@ void DemSystem<D>::build_list() {
     const double ri = p_.r[i];
     grid_.for_each_near(xi, [&](std::uint32_t j) {
       if (half ? j <= i : j == i) return;
-      const double cut = (ri + p_.r[j]) * reach + skin;
+      const double cut = pair_reach(ri, p_.r[j], reach) + skin;
       if (norm2(separation(xi, p_.x[j])) < cut * cut) f(j);
     });
   };
@@ -231,7 +231,7 @@ PairHistories<D> DemSystem<D>::owned_pair_histories() const {
         h.partner[q] = p_.id[i];
         h.hist[q].xi = -list_.hist[k].xi;
         h.hist[q].mk = -list_.hist[k].mk;
-        if (warm) h.warm[q] = WarmStart{list_.warm[k][0], list_.warm[k][1], -list_.warm[k][2]};
+        if (warm) h.warm[q] = warm_start_from_partner<D>(list_.warm[k]);
       }
     }
   return h;
@@ -307,12 +307,11 @@ void DemSystem<D>::update_wall_mask() {
     if (crosses) always_walls_ |= std::uint32_t{1} << w;
   }
   const double skin = s_.skin;
-  const double factor = reach_factor();
   const auto ni = static_cast<std::int64_t>(n);
 #pragma omp parallel for num_threads(threads()) schedule(static)
   for (std::int64_t i = 0; i < ni; ++i) {
     const Vec<D>& xb = x_build_[i];
-    const double reach = p_.r[i] * factor + skin;
+    const double reach = reach_of(p_.r[i]) + skin;
     std::uint32_t m = 0;
     for (int w = 0; w < nw; ++w) {
       bool near = true;
@@ -332,8 +331,12 @@ void DemSystem<D>::update_wall_mask() {
 }
 
 template <int D>
-void DemSystem<D>::count_solve(const SectionContact& c) const {
-  if (c.iterations == 0 && !c.fallback) return;  // rejected by the bounding boxes
+void DemSystem<D>::count_solve(const ShapeContact<D>& c) const {
+  if constexpr (D == 2) {
+    if (c.iterations == 0 && !c.fallback) return;  // rejected by the bounding boxes
+  } else {
+    if (c.scale_k == 0.0 && !c.fallback) return;  // rejected by the bounding spheres or boxes
+  }
   ShapeSolveStats& s = shape_counts_[omp_get_thread_num()].s;
   ++s.solves;
   s.iterations += c.iterations;
@@ -354,41 +357,64 @@ ShapeSolveStats DemSystem<D>::shape_solve_stats() const {
 }
 
 template <int D>
-SectionContact DemSystem<D>::shaped_pair_geometry(std::size_t i, std::size_t j, const Vec<D>& d,
-                                                  WarmStart* warm) const {
+ShapeContact<D> DemSystem<D>::shaped_pair_geometry(std::size_t i, std::size_t j, const Vec<D>& d,
+                                                   WarmStart* warm) const {
+  // Solved from the grain of lower id, placed as that grain's row would place the pair
+  // (−d is that row's d, bit for bit): the same bits whichever grain's row asks, so the two
+  // copies of a pair across a domain face (parallel/dem_domain.hpp) stay exact opposites, and
+  // the force on j is exactly minus the force on i. The warm start is seen from the solving
+  // grain (its log λ negated when that is j).
+  const bool lower = p_.id[i] < p_.id[j];
+  const std::size_t a = lower ? i : j, b = lower ? j : i;
+  const Vec<D> xb = lower ? p_.x[i] - d : p_.x[j] + d;
+  if (warm != nullptr && !lower) *warm = warm_start_from_partner<D>(*warm);
+  ShapeContact<D> c;
   if constexpr (D == 2) {
-    const Superellipse si = s_.section.scaled(p_.r[i]), sj = s_.section.scaled(p_.r[j]);
-    if (p_.id[i] < p_.id[j])
-      return section_pair_contact(PlacedSection{&si, p_.x[i], turns_[i]},
-                                  PlacedSection{&sj, p_.x[i] - d, turns_[j]}, warm);
-    // Solved from the grain of lower id, placed as that grain's row would place the pair
-    // (−d is that row's d, bit for bit): the same bits whichever grain's row asks, so the two
-    // copies of a pair across a domain face (parallel/dem_domain.hpp) stay exact opposites.
-    if (warm != nullptr) (*warm)[2] = -(*warm)[2];
-    SectionContact c = section_pair_contact(PlacedSection{&sj, p_.x[j], turns_[j]},
-                                            PlacedSection{&si, p_.x[j] + d, turns_[i]}, warm);
-    if (warm != nullptr) (*warm)[2] = -(*warm)[2];
+    const Superellipse sa = s_.section.scaled(p_.r[a]), sb = s_.section.scaled(p_.r[b]);
+    std::array<double, 3> w3{};
+    if (warm != nullptr) w3 = {(*warm)[0], (*warm)[1], (*warm)[2]};
+    c = section_pair_contact(PlacedSection{&sa, p_.x[a], turns_[a]},
+                             PlacedSection{&sb, xb, turns_[b]}, warm != nullptr ? &w3 : nullptr);
+    if (warm != nullptr) *warm = {w3[0], w3[1], w3[2], 0.0};
+  } else {
+    const Superquadric sa = grain_shape(p_.r[a]), sb = grain_shape(p_.r[b]);
+    c = superquadric_pair_contact(PlacedGrain{&sa, p_.x[a], quaternion_of(p_.q[a])},
+                                  PlacedGrain{&sb, xb, quaternion_of(p_.q[b])}, warm);
+  }
+  if (!lower) {
+    if (warm != nullptr) *warm = warm_start_from_partner<D>(*warm);
     c.normal = -c.normal;
     std::swap(c.arm_i, c.arm_j);
-    return c;
+  }
+  return c;
+}
+
+template <int D>
+ShapeContact<D> DemSystem<D>::shaped_wall_geometry(std::size_t i, int w,
+                                                   const WallContact<D>& c) const {
+  const bool plane = w < static_cast<int>(walls_.planes().size());
+  if constexpr (D == 2) {
+    const Superellipse si = s_.section.scaled(p_.r[i]);
+    const PlacedSection g{&si, p_.x[i], turns_[i]};
+    if (plane) return section_plane_contact(g, p_.x[i] - c.distance * c.normal, c.normal);
+    return section_circle_contact(g, walls_.drum().radius);
   } else {
-    (void)i, (void)j, (void)d, (void)warm;
-    return {};
+    // Planes exactly, by the support function; the drum is refused for 3D shaped grains
+    // (set_walls).
+    if (!plane) return {};
+    const Superquadric si = grain_shape(p_.r[i]);
+    return superquadric_plane_contact(PlacedGrain{&si, p_.x[i], quaternion_of(p_.q[i])},
+                                      p_.x[i] - c.distance * c.normal, c.normal);
   }
 }
 
 template <int D>
-SectionContact DemSystem<D>::shaped_wall_geometry(std::size_t i, int w,
-                                                  const WallContact<D>& c) const {
+double DemSystem<D>::grain_volume(std::size_t i) const {
+  const double r = p_.r[i];
   if constexpr (D == 2) {
-    const Superellipse si = s_.section.scaled(p_.r[i]);
-    const PlacedSection g{&si, p_.x[i], turns_[i]};
-    if (w < static_cast<int>(walls_.planes().size()))
-      return section_plane_contact(g, p_.x[i] - c.distance * c.normal, c.normal);
-    return section_circle_contact(g, walls_.drum().radius);
+    return shaped() ? s_.section.scaled(r).area() : M_PI * r * r;
   } else {
-    (void)i, (void)w, (void)c;
-    return {};
+    return shaped() ? grain_shape(r).volume() : 4.0 / 3.0 * M_PI * r * r * r;
   }
 }
 
@@ -404,25 +430,22 @@ GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
   if constexpr (Shaped) {
     // Shaped grains (docs/dem.md "Shaped grains"): the contact solve gives n, δ and the arms;
     // R* from the area-equivalent radii.
-    const SectionContact g = shaped_pair_geometry(i, j, d, warm);
+    const ShapeContact<D> g = shaped_pair_geometry(i, j, d, warm);
     count_solve(g);
     if (!g.touching) {
       h = ContactHistory<D>{};
       return false;
     }
-    const double q = equivalent_radius_factor();
     double r_eff, m_eff, i_r;
-    dem::pair_constants(p_.r[i] * q, p_.r[j] * q, p_.m[i], p_.m[j], p_.inv_roll[i], p_.inv_roll[j],
-                        r_eff, m_eff, i_r);
-    if constexpr (D == 2) {
-      const PairForceOf<double, D> c = touching_shaped_pair<Law, D>(
-          pair_[p_.mat[i] * materials_.size() + p_.mat[j]], g.normal, g.overlap, g.arm_i, g.arm_j,
-          BodyOf<double, D>{p_.v[i], p_.w[i], p_.r[i]},
-          BodyOf<double, D>{p_.v[j], p_.w[j], p_.r[j]}, r_eff, m_eff, i_r, s_.time_step, h);
-      f = c.f;
-      ti = c.ti;
-      tj = c.tj;
-    }
+    dem::pair_constants(equivalent_radius(p_.r[i]), equivalent_radius(p_.r[j]), p_.m[i], p_.m[j],
+                        p_.inv_roll[i], p_.inv_roll[j], r_eff, m_eff, i_r);
+    const PairForceOf<double, D> c = touching_shaped_pair<Law, D>(
+        pair_[p_.mat[i] * materials_.size() + p_.mat[j]], g.normal, g.overlap, g.arm_i, g.arm_j,
+        BodyOf<double, D>{p_.v[i], p_.w[i], p_.r[i]}, BodyOf<double, D>{p_.v[j], p_.w[j], p_.r[j]},
+        r_eff, m_eff, i_r, s_.time_step, h);
+    f = c.f;
+    ti = c.ti;
+    tj = c.tj;
     return true;
   }
   const double r2 = norm2(d);
@@ -467,7 +490,7 @@ GRANFLOW_DEM_INLINE void DemSystem<D>::for_each_touching_wall(std::size_t i, F&&
   auto one = [&](int w) GRANFLOW_DEM_INLINE_LAMBDA {
     ContactHistory<D>& h = wall_hist_[i * nw + w];
     WallContact<D> c;
-    if (!walls_.query(w, p_.x[i], p_.r[i] * reach_factor(), time_, c)) {
+    if (!walls_.query(w, p_.x[i], reach_of(p_.r[i]), time_, c)) {
       h = ContactHistory<D>{};
       return;
     }
@@ -486,9 +509,9 @@ GRANFLOW_DEM_INLINE void DemSystem<D>::for_each_touching_wall(std::size_t i, F&&
 template <int D>
 template <class Law, bool Shaped>
 GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t) {
-  if constexpr (Shaped && D == 2) {
+  if constexpr (Shaped) {
     for_each_touching_wall(i, [&](int w, const WallContact<D>& c, ContactHistory<D>& h) {
-      const SectionContact g = shaped_wall_geometry(i, w, c);
+      const ShapeContact<D> g = shaped_wall_geometry(i, w, c);
       if (!g.touching) {
         h = ContactHistory<D>{};
         return;
@@ -498,8 +521,8 @@ GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot
       if (w >= static_cast<int>(walls_.planes().size())) wall_v = cross(c.omega, p_.x[i] + g.arm_i);
       const PairForceOf<double, D> cf = touching_shaped_wall<Law, D>(
           wall_[p_.mat[i]], g.normal, g.overlap, g.arm_i, wall_v, c.omega,
-          BodyOf<double, D>{p_.v[i], p_.w[i], p_.r[i]}, p_.r[i] * equivalent_radius_factor(),
-          p_.m[i], 1.0 / p_.inv_roll[i], s_.time_step, h);
+          BodyOf<double, D>{p_.v[i], p_.w[i], p_.r[i]}, equivalent_radius(p_.r[i]), p_.m[i],
+          1.0 / p_.inv_roll[i], s_.time_step, h);
       f += cf.f;
       t += cf.ti;
     });
@@ -712,18 +735,16 @@ double DemSystem<D>::wall_normal_force(int w) const {
   double total = 0.0;
   for (std::size_t i = 0; i < owned(); ++i) {
     WallContact<D> c;
-    if (!walls_.query(w, p_.x[i], p_.r[i] * reach_factor(), time_, c)) continue;
+    if (!walls_.query(w, p_.x[i], reach_of(p_.r[i]), time_, c)) continue;
     double vn = dot(p_.v[i] - c.velocity, c.normal);  // ω × n has no normal part
     const PairParams& pp = wall_[p_.mat[i]];
     double delta = p_.r[i] - c.distance, r_eff = p_.r[i];
-    if constexpr (D == 2) {
-      if (shaped()) {  // the contact point's own normal velocity, δ and R* (shaped grains)
-        const SectionContact g = shaped_wall_geometry(i, w, c);
-        if (!g.touching) continue;
-        delta = g.overlap;
-        vn = dot(p_.v[i] + cross(p_.w[i], g.arm_i) - c.velocity, g.normal);
-        r_eff = p_.r[i] * equivalent_radius_factor();
-      }
+    if (shaped()) {  // the contact point's own normal velocity, δ and R* (shaped grains)
+      const ShapeContact<D> g = shaped_wall_geometry(i, w, c);
+      if (!g.touching) continue;
+      delta = g.overlap;
+      vn = dot(p_.v[i] + cross(p_.w[i], g.arm_i) - c.velocity, g.normal);
+      r_eff = equivalent_radius(p_.r[i]);
     }
     total += with_normal_law(s_.normal, [&]<class Law>() {
       return Law::eval(normal_params<Law>(pp), delta, vn, r_eff, p_.m[i]).fn;
@@ -738,7 +759,7 @@ void DemSystem<D>::check_periodic_lengths() const {
   for (double r : p_.r) rmax = std::max(rmax, r);
   for (int k = 0; k < D; ++k) {
     if (!s_.periodic.periodic[k]) continue;
-    const double need = 2.0 * (2.0 * rmax * reach_factor() + s_.skin);
+    const double need = 2.0 * (pair_reach(rmax, rmax, reach_factor()) + s_.skin);
     if (!(s_.periodic.length(k) >= need))
       throw RunError(fmt::format(
           "DEM periodic axis {}: length {:.6g} m is shorter than 2 × (largest diameter {:.6g} m + "
@@ -766,7 +787,7 @@ ContactStats DemSystem<D>::contact_stats() const {
         const std::uint32_t j = list_.nbr[k];
         double delta;
         if (shaped()) {
-          const SectionContact g = shaped_pair_geometry(i, j, separation(p_.x[i], p_.x[j]));
+          const ShapeContact<D> g = shaped_pair_geometry(i, j, separation(p_.x[i], p_.x[j]));
           delta = g.touching ? g.overlap : 0.0;
         } else {
           delta = p_.r[i] + p_.r[j] - norm(separation(p_.x[i], p_.x[j]));
@@ -784,10 +805,10 @@ ContactStats DemSystem<D>::contact_stats() const {
       }
       for (int w = 0; w < walls_.count(); ++w) {
         WallContact<D> c;
-        if (walls_.query(w, p_.x[i], p_.r[i] * reach_factor(), time_, c)) {
+        if (walls_.query(w, p_.x[i], reach_of(p_.r[i]), time_, c)) {
           double delta = p_.r[i] - c.distance;
           if (shaped()) {
-            const SectionContact g = shaped_wall_geometry(i, w, c);
+            const ShapeContact<D> g = shaped_wall_geometry(i, w, c);
             if (!g.touching) continue;
             delta = g.overlap;
           }
@@ -839,10 +860,15 @@ template <int D>
 double DemSystem<D>::rotational_energy() const {
   double e = 0.0;
   for (std::size_t i = 0; i < owned(); ++i) {
-    if constexpr (D == 2)
+    if constexpr (D == 2) {
       e += 0.5 * p_.w[i] * p_.w[i] / p_.inv_i[i];
-    else
+    } else if (shaped()) {  // Σ_k I_k ω_k²/2 in the body frame
+      const Vec3 wb = quaternion_of(p_.q[i]).rotate_inverse(p_.w[i]);
+      const Vec3& inv = p_.inv_ip[i];
+      e += 0.5 * (wb[0] * wb[0] / inv[0] + wb[1] * wb[1] / inv[1] + wb[2] * wb[2] / inv[2]);
+    } else {
       e += 0.5 * norm2(p_.w[i]) / p_.inv_i[i];
+    }
   }
   return e;
 }

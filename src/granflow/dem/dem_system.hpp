@@ -22,11 +22,13 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "granflow/core/binary_io.hpp"
 #include "granflow/core/chunk_layout.hpp"
 #include "granflow/core/chunk_queue.hpp"
+#include "granflow/core/error.hpp"
 #include "granflow/core/halo_chunks.hpp"
 #include "granflow/core/vec.hpp"
 #include "granflow/dem/contact/contact.hpp"
@@ -34,8 +36,11 @@
 #include "granflow/dem/contact/normal_law_table.hpp"
 #include "granflow/dem/contact_list.hpp"
 #include "granflow/dem/particles.hpp"
+#include "granflow/dem/shape/rigid_rotation.hpp"
 #include "granflow/dem/shape/superellipse.hpp"
 #include "granflow/dem/shape/superellipse_contact.hpp"
+#include "granflow/dem/shape/superquadric.hpp"
+#include "granflow/dem/shape/superquadric_contact.hpp"
 #include "granflow/dem/species_table.hpp"
 #include "granflow/geometry/walls.hpp"
 #include "granflow/neighbor/cell_grid.hpp"
@@ -76,11 +81,20 @@ struct DemSettings {
   // has it, else AVX2's 4), 4, or 0 (one at a time). All give the same bits, so this only
   // exists to compare them.
   int lane_width = 8;
-  // Shaped grains (2D, docs/dem.md "Shaped grains"): every grain is `section` scaled by its
-  // radius (the half-axis a), with mass ρ·area·rod_length. Off: disks and spheres.
+  // Shaped grains (docs/dem.md "Shaped grains"). 2D: every grain is `section` scaled by its
+  // radius (the half-axis a), with mass ρ·area·rod_length. 3D: every grain is `grain` scaled by
+  // its radius, but for its half-axis c, which is `grain_half_length` for every grain where that
+  // is > 0 (rods of one length); mass ρV and the principal moments of the superquadric.
+  // Off: disks and spheres.
   bool shaped = false;
   Superellipse section = Superellipse::make(1.0, 1.0, 2.0);
+  Superquadric grain = Superquadric::make(1.0, 1.0, 1.0, 2.0, 2.0);
+  double grain_half_length = 0.0;  // 3D: m (0: c scales with the radius as a and b do)
 };
+
+/// The contact geometry of shaped grains: superellipse sections in 2D, superquadrics in 3D.
+template <int D>
+using ShapeContact = std::conditional_t<D == 2, SectionContact, GrainContact>;
 
 /// How the shaped grains' contact solves went (docs/dem.md "Shaped grains").
 struct ShapeSolveStats {
@@ -131,7 +145,17 @@ class DemSystem {
   explicit DemSystem(const DemSettings<D>& s = {}) : s_(s) {
     if (shaped()) shape_counts_.resize(std::max(1, omp_get_max_threads()));
     list_.keep_warm_starts(shaped());
-    eq_factor_ = D == 2 && s_.shaped ? s_.section.equivalent_radius() : 1.0;
+    if (shaped()) {
+      if constexpr (D == 2) {
+        eq_factor_ = s_.section.equivalent_radius();
+      } else {
+        // The x–y section's bounding radius and, for rods of one length, the volume of the
+        // grain of radius 1 (V ∝ a b c: the grain of radius r has r² times it).
+        section_rb_ = Superellipse::make(s_.grain.a, s_.grain.b, s_.grain.n2).rb;
+        eq_factor_ = s_.grain.equivalent_radius();
+        if (fixed_length()) eq_factor_ = grain_shape(1.0).equivalent_radius();
+      }
+    }
   }
 
   // --- set-up -------------------------------------------------------------------------------
@@ -149,6 +173,10 @@ class DemSystem {
     wall_[a] = make_pair_params(materials_[a], wall, c);
   }
   void set_walls(const WallSet<D>& w) {
+    if (D == 3 && shaped() && w.drum().present)
+      throw InputError(
+          "3D shaped grains (dem.shape other than sphere) have no contact with the drum's "
+          "cylinder; allowed in a 3D drum: dem.shape = sphere, or case.dimension = 2");
     walls_ = w;
     wall_hist_.assign(p_.size() * walls_.count(), {});
     update_wall_mask();
@@ -171,12 +199,30 @@ class DemSystem {
   std::uint32_t add_particle(const Vec<D>& x, double radius, int material, const Vec<D>& v = {},
                              const Rot<D>& w = {}) {
     double m, inertia;
-    mass_and_inertia<D>(radius, materials_.at(material).density, s_.rod_length, m, inertia);
+    const double rho = materials_.at(material).density;
+    mass_and_inertia<D>(radius, rho, s_.rod_length, m, inertia);
     double r_roll = radius;  // the radius of the rolling inertia I + m R²
-    if (shaped()) {
-      const Superellipse sec = s_.section.scaled(radius);
-      section_mass_and_inertia(sec, materials_.at(material).density, s_.rod_length, m, inertia);
-      r_roll = radius * equivalent_radius_factor();
+    Rot<D> inv_ip{};
+    if constexpr (D == 2) {
+      if (shaped()) {
+        const Superellipse sec = s_.section.scaled(radius);
+        section_mass_and_inertia(sec, rho, s_.rod_length, m, inertia);
+        r_roll = radius * equivalent_radius_factor();
+      }
+      inv_ip = 1.0 / inertia;
+    } else {
+      if (shaped()) {
+        // The superquadric's mass ρV and principal moments (superquadric.hpp); the rolling
+        // inertia with the smallest of them, about which the grain turns most easily.
+        const Superquadric g = grain_shape(radius);
+        m = rho * g.volume();
+        const Vec3 ip = g.principal_inertia(rho);
+        inertia = std::min({ip[0], ip[1], ip[2]});
+        inv_ip = Vec3{{1.0 / ip[0], 1.0 / ip[1], 1.0 / ip[2]}};
+        r_roll = equivalent_radius(radius);
+      } else {
+        inv_ip = Vec3{{1.0 / inertia, 1.0 / inertia, 1.0 / inertia}};
+      }
     }
     p_.for_each_field([](auto& a) { a.emplace_back(); });  // zero, then set
     const std::size_t i = p_.size() - 1;
@@ -188,6 +234,9 @@ class DemSystem {
     p_.inv_m[i] = 1.0 / m;
     p_.inv_i[i] = 1.0 / inertia;
     p_.inv_roll[i] = 1.0 / (inertia + m * r_roll * r_roll);
+    p_.inv_ip[i] = inv_ip;
+    if constexpr (D == 3)
+      if (shaped()) p_.q[i] = Orientation<3>{1.0, 0.0, 0.0, 0.0};  // body axes = world axes
     p_.id[i] = next_id_;
     p_.mat[i] = static_cast<std::uint8_t>(material);
     for (int k = 0; k < walls_.count(); ++k) wall_hist_.push_back({});
@@ -240,14 +289,54 @@ class DemSystem {
     return wall_hist_[i * walls_.count() + w];
   }
   ContactStats contact_stats() const;
-  /// Whether the grains are shaped (DemSettings::shaped; 2D only).
-  bool shaped() const { return D == 2 && s_.shaped; }
+  /// Whether the grains are shaped (DemSettings::shaped).
+  bool shaped() const { return s_.shaped; }
   /// The contact solves of shaped grains so far (zero without shapes).
   ShapeSolveStats shape_solve_stats() const;
   /// Bounding radius / radius: the reach of a grain for lists and wall culling (1 for spheres).
-  double reach_factor() const { return shaped() ? s_.section.rb : 1.0; }
-  /// Area-equivalent radius / radius: R* of the Hertz and rolling laws for shaped grains.
+  /// For 3D rods of one length (DemSettings::grain_half_length) the ratio of the thinnest grain
+  /// held, an upper bound of every grain's (2 R_max × it bounds any pair's reach).
+  double reach_factor() const {
+    if (!shaped()) return 1.0;
+    if constexpr (D == 2) {
+      return s_.section.rb;
+    } else {
+      if (!fixed_length()) return s_.grain.rb;
+      if (p_.r.empty()) return grain_shape(1.0).rb;
+      const double rmin = *std::min_element(p_.r.begin(), p_.r.end());
+      return grain_shape(rmin).rb / rmin;
+    }
+  }
+  /// The bounding radius of a grain of radius r: its reach.
+  double reach_of(double r) const {
+    if constexpr (D == 3)
+      if (shaped() && fixed_length()) return grain_shape(r).rb;
+    return r * reach_factor();
+  }
+  /// Area- (2D) or volume-equivalent (3D) radius / radius: R* of the Hertz and rolling laws for
+  /// shaped grains (3D rods of one length: of the grain of radius 1).
   double equivalent_radius_factor() const { return eq_factor_; }
+  /// The equivalent radius of a grain of radius r (R* of its contacts).
+  double equivalent_radius(double r) const {
+    if constexpr (D == 3)
+      if (shaped() && fixed_length()) return eq_factor_ * std::cbrt(r * r);  // V ∝ r²
+    return r * eq_factor_;
+  }
+  /// 3D shaped grains: the superquadric of the grain of radius r (DemSettings::grain).
+  Superquadric grain_shape(double r) const {
+    if (!fixed_length()) return s_.grain.scaled(r);
+    // a and b scale, c is fixed: for n1 = 2 the bounding radius is max(r2, c) with r2 the
+    // section's (superquadric.hpp); otherwise the corner of the (r2, c) box bounds it.
+    Superquadric g{r * s_.grain.a, r * s_.grain.b, s_.grain_half_length, s_.grain.n1,
+                   s_.grain.n2, 0.0};
+    const double r2 = r * section_rb_;
+    g.rb = g.n1 == 2.0 ? std::max(r2, g.c) : std::hypot(r2, g.c) * (1.0 + 1e-12);
+    return g;
+  }
+  /// 3D shaped grains: the bounding radius of the x–y section of the grain of radius r.
+  double section_reach_of(double r) const { return r * section_rb_; }
+  /// The solid volume of particle i (2D: its area).
+  double grain_volume(std::size_t i) const;
   /// How many contacts at a time the force loop computes (contact/contact_lanes.hpp): 8 on an
   /// AVX-512 CPU, 4 on an AVX2 one, up to settings().lane_width, with Hertz, a half list, no
   /// periodic axis and the species table (at most 64 kinds of particle); else 0.
@@ -318,24 +407,61 @@ class DemSystem {
   bool compute_forces(bool kick);
   template <class Law, bool Periodic, bool Species, bool Shaped>
   bool compute_forces_with(bool kick);
-  /// Half kick of velocity Verlet (PHYSICS.md §1) with the current force, gravity and drag.
-  GRANFLOW_DEM_INLINE void half_kick(std::size_t i) {
+  /// Half kick of velocity Verlet (PHYSICS.md §1) with the current force, gravity and drag;
+  /// 3D shaped grains: of their angular momentum, and with `turn` then their free rotation over
+  /// the step (rigid_rotation.hpp).
+  GRANFLOW_DEM_INLINE void half_kick(std::size_t i, bool turn = false) {
     const double h = 0.5 * s_.time_step;
     p_.v[i] += (p_.f[i] * p_.inv_m[i] + s_.gravity - s_.viscous_damping * p_.v[i]) * h;
+    if constexpr (D == 3) {
+      if (shaped()) {
+        rigid_kick(i, turn);
+        return;
+      }
+    }
     p_.w[i] += p_.t[i] * (p_.inv_i[i] * h);
+  }
+  /// 3D shaped grain i: L = R I Rᵀ ω from its world angular velocity ω (p_.w), L += Δt/2 T,
+  /// with `turn` the free rotation of q over Δt, then ω = R I⁻¹ Rᵀ L (so ω stays the world
+  /// angular velocity, what the contacts and the ghosts of a decomposition use).
+  void rigid_kick(std::size_t i, bool turn) {
+    if constexpr (D == 3) {
+      const Vec3& inv = p_.inv_ip[i];
+      const Vec3 ip{{1.0 / inv[0], 1.0 / inv[1], 1.0 / inv[2]}};
+      Quaternion q = quaternion_of(p_.q[i]);
+      Vec3 L = angular_momentum(q, p_.w[i], ip);
+      rotation_half_kick(L, p_.t[i], s_.time_step);
+      if (turn) {
+        free_rotation_step(q, L, ip, s_.time_step);
+        p_.q[i] = Orientation<3>{q.w, q.x, q.y, q.z};
+      }
+      p_.w[i] = angular_velocity(q, L, ip);
+    } else {
+      (void)i, (void)turn;
+    }
+  }
+  static Quaternion quaternion_of(const Orientation<3>& q) {
+    return Quaternion{q[0], q[1], q[2], q[3]};
+  }
+  /// Rods of one length (DemSettings::grain_half_length).
+  bool fixed_length() const { return D == 3 && s_.grain_half_length > 0.0; }
+  /// The list cut-off of the pair (i, j) without the skin: the sum of their reaches.
+  double pair_reach(double ri, double rj, double factor) const {
+    if (D == 3 && shaped() && fixed_length()) return reach_of(ri) + reach_of(rj);
+    return (ri + rj) * factor;
   }
   template <class Law, bool Periodic, bool Species, bool Shaped>
   bool pair_force(std::size_t i, std::size_t j, ContactHistory<D>& h, WarmStart* warm, Vec<D>& f,
                   Rot<D>& ti, Rot<D>& tj) const;
   /// The contact geometry of shaped grains i and j (d = x_i − x_j, the minimum image), from
   /// and into the pair's warm start if given.
-  SectionContact shaped_pair_geometry(std::size_t i, std::size_t j, const Vec<D>& d,
-                                      WarmStart* warm = nullptr) const;
+  ShapeContact<D> shaped_pair_geometry(std::size_t i, std::size_t j, const Vec<D>& d,
+                                       WarmStart* warm = nullptr) const;
   /// The contact geometry of shaped grain i with wall w (from its query at the bounding
   /// radius, c).
-  SectionContact shaped_wall_geometry(std::size_t i, int w, const WallContact<D>& c) const;
+  ShapeContact<D> shaped_wall_geometry(std::size_t i, int w, const WallContact<D>& c) const;
   /// Counts one shaped contact solve on the calling thread.
-  void count_solve(const SectionContact& c) const;
+  void count_solve(const ShapeContact<D>& c) const;
   /// Calls f(w, contact, history) for each wall w touching particle i, in wall order (the
   /// culled ones only); zeroes the history of the walls asked that do not touch.
   template <class F>
@@ -464,7 +590,8 @@ class DemSystem {
   mutable std::vector<ShapeCounts> shape_counts_;
   mutable std::vector<Turn2> turns_;
   mutable bool turns_valid_ = false;
-  double eq_factor_ = 1.0;  // equivalent_radius_factor
+  double eq_factor_ = 1.0;    // equivalent_radius_factor
+  double section_rb_ = 1.0;  // 3D: the bounding radius of the unit grain's x–y section
 };
 
 extern template class DemSystem<2>;

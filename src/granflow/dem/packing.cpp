@@ -293,12 +293,11 @@ double compress_bed(DemSystem<D>& sys, const PackingRequest& req) {
   return y;
 }
 
-/// The solid volume (2D: area) of grain i: its disk or sphere, or its shaped section.
+/// The solid volume (2D: area) of grain i: its disk or sphere, or its shaped grain.
 template <int D>
 double grain_volume(const DemSystem<D>& sys, std::size_t i) {
-  const double r = sys.particles().r[i];
-  if (sys.shaped()) return sys.settings().section.scaled(r).area();
-  return volume_of<D>(2.0 * r);
+  if (sys.shaped()) return sys.grain_volume(i);
+  return volume_of<D>(2.0 * sys.particles().r[i]);
 }
 
 template <int D>
@@ -367,8 +366,14 @@ double drum_fraction(const DemSystem<D>& sys, const PackingRequest& req) {
 template <int D>
 PackingReport pack(DemSystem<D>& sys, const PackingRequest& req) {
   SplitMix64 rng(0x6772616e666c6f77ULL ^ req.seed);
-  const double mean_vol = mixture_mean_volume<D>(req.diameters, req.mass_fractions);
-  const double phi = D == 2 ? 0.85 : 0.60;  // estimated packing fraction of the settled bed
+  // 3D rods of one length, one rod deep (DemSettings::grain_half_length): packed as the 2D
+  // problem of their sections, each rod along z in the middle of the slab.
+  const bool rods = D == 3 && sys.shaped() && sys.settings().grain_half_length > 0.0;
+  const double mean_vol =  // rods: the mean section times the slab's depth, one rod per area
+      rods ? mixture_mean_volume<2>(req.diameters, req.mass_fractions) * req.thickness
+           : mixture_mean_volume<D>(req.diameters, req.mass_fractions);
+  // The estimated packing fraction of the settled bed.
+  const double phi = D == 2 || rods ? 0.85 : 0.60;
   const double depth = D == 3 ? req.thickness : 1.0;
   const double d_max = *std::max_element(req.diameters.begin(), req.diameters.end());
   const double d_min = *std::min_element(req.diameters.begin(), req.diameters.end());
@@ -391,15 +396,28 @@ PackingReport pack(DemSystem<D>& sys, const PackingRequest& req) {
       static_cast<std::size_t>(std::ceil(req.overfill * phi * target_volume / mean_vol));
   PackingReport report;
   {
-    const auto radii = mixture_radii<D>(req.diameters, req.mass_fractions, count, rng);
+    const auto radii = rods ? mixture_radii<2>(req.diameters, req.mass_fractions, count, rng)
+                            : mixture_radii<D>(req.diameters, req.mass_fractions, count, rng);
     // A column is filled by dropping each grain onto those before it (dense: little to fall);
     // the drum by shelf rows, which follow its circle.
     const double d_min_gap = 0.1 * *std::min_element(req.diameters.begin(), req.diameters.end());
     // Shaped grains are placed by their bounding circles (any orientation then fits).
     std::vector<double> reach = radii;
-    for (double& r : reach) r *= sys.reach_factor();
-    const auto pos = req.drum ? shelf_positions<D>(reach, region, rng)
-                              : heightmap_positions<D>(reach, region, d_min_gap, rng);
+    for (double& r : reach) r = rods ? sys.section_reach_of(r) : sys.reach_of(r);
+    std::vector<Vec<D>> pos;
+    if (rods) {  // by their sections' bounding circles, z in the middle of the slab
+      const auto xy = req.drum ? shelf_positions<2>(reach, region, rng)
+                               : heightmap_positions<2>(reach, region, d_min_gap, rng);
+      pos.resize(xy.size());
+      for (std::size_t i = 0; i < xy.size(); ++i) {
+        pos[i][0] = xy[i][0];
+        pos[i][1] = xy[i][1];
+        if constexpr (D == 3) pos[i][2] = 0.5 * (region.z_lo + region.z_hi);
+      }
+    } else {
+      pos = req.drum ? shelf_positions<D>(reach, region, rng)
+                     : heightmap_positions<D>(reach, region, d_min_gap, rng);
+    }
     for (std::size_t i = 0; i < radii.size(); ++i) sys.add_particle(pos[i], radii[i], req.material);
     report.inserted = sys.size();
     Phase<D> phase(sys, req.observer, "insert", 0.0, false);  // reports what was inserted

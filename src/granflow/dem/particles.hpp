@@ -30,6 +30,9 @@ struct Particles {
   std::vector<Orientation<D>> q;  // orientation (integrated for shaped grains only)
   std::vector<double> r, m, inv_m, inv_i;
   std::vector<double> inv_roll;  // 1 / (I + m R²), for the EPSD rolling inertia I_r
+  // 1 / the principal moments: about the body axes in 3D (the grain's rotation step), about z
+  // in 2D (= inv_i).
+  std::vector<Rot<D>> inv_ip;
   std::vector<std::uint32_t> id;
   std::vector<std::uint8_t> mat;
 
@@ -60,6 +63,7 @@ struct Particles {
     f(s.inv_m);
     f(s.inv_i);
     f(s.inv_roll);
+    f(s.inv_ip);
     f(s.id);
     f(s.mat);
   }
