@@ -6,9 +6,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 #include <string>
 
 #include "dem_test_util.hpp"
+#include "granflow/core/binary_io.hpp"
 #include "granflow/dem/shape/rigid_rotation.hpp"
 
 using namespace granflow;
@@ -204,4 +206,64 @@ TEST(SuperquadricDem, DrumIsRefused) {
   d.radius = 0.1;
   w.set_drum(d);
   EXPECT_THROW(sys.set_walls(w), InputError);
+}
+
+// Restart of 3D rods of one length (n1 = 2, n2 = 20, c = 4.5 mm for both radii) falling into a
+// small walled slab: save_state / load_state after 2500 steps, then 2500 more steps: positions,
+// velocities, angular velocities and orientations bit for bit.
+TEST(SuperquadricDem, RodRestartIsBitIdentical) {
+  auto make = [] {
+    DemSettings<3> s;
+    s.time_step = 2e-6;
+    s.threads = 1;
+    s.skin = 2e-4;
+    s.gravity = v<3>(0.0, -9.81, 0.0);
+    s.shaped = true;
+    s.grain = Superquadric::make(1.0, 1.0, 1.0, 2.0, 20.0);
+    s.grain_half_length = 4.5e-3;
+    DemSystem<3> sys(s);
+    sys.add_material({1e8, 0.3, 2500});
+    const ContactSettings c = frictional_contacts(0.4, 0.05, 0.3);
+    sys.set_pair_settings(0, 0, c);
+    sys.set_wall_settings(0, {kInf, 0.0, 0.0}, c);
+    WallSet<3> w;
+    for (auto [p, n] : {std::pair{v<3>(0, 0, 0), v<3>(0, 1, 0)},
+                        {v<3>(0, 0, 0), v<3>(1, 0, 0)},
+                        {v<3>(0.012, 0, 0), v<3>(-1, 0, 0)},
+                        {v<3>(0, 0, 0), v<3>(0, 0, 1)},
+                        {v<3>(0, 0, 0.01), v<3>(0, 0, -1)}}) {
+      PlaneWall<3> pl;
+      pl.point = p;
+      pl.normal = n;
+      w.add_plane(pl);
+    }
+    sys.set_walls(w);
+    return sys;
+  };
+  DemSystem<3> a = make();
+  for (int k = 0; k < 6; ++k) {
+    const double r = k % 2 == 0 ? 1e-3 : 1.4e-3;
+    a.add_particle(v<3>(0.002 + 0.004 * (k % 3), 0.00145 + 0.003 * (k / 3), 0.005), r, 0,
+                   v<3>(0.0, -0.2, 0.0), v<3>(0.0, 0.0, 3.0 * (k - 2)));
+    const Quaternion q = Quaternion::from_axis_angle(Vec3{{0.6, 0.8, 0.0}}, 0.02 * (k - 2));
+    a.particles_mutable().q[k] = {q.w, q.x, q.y, q.z};
+  }
+  for (int k = 0; k < 2500; ++k) a.step();
+  std::stringstream buf;
+  BinaryWriter w(buf);
+  a.save_state(w);
+  DemSystem<3> b = make();
+  BinaryReader r(buf);
+  b.load_state(r);
+  for (int k = 0; k < 2500; ++k) {
+    a.step();
+    b.step();
+  }
+  ASSERT_NO_FATAL_FAILURE(expect_identical_state(a, b));
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a.particles().w[i], b.particles().w[i]);
+    EXPECT_EQ(a.particles().q[i], b.particles().q[i]);
+  }
+  EXPECT_GT(a.contact_stats().contacts, 0u);
+  EXPECT_EQ(a.shape_solve_stats().unresolved, 0);
 }

@@ -91,6 +91,8 @@ void DemSystem<D>::step() {
       p_.x[i] += p_.v[i] * dt;
       if (list_valid_ && i < no && norm2(p_.x[i] - x_build_[i]) > half_skin2) moved = 1;
     }
+    if constexpr (D == 3)
+      if (turn && list_valid_ && i < no && surface_moved(i) > 0.5 * s_.skin) moved = 1;
   }
   time_ += dt;
   turns_valid_ = false;
@@ -181,6 +183,37 @@ void DemSystem<D>::build_list() {
   const std::size_t no = owned();
   // Calls f(j) for each list partner j of i: within R_i + R_j + skin, each pair once (half) or
   // in both rows (full); ghosts have no row.
+  // 3D shaped grains: a pair within its bounding spheres' reach enters the list only if the
+  // grains' bounding boxes, each enlarged by skin/2, overlap (first their world-axis boxes, then
+  // the oriented ones); until the next build no surface point moves more than skin/2
+  // (surface_moved), so a pair left out cannot touch.
+  const bool boxes = D == 3 && shaped();
+  if constexpr (D == 3) {
+    if (boxes) {
+      build_shape_.resize(n);
+      build_extent_.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        build_shape_[i] = grain_shape(p_.r[i]);
+        const Mat3 m = quaternion_of(p_.q[i]).to_matrix();
+        const Superquadric& g = build_shape_[i];
+        for (int k = 0; k < 3; ++k)
+          build_extent_[i][k] = g.a * std::abs(m[k][0]) + g.b * std::abs(m[k][1]) +
+                                g.c * std::abs(m[k][2]) + 0.5 * skin;
+      }
+    }
+  }
+  auto boxes_overlap = [&](std::uint32_t i, std::uint32_t j, const Vec<D>& d) {
+    if constexpr (D == 3) {
+      for (int k = 0; k < 3; ++k)
+        if (std::abs(d[k]) > build_extent_[i][k] + build_extent_[j][k]) return false;
+      return !superquadric_boxes_apart(
+          PlacedGrain{&build_shape_[i], p_.x[i], quaternion_of(p_.q[i])},
+          PlacedGrain{&build_shape_[j], p_.x[i] - d, quaternion_of(p_.q[j])}, skin);
+    } else {
+      (void)i, (void)j, (void)d;
+      return true;
+    }
+  };
   auto partners = [&](std::uint32_t i, auto&& f) GRANFLOW_DEM_INLINE_LAMBDA {
     if (i >= no) return;
     const Vec<D> xi = p_.x[i];
@@ -188,11 +221,13 @@ void DemSystem<D>::build_list() {
     grid_.for_each_near(xi, [&](std::uint32_t j) {
       if (half ? j <= i : j == i) return;
       const double cut = pair_reach(ri, p_.r[j], reach) + skin;
-      if (norm2(separation(xi, p_.x[j])) < cut * cut) f(j);
+      const Vec<D> d = separation(xi, p_.x[j]);
+      if (norm2(d) < cut * cut && (!boxes || boxes_overlap(i, j, d))) f(j);
     });
   };
   list_.build(n, p_.id, prev_index_, half, threads(), kChunkRows, partners);
   x_build_.assign(p_.x.begin(), p_.x.end());
+  if (boxes) q_build_.assign(p_.q.begin(), p_.q.end());
   list_valid_ = true;
   chunks_.invalidate();
   ++builds_;
@@ -905,6 +940,7 @@ void DemSystem<D>::save_state(BinaryWriter& out) const {
   list_.save(out);
   out.put(x_build_);
   out.put(wall_hist_);
+  if (D == 3 && shaped()) out.put(q_build_);  // absent otherwise: their format stays as it was
   save_periodic(out);
 }
 
@@ -953,6 +989,7 @@ void DemSystem<D>::save_gathered_state(BinaryWriter& out, const Particles<D>& p,
   list.save(out);
   out.put(p.x);  // build positions: the list is rebuilt at the first step anyway
   out.put(wall_hist);
+  if (D == 3 && shaped()) out.put(p.q);
   save_periodic(out);
 }
 
@@ -973,6 +1010,7 @@ void DemSystem<D>::load_state(BinaryReader& in) {
   list_.load(in);
   in.get(x_build_);
   in.get(wall_hist_);
+  if (D == 3 && shaped()) in.get(q_build_);
   for (auto m : p_.mat)
     if (m >= materials_.size()) throw RunError("checkpoint names an unknown DEM material");
   if (wall_hist_.size() != p_.size() * walls_.count())

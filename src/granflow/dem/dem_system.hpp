@@ -443,6 +443,24 @@ class DemSystem {
   static Quaternion quaternion_of(const Orientation<3>& q) {
     return Quaternion{q[0], q[1], q[2], q[3]};
   }
+  /// 3D shaped grain i: a bound on how far any point of its surface has moved since the list
+  /// build, |Δx| + |R_Δ p − p| over the grain with R_Δ = R_build⁻¹ R the turn since then, about
+  /// the body axis u by θ: |R_Δ p − p| = 2 sin(θ/2) |p × u| <= 2 sin(θ/2) (r_xy + c |ẑ × u|) with
+  /// r_xy the section's bounding radius, i.e. 2 (r_xy |v| + c |v_xy|) for the vector part v of
+  /// q_build* q.
+  double surface_moved(std::size_t i) const {
+    if constexpr (D == 3) {
+      const Quaternion dq = quaternion_of(q_build_[i]).conjugate() * quaternion_of(p_.q[i]);
+      const double vxy = std::sqrt(dq.x * dq.x + dq.y * dq.y);
+      const double v = std::sqrt(dq.x * dq.x + dq.y * dq.y + dq.z * dq.z);
+      const double c = fixed_length() ? s_.grain_half_length : p_.r[i] * s_.grain.c;
+      return norm(separation(p_.x[i], x_build_[i])) +
+             2.0 * (section_reach_of(p_.r[i]) * v + c * vxy);
+    } else {
+      (void)i;
+      return 0.0;
+    }
+  }
   /// Rods of one length (DemSettings::grain_half_length).
   bool fixed_length() const { return D == 3 && s_.grain_half_length > 0.0; }
   /// The list cut-off of the pair (i, j) without the skin: the sum of their reaches.
@@ -555,6 +573,11 @@ class DemSystem {
   ContactList<D> list_;
   std::vector<std::uint32_t> prev_index_, perm_;  // reorder: old index of each row
   std::vector<Vec<D>> x_build_;
+  // 3D shaped grains: orientations at the list build, and each grain's shape and half-extents
+  // along the world axes there (enlarged by skin/2), for the list's box test.
+  std::vector<Orientation<D>> q_build_;
+  std::vector<Superquadric> build_shape_;
+  std::vector<Vec3> build_extent_;
   std::vector<ContactHistory<D>> wall_hist_;  // particle-major, walls_.count() per particle
   // Per particle, bit w: wall w was within R_i + skin of the build position (see
   // update_wall_mask); walls in always_walls_ (moved, or across a periodic axis) are always

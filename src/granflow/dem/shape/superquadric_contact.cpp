@@ -97,14 +97,18 @@ GrainContact finish_pair(const Frame& i, const Frame& j, const Vec3& x, const Ve
 
 /// Whether the grains' bounding boxes (the superquadric lies inside [−a, a] × [−b, b] × [−c, c])
 /// are apart along one of the 15 separating axes of two boxes (faces, and edge cross products).
-bool boxes_apart(const Frame& i, const Frame& j) {
+/// With `margin`, each box enlarged by margin/2 (for an axis u, margin |u| more in all).
+bool boxes_apart(const Frame& i, const Frame& j, double margin = 0.0) {
   const Vec3 d = j.centre - i.centre;
   auto extent = [](const Frame& f, const Vec3& u) {
     const Vec3 ub = f.to_body(u);
     return f.shape->a * std::abs(ub[0]) + f.shape->b * std::abs(ub[1]) +
            f.shape->c * std::abs(ub[2]);
   };
-  auto apart = [&](const Vec3& u) { return std::abs(dot(u, d)) > extent(i, u) + extent(j, u); };
+  auto apart = [&](const Vec3& u) {
+    const double pad = margin > 0.0 ? margin * norm(u) : 0.0;
+    return std::abs(dot(u, d)) > extent(i, u) + extent(j, u) + pad;
+  };
   Vec3 ai[3], aj[3];
   for (int k = 0; k < 3; ++k) {
     ai[k] = Vec3{{i.r[0][k], i.r[1][k], i.r[2][k]}};
@@ -372,6 +376,10 @@ GrainContact superquadric_pair_contact(const PlacedGrain& pi, const PlacedGrain&
   GrainContact c = finish_pair(i, j, x, n, k, scale);
   c.iterations = it;
   return c;
+}
+
+bool superquadric_boxes_apart(const PlacedGrain& i, const PlacedGrain& j, double margin) {
+  return boxes_apart(Frame(i), Frame(j), margin);
 }
 
 double superquadric_touching_scale(const PlacedGrain& pi, const PlacedGrain& pj) {

@@ -60,6 +60,11 @@ GrainContact superquadric_pair_contact_by_search(const PlacedGrain& i, const Pla
 /// The scaling k at which the grains touch (k < 1: they overlap), by the search's first stage.
 double superquadric_touching_scale(const PlacedGrain& i, const PlacedGrain& j);
 
+/// Whether the grains' bounding boxes ([−a, a] × [−b, b] × [−c, c] in each body frame), each
+/// enlarged by margin/2 on every side, are apart along one of the 15 separating axes of two boxes
+/// (a test that can miss a separation, never invent one).
+bool superquadric_boxes_apart(const PlacedGrain& i, const PlacedGrain& j, double margin = 0.0);
+
 /// Grain i against a plane through `point` with unit `normal` towards the grain: exact, from the
 /// support point in direction −normal.
 GrainContact superquadric_plane_contact(const PlacedGrain& i, const Vec3& point,
