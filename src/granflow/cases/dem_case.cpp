@@ -345,10 +345,11 @@ DemInputs read_inputs(const Config& cfg, int dim) {
     r_eff = 0.5 * sec.equivalent_radius();
     turn_factor = std::min(1.0, std::sqrt(inertia / (m * sec.rb * sec.rb) / 0.5));
   } else if (in.shaped) {
-    // 3D: the grain's mass ρV and R* of the volume-equivalent radius; the contact point's
-    // effective mass along the normal, 1/m_c = 1/m + Σ_k ρ_k²/I_k, bounded with the lever arms
-    // ρ_k of the bounding box's corners about each body axis k (for a grain whose normal force
-    // turns it, the contact is that much stiffer): t_c shortened by √(m_c / m).
+    // 3D: the grain's mass ρV and R* of the volume-equivalent radius, and, as in 2D, the contact
+    // time shortened by how much faster the grain turns about a contact at its farthest point
+    // from an axis than a sphere about its surface: √((I_k / m ρ_k²) / (2/5)) for the body axis
+    // k where that is least (ρ_k = the bounding radius, or the corner of the bounding box in
+    // the plane normal to k if nearer), at most 1.
     dem::DemSettings<3> s3;
     s3.shaped = true;
     s3.grain = in.grain;
@@ -358,9 +359,11 @@ DemInputs read_inputs(const Config& cfg, int dim) {
     m = in.material.density * g.volume();
     r_eff = 0.5 * probe.equivalent_radius(0.5 * in.d_min);
     const Vec3 ip = g.principal_inertia(in.material.density);
-    const double lever = m * ((g.b * g.b + g.c * g.c) / ip[0] + (g.a * g.a + g.c * g.c) / ip[1] +
-                              (g.a * g.a + g.b * g.b) / ip[2]);
-    turn_factor = std::min(1.0, 1.0 / std::sqrt(1.0 + lever));
+    const double lever[3] = {std::min(g.rb, std::hypot(g.b, g.c)),
+                             std::min(g.rb, std::hypot(g.a, g.c)),
+                             std::min(g.rb, std::hypot(g.a, g.b))};
+    for (int k = 0; k < 3; ++k)
+      turn_factor = std::min(turn_factor, std::sqrt(ip[k] / (m * lever[k] * lever[k]) / 0.4));
   }
   const double m_eff = 0.5 * m;
   const double e_star = in.material.youngs_modulus /
