@@ -267,3 +267,64 @@ TEST(SuperquadricDem, RodRestartIsBitIdentical) {
   EXPECT_GT(a.contact_stats().contacts, 0u);
   EXPECT_EQ(a.shape_solve_stats().unresolved, 0);
 }
+
+// The box-filtered list misses no contact: twelve rods of one length (c = 4.5 mm, radii 1 and
+// 1.4 mm, tilted, spinning) falling into a walled slab, with the list built when a grain's
+// surface may have moved skin/2, against the same system with the list rebuilt every step:
+// the forces agree to 1e-6 of the largest over 3000 steps (a contact left out would differ by
+// its whole force), and the first keeps far fewer list builds.
+TEST(SuperquadricDem, BoxFilteredListMissesNoContact) {
+  auto make = [] {
+    DemSettings<3> s;
+    s.time_step = 2e-6;
+    s.threads = 1;
+    s.skin = 2e-4;
+    s.reorder_interval = 0;
+    s.gravity = v<3>(0.0, -9.81, 0.0);
+    s.shaped = true;
+    s.grain = Superquadric::make(1.0, 1.0, 1.0, 2.0, 20.0);
+    s.grain_half_length = 4.5e-3;
+    DemSystem<3> sys(s);
+    sys.add_material({1e8, 0.3, 2500});
+    const ContactSettings c = frictional_contacts(0.4, 0.05, 0.3);
+    sys.set_pair_settings(0, 0, c);
+    sys.set_wall_settings(0, {kInf, 0.0, 0.0}, c);
+    WallSet<3> w;
+    for (auto [p, n] : {std::pair{v<3>(0, 0, 0), v<3>(0, 1, 0)},
+                        {v<3>(0, 0, 0), v<3>(1, 0, 0)},
+                        {v<3>(0.012, 0, 0), v<3>(-1, 0, 0)},
+                        {v<3>(0, 0, 0), v<3>(0, 0, 1)},
+                        {v<3>(0, 0, 0.01), v<3>(0, 0, -1)}}) {
+      PlaneWall<3> pl;
+      pl.point = p;
+      pl.normal = n;
+      w.add_plane(pl);
+    }
+    sys.set_walls(w);
+    for (int k = 0; k < 12; ++k) {
+      const double r = k % 2 == 0 ? 1e-3 : 1.4e-3;
+      sys.add_particle(v<3>(0.002 + 0.004 * (k % 3), 0.00145 + 0.003 * (k / 3), 0.005), r, 0,
+                       v<3>(0.01 * (k % 3 - 1), -0.2, 0.0), v<3>(1.0, -2.0, 5.0 * (k - 6)));
+      const Quaternion q = Quaternion::from_axis_angle(Vec3{{0.6, 0.8, 0.0}}, 0.02 * (k - 6));
+      sys.particles_mutable().q[k] = {q.w, q.x, q.y, q.z};
+    }
+    return sys;
+  };
+  DemSystem<3> lazy = make(), eager = make();
+  double worst = 0.0, largest = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    eager.force_rebuild(false);
+    lazy.step();
+    eager.step();
+    for (std::size_t i = 0; i < lazy.size(); ++i) {
+      largest = std::max(largest, norm(eager.particles().f[i]));
+      worst = std::max(worst, norm(lazy.particles().f[i] - eager.particles().f[i]));
+    }
+  }
+  EXPECT_GT(largest, 0.0);
+  EXPECT_LE(worst, 1e-6 * largest);
+  EXPECT_LT(lazy.list_builds(), eager.list_builds() / 10);
+  EXPECT_GT(lazy.contact_stats().pair_contacts, 0u);
+  RecordProperty("force_difference", g3(worst / largest));
+  RecordProperty("list_builds", std::to_string(lazy.list_builds()));
+}
