@@ -1,7 +1,8 @@
 #pragma once
-// The DEM engine for D = 2 (disks/rods) and 3 (spheres): velocity Verlet (PHYSICS.md §1),
-// a cell grid + Verlet list with a skin in CSR layout, contact history carried across list
-// rebuilds and particle reordering by partner id, walls, periodic axes, OpenMP over particles.
+// The DEM engine for D = 2 (disks, rods and their superellipse sections) and 3 (spheres and
+// superquadrics): velocity Verlet (PHYSICS.md §1), a cell grid + Verlet list with a skin in CSR
+// layout, contact history carried across list rebuilds and particle reordering by partner id,
+// walls, periodic axes, OpenMP over particles.
 //
 // Periodic axes (DemSettings::periodic): positions are wrapped into the box at every drift,
 // the cell grid wraps around, and every pair vector (list building, contact, displacement
