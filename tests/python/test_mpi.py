@@ -29,6 +29,7 @@ DRUM_2D = dict(COLUMN_2D)
 SLAB_3D = {"case.dimension": 3, "dem.slab_thickness": 0.025, "dem.diameter_scale": 3,
            "dem.time_step": 2e-5, "case.end_time": 0.002, "output.interval": 0.002}
 RODS_2D = {"dem.diameter_scale": 3, "case.end_time": 0.00125, "output.interval": 0.00125}
+RODS_3D = dict(RODS_2D, **{"column.width": 0.1, "column.height": 0.05, "column.floor_length": 0.3})
 # Positions after 100 steps: the sums of contact forces run in another order on several ranks,
 # so they differ by round-off, which the contacts amplify (measured: below 1e-16 m in these
 # cases; 1e-12 m is a thousandth of a micrometre against millimetre grains). Shaped grains: each
@@ -129,6 +130,11 @@ class Mpi(unittest.TestCase):
     def test_rod_column_on_2_3_4_ranks_agrees_with_one(self):
         self.check_ranks_agree("column_collapse_dem_rods_2d.toml", RODS_2D, "rods",
                                SHAPED_POSITION_TOLERANCE_M)
+
+    def test_3d_rod_column_on_2_3_ranks_agrees_with_one(self):
+        # The paper's superquadric rods in their 3D slab (quaternions, the midway-point solve).
+        self.check_ranks_agree("column_collapse_dem_rods.toml", RODS_3D, "rods3d",
+                               SHAPED_POSITION_TOLERANCE_M, ((1,), (2,), (3,)))
 
     def test_column_end_and_a_restart_on_other_ranks_stay_in_the_chaos_band(self):
         # 0.2 s of collapse: one rank straight; 2 ranks straight; 2 ranks stopped at 0.1 s and
