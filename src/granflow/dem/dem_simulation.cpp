@@ -2,7 +2,53 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <array>
+
 namespace granflow::dem {
+
+namespace {
+
+/// How a shaped grain is drawn and measured in a frame.
+struct GrainPicture {
+  std::array<double, 4> q;           // orientation quaternion (w, x, y, z)
+  std::array<double, 3> axes;        // half-axes a, b, c
+  std::array<double, 2> blockiness;  // n1 (along the rod), n2 (of the section)
+  double extent, half_width;         // support function along +y and +x
+  double volume;                     // area (2D, per unit depth) or volume (3D)
+};
+
+template <int D>
+GrainPicture grain_picture(const DemSystem<D>& sys, std::size_t i) {
+  const auto& p = sys.particles();
+  GrainPicture g;
+  if constexpr (D == 2) {
+    // The section: the z = 0 cut of a rod of length L, turned about z.
+    const double th = p.q[i];
+    const Superellipse s = sys.settings().section.scaled(p.r[i]);
+    g.q = {std::cos(0.5 * th), 0.0, 0.0, std::sin(0.5 * th)};
+    g.axes = {s.a, s.b, 0.5 * sys.settings().rod_length};
+    g.blockiness = {2.0, s.n};
+    const Turn2 r(th);
+    Vec2 pt;
+    g.extent = s.support(r.to_body(Vec2{{0.0, 1.0}}), pt);
+    g.half_width = s.support(r.to_body(Vec2{{1.0, 0.0}}), pt);
+    g.volume = s.area();
+  } else {
+    const Superquadric s = sys.grain_shape(p.r[i]);
+    g.q = p.q[i];
+    g.axes = {s.a, s.b, s.c};
+    g.blockiness = {s.n1, s.n2};
+    const Quaternion q{p.q[i][0], p.q[i][1], p.q[i][2], p.q[i][3]};
+    Vec3 pt;
+    g.extent = s.support(q.rotate_inverse(Vec3{{0.0, 1.0, 0.0}}), pt);
+    g.half_width = s.support(q.rotate_inverse(Vec3{{1.0, 0.0, 0.0}}), pt);
+    g.volume = s.volume();
+  }
+  return g;
+}
+
+}  // namespace
 
 template <int D>
 ParticleFrame DemSimulation<D>::particles() const {
@@ -28,65 +74,27 @@ ParticleFrame DemSimulation<D>::particles() const {
     id.values[i] = p.id[i];
   }
   f.fields = {std::move(vel), std::move(ang), std::move(rad), std::move(id)};
-  if constexpr (D == 2) {
-    if (sys_.shaped()) {
-      // Shaped grains: orientation as a quaternion about z, the section's half-axes and
-      // blockiness (ParaView: docs/dem.md Shaped grains), the height and half-width above the
-      // centre from the support function, and the area.
-      const Superellipse& unit = sys_.settings().section;
-      Field quat{"orientation", 4, std::vector<double>(4 * n)};
-      Field axes{"shape_half_axes", 3, std::vector<double>(3 * n)};
-      Field block{"shape_blockiness", 2, std::vector<double>(2 * n)};
-      f.half_widths.resize(n);
-      f.volumes.resize(n);
-      for (std::size_t i = 0; i < n; ++i) {
-        const double th = p.q[i];
-        quat.values[4 * i] = std::cos(0.5 * th);
-        quat.values[4 * i + 3] = std::sin(0.5 * th);
-        const Superellipse s = unit.scaled(p.r[i]);
-        axes.values[3 * i] = s.a;
-        axes.values[3 * i + 1] = s.b;
-        axes.values[3 * i + 2] = 0.5 * sys_.settings().rod_length;
-        block.values[2 * i] = 2.0;
-        block.values[2 * i + 1] = s.n;
-        const Turn2 r(th);
-        Vec2 pt;
-        f.extents[i] = s.support(r.to_body(Vec2{{0.0, 1.0}}), pt);
-        f.half_widths[i] = s.support(r.to_body(Vec2{{1.0, 0.0}}), pt);
-        f.volumes[i] = s.area();
-      }
-      f.fields.push_back(std::move(quat));
-      f.fields.push_back(std::move(axes));
-      f.fields.push_back(std::move(block));
+  if (sys_.shaped()) {
+    // Shaped grains: the orientation quaternion (w, x, y, z), the half-axes and blockiness
+    // (ParaView: docs/dem.md Shaped grains), the height and half-width above the centre from
+    // the support function, and the area (2D) or volume (3D).
+    Field quat{"orientation", 4, std::vector<double>(4 * n)};
+    Field axes{"shape_half_axes", 3, std::vector<double>(3 * n)};
+    Field block{"shape_blockiness", 2, std::vector<double>(2 * n)};
+    f.half_widths.resize(n);
+    f.volumes.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const GrainPicture g = grain_picture(sys_, i);
+      std::copy(g.q.begin(), g.q.end(), quat.values.begin() + 4 * i);
+      std::copy(g.axes.begin(), g.axes.end(), axes.values.begin() + 3 * i);
+      std::copy(g.blockiness.begin(), g.blockiness.end(), block.values.begin() + 2 * i);
+      f.extents[i] = g.extent;
+      f.half_widths[i] = g.half_width;
+      f.volumes[i] = g.volume;
     }
-  } else {
-    if (sys_.shaped()) {
-      // Shaped grains: the orientation quaternion (w, x, y, z), the superquadric's half-axes
-      // (a, b, c) and blockiness (n1, n2), the height and half-width above the centre from the
-      // support function, and the volume.
-      Field quat{"orientation", 4, std::vector<double>(4 * n)};
-      Field axes{"shape_half_axes", 3, std::vector<double>(3 * n)};
-      Field block{"shape_blockiness", 2, std::vector<double>(2 * n)};
-      f.half_widths.resize(n);
-      f.volumes.resize(n);
-      for (std::size_t i = 0; i < n; ++i) {
-        for (int k = 0; k < 4; ++k) quat.values[4 * i + k] = p.q[i][k];
-        const Superquadric s = sys_.grain_shape(p.r[i]);
-        axes.values[3 * i] = s.a;
-        axes.values[3 * i + 1] = s.b;
-        axes.values[3 * i + 2] = s.c;
-        block.values[2 * i] = s.n1;
-        block.values[2 * i + 1] = s.n2;
-        const Quaternion q{p.q[i][0], p.q[i][1], p.q[i][2], p.q[i][3]};
-        Vec3 pt;
-        f.extents[i] = s.support(q.rotate_inverse(Vec3{{0.0, 1.0, 0.0}}), pt);
-        f.half_widths[i] = s.support(q.rotate_inverse(Vec3{{1.0, 0.0, 0.0}}), pt);
-        f.volumes[i] = s.volume();
-      }
-      f.fields.push_back(std::move(quat));
-      f.fields.push_back(std::move(axes));
-      f.fields.push_back(std::move(block));
-    }
+    f.fields.push_back(std::move(quat));
+    f.fields.push_back(std::move(axes));
+    f.fields.push_back(std::move(block));
   }
   return f;
 }
