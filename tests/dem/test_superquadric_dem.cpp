@@ -52,6 +52,39 @@ Vec3 principal_moments(const DemSystem<3>& sys, std::size_t i) {
   return Vec3{{1.0 / inv[0], 1.0 / inv[1], 1.0 / inv[2]}};
 }
 
+/// Rods of one length (n1 = 2, n2 = 20, c = 4.5 mm) under gravity, Δt = 2 µs, one thread.
+DemSettings<3> walled_slab_settings() {
+  DemSettings<3> s;
+  s.time_step = 2e-6;
+  s.threads = 1;
+  s.skin = 2e-4;
+  s.gravity = v<3>(0.0, -9.81, 0.0);
+  s.shaped = true;
+  s.grain = Superquadric::make(1.0, 1.0, 1.0, 2.0, 20.0);
+  s.grain_half_length = 4.5e-3;
+  return s;
+}
+
+/// The material and the walls of a small slab: floor, x in [0, 12 mm], z in [0, 10 mm].
+void add_walled_slab(DemSystem<3>& sys) {
+  sys.add_material({1e8, 0.3, 2500});
+  const ContactSettings c = frictional_contacts(0.4, 0.05, 0.3);
+  sys.set_pair_settings(0, 0, c);
+  sys.set_wall_settings(0, {kInf, 0.0, 0.0}, c);
+  WallSet<3> w;
+  for (auto [p, n] : {std::pair{v<3>(0, 0, 0), v<3>(0, 1, 0)},
+                      {v<3>(0, 0, 0), v<3>(1, 0, 0)},
+                      {v<3>(0.012, 0, 0), v<3>(-1, 0, 0)},
+                      {v<3>(0, 0, 0), v<3>(0, 0, 1)},
+                      {v<3>(0, 0, 0.01), v<3>(0, 0, -1)}}) {
+    PlaneWall<3> pl;
+    pl.point = p;
+    pl.normal = n;
+    w.add_plane(pl);
+  }
+  sys.set_walls(w);
+}
+
 }  // namespace
 
 // The sphere limit of the whole contact (n1 = n2 = 2, a = b = c): two spheres and a sphere on
@@ -103,8 +136,8 @@ TEST(SuperquadricDem, SphereLimitMatchesSphereKernel) {
 
 // A free asymmetric top (a = 1, b = 0.6, c = 3 scaled by R = 1 mm, blockiness 2 and 8), no
 // contact, no gravity, turning mostly about its intermediate axis x (the unstable one: it
-// tumbles): over 10^4 steps of 2e-5 s the rotational energy and the world angular momentum stay within
-// 1e-6 (relative) of their start, the orientation stays a unit quaternion, and the grain has
+// tumbles): over 10^4 steps of 2e-5 s the rotational energy and the world angular momentum stay
+// within 1e-6 (relative) of their start, the orientation stays a unit quaternion, and the grain has
 // turned over.
 TEST(SuperquadricDem, FreeTumblingGrainConservesEnergyAndAngularMomentum) {
   auto sys = grain_system(true, Superquadric::make(1.0, 0.6, 3.0, 2.0, 8.0),
@@ -213,31 +246,8 @@ TEST(SuperquadricDem, DrumIsRefused) {
 // velocities, angular velocities and orientations bit for bit.
 TEST(SuperquadricDem, RodRestartIsBitIdentical) {
   auto make = [] {
-    DemSettings<3> s;
-    s.time_step = 2e-6;
-    s.threads = 1;
-    s.skin = 2e-4;
-    s.gravity = v<3>(0.0, -9.81, 0.0);
-    s.shaped = true;
-    s.grain = Superquadric::make(1.0, 1.0, 1.0, 2.0, 20.0);
-    s.grain_half_length = 4.5e-3;
-    DemSystem<3> sys(s);
-    sys.add_material({1e8, 0.3, 2500});
-    const ContactSettings c = frictional_contacts(0.4, 0.05, 0.3);
-    sys.set_pair_settings(0, 0, c);
-    sys.set_wall_settings(0, {kInf, 0.0, 0.0}, c);
-    WallSet<3> w;
-    for (auto [p, n] : {std::pair{v<3>(0, 0, 0), v<3>(0, 1, 0)},
-                        {v<3>(0, 0, 0), v<3>(1, 0, 0)},
-                        {v<3>(0.012, 0, 0), v<3>(-1, 0, 0)},
-                        {v<3>(0, 0, 0), v<3>(0, 0, 1)},
-                        {v<3>(0, 0, 0.01), v<3>(0, 0, -1)}}) {
-      PlaneWall<3> pl;
-      pl.point = p;
-      pl.normal = n;
-      w.add_plane(pl);
-    }
-    sys.set_walls(w);
+    DemSystem<3> sys(walled_slab_settings());
+    add_walled_slab(sys);
     return sys;
   };
   DemSystem<3> a = make();
@@ -275,32 +285,10 @@ TEST(SuperquadricDem, RodRestartIsBitIdentical) {
 // its whole force), and the first keeps far fewer list builds.
 TEST(SuperquadricDem, BoxFilteredListMissesNoContact) {
   auto make = [] {
-    DemSettings<3> s;
-    s.time_step = 2e-6;
-    s.threads = 1;
-    s.skin = 2e-4;
+    DemSettings<3> s = walled_slab_settings();
     s.reorder_interval = 0;
-    s.gravity = v<3>(0.0, -9.81, 0.0);
-    s.shaped = true;
-    s.grain = Superquadric::make(1.0, 1.0, 1.0, 2.0, 20.0);
-    s.grain_half_length = 4.5e-3;
     DemSystem<3> sys(s);
-    sys.add_material({1e8, 0.3, 2500});
-    const ContactSettings c = frictional_contacts(0.4, 0.05, 0.3);
-    sys.set_pair_settings(0, 0, c);
-    sys.set_wall_settings(0, {kInf, 0.0, 0.0}, c);
-    WallSet<3> w;
-    for (auto [p, n] : {std::pair{v<3>(0, 0, 0), v<3>(0, 1, 0)},
-                        {v<3>(0, 0, 0), v<3>(1, 0, 0)},
-                        {v<3>(0.012, 0, 0), v<3>(-1, 0, 0)},
-                        {v<3>(0, 0, 0), v<3>(0, 0, 1)},
-                        {v<3>(0, 0, 0.01), v<3>(0, 0, -1)}}) {
-      PlaneWall<3> pl;
-      pl.point = p;
-      pl.normal = n;
-      w.add_plane(pl);
-    }
-    sys.set_walls(w);
+    add_walled_slab(sys);
     for (int k = 0; k < 12; ++k) {
       const double r = k % 2 == 0 ? 1e-3 : 1.4e-3;
       sys.add_particle(v<3>(0.002 + 0.004 * (k % 3), 0.00145 + 0.003 * (k / 3), 0.005), r, 0,

@@ -297,10 +297,9 @@ DemInputs read_inputs(const Config& cfg, int dim) {
                            rod, rod));
     // The largest bounding diameter (a sphere's diameter).
     const double reach_d =
-        !in.shaped ? in.d_max
-        : rod > 0.0
-            ? std::max(in.d_max * dem::Superellipse::make(1, 1, in.grain.n2).rb, rod)
-            : in.d_max * in.grain.rb;
+        !in.shaped  ? in.d_max
+        : rod > 0.0 ? std::max(in.d_max * dem::Superellipse::make(1, 1, in.grain.n2).rb, rod)
+                    : in.d_max * in.grain.rb;
     const double need = 2.0 * (reach_d + in.skin);
     if (in.periodic_z && in.thickness < need)
       cfg.fail("dem.slab_thickness",

@@ -328,8 +328,8 @@ class DemSystem {
     if (!fixed_length()) return s_.grain.scaled(r);
     // a and b scale, c is fixed: for n1 = 2 the bounding radius is max(r2, c) with r2 the
     // section's (superquadric.hpp); otherwise the corner of the (r2, c) box bounds it.
-    Superquadric g{r * s_.grain.a, r * s_.grain.b, s_.grain_half_length, s_.grain.n1,
-                   s_.grain.n2, 0.0};
+    Superquadric g{r * s_.grain.a, r * s_.grain.b, s_.grain_half_length,
+                   s_.grain.n1,    s_.grain.n2,    0.0};
     const double r2 = r * section_rb_;
     g.rb = g.n1 == 2.0 ? std::max(r2, g.c) : std::hypot(r2, g.c) * (1.0 + 1e-12);
     return g;
@@ -633,7 +633,7 @@ class DemSystem {
   mutable std::vector<ShapeCounts> shape_counts_;
   mutable std::vector<Turn2> turns_;
   mutable bool turns_valid_ = false;
-  double eq_factor_ = 1.0;    // equivalent_radius_factor
+  double eq_factor_ = 1.0;   // equivalent_radius_factor
   double section_rb_ = 1.0;  // 3D: the bounding radius of the unit grain's x–y section
 };
 
