@@ -139,7 +139,9 @@ int main(int argc, char** argv) {
   reuse_freed_memory();
   CLI::App app{"granflow: granular flows with DEM and SPH, side by side"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", fmt::format("granflow {} ({})", kVersion, kGitCommit));
+  // The build's features, so that scripts (and the MPI tests) can tell what this binary runs.
+  app.set_version_flag("--version", fmt::format("granflow {} ({}), MPI {}", kVersion, kGitCommit,
+                                                parallel::built_with_mpi() ? "on" : "off"));
 
   std::string case_path, out, restart_dir, dir, bricks;
   std::vector<std::string> sets, vary, fits, targets;

@@ -32,6 +32,7 @@ TEST(Cli, VersionAndHelp) {
   const Result v = granflow("--version");
   EXPECT_EQ(v.code, 0);
   expect_contains(v.output, "granflow ");
+  expect_contains(v.output, "MPI ");  // on or off: the build's domain decomposition
   for (const char* sub :
        {"run", "check", "sweep", "calibrate", "report", "config-reference", "paper-numbers"}) {
     const Result h = granflow(std::string(sub) + " --help");

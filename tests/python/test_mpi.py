@@ -66,7 +66,14 @@ def summary(out):
         return json.load(f)
 
 
+def built_with_mpi():
+    """Whether the binary was built with MPI (`granflow --version` says "MPI on")."""
+    r = subprocess.run([BINARY, "--version"], capture_output=True, text=True, timeout=60)
+    return "MPI on" in r.stdout
+
+
 @unittest.skipIf(MPIRUN is None, "no mpirun (openmpi-bin)")
+@unittest.skipUnless(built_with_mpi(), "granflow built without MPI (-DGRANFLOW_MPI=OFF)")
 class Mpi(unittest.TestCase):
     def test_one_rank_is_the_plain_run_bit_for_bit(self):
         d = fresh_dir("mpi_one_rank")

@@ -146,23 +146,30 @@ void DemDomain<D>::migrate(dem::DemSystem<D>& s, bool whole) {
   const int nw = s.walls().count();
   const dem::PairHistories<D> pairs = s.owned_pair_histories();
   const bool warm = s.shaped();
-  dem::Particles<D> kept;
-  std::vector<dem::ContactHistory<D>> kept_walls;
-  dem::PairHistories<D> kept_pairs;
   std::vector<std::vector<char>> out(size_);
+  std::vector<std::uint32_t> keep;
+  keep.reserve(no);
   for (std::size_t i = 0; i < no; ++i) {
     Vec<D> x = p.x[i];
     grid_.periodic.wrap(x);
     const int to = grid_.owner(x);
-    if (to == rank_) {
-      const dem::ContactHistory<D>* wh = s.wall_histories(i);
-      copy_fields(p, i, kept);
-      kept_walls.insert(kept_walls.end(), wh, wh + nw);
-      copy_pairs(pairs, i, kept_pairs);
-    } else if (!whole) {
+    if (to == rank_)
+      keep.push_back(static_cast<std::uint32_t>(i));
+    else if (!whole)
       put_particle(out[to], s, pairs, i);
-    }
   }
+  // The kept particles, in their order, then the arrivals (the same order as a particle-by-
+  // particle copy, in one pass per array).
+  dem::Particles<D> kept;
+  std::vector<dem::ContactHistory<D>> kept_walls;
+  dem::PairHistories<D> kept_pairs;
+  append_fields(p, keep, kept);
+  kept_walls.reserve(keep.size() * nw);
+  for (std::uint32_t i : keep) {
+    const dem::ContactHistory<D>* wh = s.wall_histories(i);
+    kept_walls.insert(kept_walls.end(), wh, wh + nw);
+  }
+  append_pairs(pairs, keep, kept_pairs);
   if (!whole) {
     std::vector<int> from;
     const std::vector<char> in = exchange(cart_, out, from);

@@ -208,17 +208,17 @@ void DistributedDemSimulation<D>::save_state(BinaryWriter& out) const {
   for (const char* at = all.data(); at < all.data() + all.size();)
     take_particle(at, nw, warm, q, walls, qp);
   // Sorted by id: the plain format's order.
-  std::vector<std::size_t> o(q.size());
-  std::iota(o.begin(), o.end(), 0);
-  std::sort(o.begin(), o.end(), [&](std::size_t a, std::size_t b) { return q.id[a] < q.id[b]; });
+  std::vector<std::uint32_t> o(q.size());
+  std::iota(o.begin(), o.end(), 0u);
+  std::sort(o.begin(), o.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return q.id[a] < q.id[b]; });
   dem::Particles<D> sorted;
   std::vector<dem::ContactHistory<D>> sorted_walls;
   dem::PairHistories<D> sorted_pairs;
-  for (std::size_t i : o) {
-    copy_fields(q, i, sorted);
+  append_fields(q, o, sorted);
+  append_pairs(qp, o, sorted_pairs);
+  for (std::uint32_t i : o)
     sorted_walls.insert(sorted_walls.end(), walls.begin() + i * nw, walls.begin() + (i + 1) * nw);
-    copy_pairs(qp, i, sorted_pairs);
-  }
   s.save_gathered_state(out, sorted, sorted_walls, sorted_pairs);
 }
 

@@ -44,25 +44,32 @@ std::size_t fields_bytes() {
       [&](const auto& a) { n += sizeof(typename std::decay_t<decltype(a)>::value_type); });
   return n;
 }
-/// Appends particle i of `from` to `to`.
+/// Appends the particles `index` of `from` to `to`, in that order: field by field, so that a
+/// migration or a gather copies each array in one pass.
 template <int D>
-void copy_fields(const dem::Particles<D>& from, std::size_t i, dem::Particles<D>& to) {
+void append_fields(const dem::Particles<D>& from, const std::vector<std::uint32_t>& index,
+                   dem::Particles<D>& to) {
   std::vector<const void*> src;
   from.for_each_field([&](const auto& a) { src.push_back(&a); });
   std::size_t k = 0;
   to.for_each_field([&](auto& a) {
-    a.push_back((*static_cast<const std::remove_reference_t<decltype(a)>*>(src[k++]))[i]);
+    const auto& f = *static_cast<const std::remove_reference_t<decltype(a)>*>(src[k++]);
+    a.reserve(a.size() + index.size());
+    for (std::uint32_t i : index) a.push_back(f[i]);
   });
 }
-/// Appends particle i's pair histories in `from` to `to` (one more row).
+/// Appends the pair-history rows `index` of `from` to `to` (one row each, in that order).
 template <int D>
-void copy_pairs(const dem::PairHistories<D>& from, std::size_t i, dem::PairHistories<D>& to) {
-  for (std::uint32_t k = from.offsets[i]; k < from.offsets[i + 1]; ++k) {
-    to.partner.push_back(from.partner[k]);
-    to.hist.push_back(from.hist[k]);
-    if (!from.warm.empty()) to.warm.push_back(from.warm[k]);
+void append_pairs(const dem::PairHistories<D>& from, const std::vector<std::uint32_t>& index,
+                  dem::PairHistories<D>& to) {
+  const bool warm = !from.warm.empty();
+  for (std::uint32_t i : index) {
+    const std::uint32_t b = from.offsets[i], e = from.offsets[i + 1];
+    to.partner.insert(to.partner.end(), from.partner.begin() + b, from.partner.begin() + e);
+    to.hist.insert(to.hist.end(), from.hist.begin() + b, from.hist.begin() + e);
+    if (warm) to.warm.insert(to.warm.end(), from.warm.begin() + b, from.warm.begin() + e);
+    to.offsets.push_back(static_cast<std::uint32_t>(to.partner.size()));
   }
-  to.offsets.push_back(static_cast<std::uint32_t>(to.partner.size()));
 }
 
 /// Owned particle i of `s` whole (fields, wall histories, its pairs in `pairs`) appended to b.
