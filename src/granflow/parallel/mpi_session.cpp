@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <initializer_list>
 #include <iostream>
 #include <streambuf>
 
@@ -25,10 +26,17 @@ class NullBuffer : public std::streambuf {
 };
 NullBuffer g_null;
 
-bool launched_by_mpi() {
+[[maybe_unused]] bool launched_by_mpi() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE"})
     if (std::getenv(v) != nullptr) return true;
   return false;
+}
+
+/// The launcher's value of the first of `names` that is set, or `otherwise`.
+[[maybe_unused]] int launcher_number(std::initializer_list<const char*> names, int otherwise) {
+  for (const char* v : names)
+    if (const char* s = std::getenv(v)) return std::atoi(s);
+  return otherwise;
 }
 }  // namespace
 
@@ -48,6 +56,18 @@ MpiSession::MpiSession(int& argc, char**& argv) {
 #else
   (void)argc;
   (void)argv;
+  // Without MPI every process of `mpirun -np N` would run the whole case into the same folder.
+  const int size = launcher_number({"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}, 1);
+  if (size > 1) {
+    if (launcher_number({"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"}, 0) == 0)
+      std::fprintf(stderr,
+                   "granflow: error: started on %d MPI processes, but this granflow is built "
+                   "without MPI (GRANFLOW_MPI=OFF, or libopenmpi-dev missing when it was "
+                   "configured): run it without mpirun, or rebuild with MPI (scripts/deps "
+                   "installs libopenmpi-dev)\n",
+                   size);
+    std::exit(2);
+  }
 #endif
 }
 
