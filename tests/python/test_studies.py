@@ -1,8 +1,11 @@
 """granflow.sweep and granflow.calibrate: the command line's studies, called from Python."""
 import os
+import shutil
+import subprocess
+import time
 import unittest
 
-from support import SPH_COARSE, case_file, fresh_dir
+from support import BINARY, SPH_COARSE, case_file, fresh_dir, set_args
 
 import granflow
 
@@ -36,6 +39,27 @@ class StudiesTest(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "material.dilatncy_angle"):
             granflow.sweep(case_file("column_collapse_sph.toml"),
                            {"material.dilatncy_angle": [0.0]}, fresh_dir("sweep_bad"))
+
+    def test_a_sweep_outlives_a_rebuild_of_its_binary(self):
+        # A copy of the binary runs the sweep; it is deleted while the first run is going (as a
+        # rebuild replaces the file), and the second run must still start, from the same image.
+        out = fresh_dir("sweep_rebuilt")
+        exe = os.path.join(out, "granflow-copy")
+        shutil.copy(BINARY, exe)
+        runs = os.path.join(out, "runs")
+        cmd = [exe, "sweep", case_file("column_collapse_sph.toml"), "--vary",
+               "case.end_time=1.0,0.05", "--jobs", "1", "--threads", "1", "--out", runs] + \
+            set_args({"sph.particles_across_width": 26, "output.frames": False})
+        sweep = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        first = os.path.join(runs, "case.end_time=1.0", "console.log")
+        deadline = time.time() + 120
+        while not os.path.exists(first) and time.time() < deadline and sweep.poll() is None:
+            time.sleep(0.01)
+        os.remove(exe)
+        output, _ = sweep.communicate(timeout=600)
+        self.assertEqual(sweep.returncode, 0, output)
+        for name in ("case.end_time=1.0", "case.end_time=0.05"):
+            self.assertTrue(os.path.exists(os.path.join(runs, name, "summary.json")), name)
 
 
 if __name__ == "__main__":

@@ -13,8 +13,15 @@ namespace granflow {
 
 namespace {
 
+/// This executable's path, resolved at the study's start: a rebuild during a long study
+/// replaces the file, after which /proc/self/exe has no path any more.
+const std::string& own_path() {
+  static const std::string path = std::filesystem::canonical("/proc/self/exe").string();
+  return path;
+}
+
 pid_t spawn(const ChildRun& run) {
-  const std::string exe = std::filesystem::canonical("/proc/self/exe").string();
+  const std::string& exe = own_path();
   std::vector<std::string> args = {exe};
   if (run.ranks > 1) args = {"mpirun", "-np", std::to_string(run.ranks), exe};
   args.insert(args.end(), run.args.begin(), run.args.end());
@@ -30,7 +37,12 @@ pid_t spawn(const ChildRun& run) {
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
-    execvp(argv[0], argv.data());
+    // A plain child runs this very image, even if the file was rebuilt since the study began:
+    // one binary for every run of a study. mpirun needs a path: the file as it is now.
+    if (run.ranks > 1)
+      execvp(argv[0], argv.data());
+    else
+      execv("/proc/self/exe", argv.data());
     _exit(127);
   }
   return pid;
@@ -40,6 +52,7 @@ pid_t spawn(const ChildRun& run) {
 
 void run_children(std::vector<ChildRun>& runs, int parallel) {
   parallel = std::max(1, parallel);
+  own_path();  // now, while the executable's file is the one running
   std::map<pid_t, std::size_t> active;
   std::size_t next = 0;
   while (next < runs.size() || !active.empty()) {
