@@ -101,7 +101,7 @@ option(GRANFLOW_MPI "Build with MPI domain decomposition (needs libopenmpi-dev)"
 if(GRANFLOW_MPI)
   find_package(MPI COMPONENTS CXX)
 endif()
-granflow_area(parallel DEPS granflow_dem granflow_io)
+granflow_area(parallel DEPS granflow_dem granflow_cases granflow_io)
 if(GRANFLOW_MPI AND MPI_CXX_FOUND)
   target_link_libraries(granflow_parallel PUBLIC MPI::MPI_CXX)
   target_compile_definitions(granflow_parallel PUBLIC GRANFLOW_HAS_MPI=1)

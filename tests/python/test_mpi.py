@@ -1,8 +1,9 @@
-"""`mpirun -np N granflow run`: one rank is the plain run bit for bit; 2, 3 and 4 ranks give its
-positions to round-off over the first 100 steps (compared by id after the gather) and its
-measures within the chaos band; a run stopped on 2 ranks continues on 3; SPH and the studies
-refuse several ranks with one clear message; bricks across a periodic axis and bricks that hold
-no particle work (docs/parallel.md)."""
+"""`mpirun -np N granflow run`: one rank is the plain run bit for bit; DEM on 2, 3 and 4 ranks
+gives its positions to round-off over the first 100 steps (compared by id after the gather) and
+its measures within the chaos band; a run stopped on 2 ranks continues on 3; bricks across a
+periodic axis and bricks that hold no particle work; SPH on any number of ranks and threads,
+restarts included, is the plain run bit for bit; the studies refuse several ranks with one clear
+message (docs/parallel.md)."""
 import glob
 import json
 import os
@@ -37,6 +38,14 @@ RODS_3D = dict(RODS_2D, **{"column.width": 0.1, "column.height": 0.05, "column.f
 # its answer within that tolerance (measured: 1e-13 m after 320 steps); 1e-9 m for them.
 POSITION_TOLERANCE_M = 1e-12
 SHAPED_POSITION_TOLERANCE_M = 1e-9
+# SPH: the ranks share the chunks of the pair loops and add every row's sums in the plain run's
+# order, so the files are the plain run's, byte for byte. The collapse at 32 particles across
+# (512 particles, 5 chunks of rows) for 0.02 s (707 steps, two list builds, the density filter
+# every 20 steps); the drum of 600 particles for 0.01 s (its rotating wall rebuilds the list
+# every few steps).
+SPH_COLUMN = {"sph.particles_across_width": 32, "case.end_time": 0.02, "output.interval": 0.01}
+SPH_DRUM = {"sph.drum_particles": 600, "case.end_time": 0.01, "output.interval": 0.005}
+SPH_SAME_FILES = ("checkpoint.bin", "measures.csv", "surface.csv", "case.toml")
 
 
 def mpi_run(ranks, case, overrides, out, *extra):
@@ -64,6 +73,11 @@ def last_positions(out):
 def summary(out):
     with open(os.path.join(out, "summary.json")) as f:
         return json.load(f)
+
+
+def physics_diagnostics(s):
+    """A summary's diagnostics without the distributed run's own (mpi_*)."""
+    return {k: v for k, v in s["diagnostics"].items() if not k.startswith("mpi_")}
 
 
 @unittest.skipIf(MPIRUN is None, "no mpirun (openmpi-bin)")
@@ -175,11 +189,20 @@ class Mpi(unittest.TestCase):
         self.assertTrue(os.path.exists(os.path.join(out, "checkpoint.bin")))
 
     def test_sigterm_stops_every_rank_at_one_step_with_a_checkpoint(self):
-        d = fresh_dir("mpi_sigterm")
+        self.check_sigterm("column_collapse_dem.toml",
+                           dict(COLUMN_2D, **{"case.end_time": 5.0, "output.interval": 0.01}),
+                           "mpi_sigterm")
+
+    def test_sph_sigterm_stops_every_rank_at_one_step_with_a_checkpoint(self):
+        self.check_sigterm("column_collapse_sph.toml",
+                           dict(SPH_COLUMN, **{"case.end_time": 5.0, "output.interval": 0.002}),
+                           "mpi_sph_sigterm")
+
+    def check_sigterm(self, case_name, case, name):
+        d = fresh_dir(name)
         out = os.path.join(d, "run")
-        case = dict(COLUMN_2D, **{"case.end_time": 5.0, "output.interval": 0.01})
         cmd = [MPIRUN, "--oversubscribe", "-np", "2", BINARY, "run",
-               case_file("column_collapse_dem.toml"), "--out", out, "--quiet", "--threads",
+               case_file(case_name), "--out", out, "--quiet", "--threads",
                "1"] + set_args(case)
         p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                              env=ENV)
@@ -210,13 +233,109 @@ class Mpi(unittest.TestCase):
             with open(path) as f:
                 self.assertEqual(json.load(f)["mpi_ranks"], 2, path)
 
-    def test_sph_and_studies_refuse_several_ranks_once(self):
+    def assert_same_sph_run(self, ref, out, label):
+        frames = sorted(os.listdir(os.path.join(ref, "frames")))
+        self.assertGreaterEqual(len(frames), 3)
+        self.assertEqual(frames, sorted(os.listdir(os.path.join(out, "frames"))), label)
+        for f in list(SPH_SAME_FILES) + ["frames/" + f for f in frames]:
+            self.assertEqual(read_bytes(os.path.join(ref, f)), read_bytes(os.path.join(out, f)),
+                             "%s: %s" % (label, f))
+        a, b = summary(ref), summary(out)
+        for key in ("particles", "steps", "end_time_s", "measures"):
+            self.assertEqual(a[key], b[key], "%s: %s" % (label, key))
+        self.assertEqual(physics_diagnostics(a), physics_diagnostics(b), label)
+
+    def check_sph_runs(self, case, overrides, name, runs):
+        """The plain run, then each (ranks, extra arguments...) of `runs` through mpirun: the same
+        files byte for byte. Returns the last run's summary."""
+        d = fresh_dir("mpi_sph_" + name)
+        plain = os.path.join(d, "plain")
+        code, text = plain_run(case, overrides, plain)
+        self.assertEqual(code, 0, text)
+        for ranks, *extra in runs:
+            out = os.path.join(d, "np%d_%s" % (ranks, "_".join(extra).replace("-", "")))
+            code, text = mpi_run(ranks, case, overrides, out, *extra)
+            self.assertEqual(code, 0, text)
+            label = "np = %d %s" % (ranks, " ".join(extra))
+            self.assert_same_sph_run(plain, out, label)
+            s = summary(out)
+            self.assertEqual(s["mpi_ranks"], ranks, label)
+            if ranks > 1:
+                self.assertEqual(s["diagnostics"]["mpi_ranks"], ranks, label)
+                self.assertGreater(s["diagnostics"]["mpi_exchange_bytes_per_step"], 0, label)
+                self.assertGreaterEqual(s["diagnostics"]["mpi_exchange_seconds"], 0, label)
+        return s
+
+    def test_sph_on_one_rank_is_the_plain_run_bit_for_bit(self):
+        s = self.check_sph_runs("column_collapse_sph.toml", SPH_COLUMN, "one", [(1,)])
+        self.assertNotIn("mpi_exchange_seconds", s["diagnostics"])  # the plain code path
+
+    def test_sph_collapse_on_2_3_4_ranks_is_the_plain_run_bit_for_bit(self):
+        s = self.check_sph_runs("column_collapse_sph.toml", SPH_COLUMN, "column",
+                                [(2,), (3,), (4,)])
+        self.assertGreater(s["diagnostics"]["mpi_fewest_particles"], 0)  # 5 chunks, 4 ranks
+
+    def test_sph_drum_on_2_3_4_ranks_is_the_plain_run_bit_for_bit(self):
+        self.check_sph_runs("drum_sph.toml", SPH_DRUM, "drum", [(2,), (3,), (4,)])
+
+    def test_sph_ranks_with_two_threads_each_are_the_plain_run_bit_for_bit(self):
+        self.check_sph_runs("column_collapse_sph.toml", SPH_COLUMN, "hybrid",
+                            [(2, "--threads", "2"), (3, "--threads", "2")])
+
+    def test_sph_gate_removal_and_gradient_correction_on_ranks_are_the_plain_run(self):
+        # The gate's removal rebuilds the list inside a step; the gradient correction shares
+        # nine accumulators per halo row instead of five.
+        case = dict(SPH_COLUMN, **{"column.gate_removal_time": 0.005,
+                                   "sph.gradient_correction": True})
+        self.check_sph_runs("column_collapse_sph.toml", case, "gate", [(3,), (2, "--threads", "2")])
+
+    def test_sph_ranks_without_a_chunk_are_the_plain_run_bit_for_bit(self):
+        # 16 particles across: 128 particles in one chunk of rows; three of four ranks own none.
+        case = dict(SPH_COLUMN, **{"sph.particles_across_width": 16})
+        s = self.check_sph_runs("column_collapse_sph.toml", case, "empty", [(4,)])
+        self.assertEqual(s["diagnostics"]["mpi_fewest_particles"], 0)
+
+    def test_sph_restart_of_a_2_rank_run_on_3_ranks_and_without_mpi_is_the_straight_run(self):
+        d = fresh_dir("mpi_sph_restart")
+        straight, moved = os.path.join(d, "straight"), os.path.join(d, "moved")
+        code, text = plain_run("column_collapse_sph.toml", SPH_COLUMN, straight)
+        self.assertEqual(code, 0, text)
+        code, text = mpi_run(2, "column_collapse_sph.toml", SPH_COLUMN, moved, "--stop-at",
+                             "0.012")
+        self.assertEqual(code, 1, text)  # stopped as asked, with a checkpoint
+        plain = os.path.join(d, "plain")  # the same checkpoint continued without MPI
+        shutil.copytree(moved, plain)
+        r = subprocess.run([BINARY, "run", "--restart", plain, "--quiet", "--threads", "1"],
+                           capture_output=True, text=True, timeout=600)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        r = subprocess.run([MPIRUN, "--oversubscribe", "-np", "3", BINARY, "run", "--restart",
+                            moved, "--quiet", "--threads", "1"],
+                           capture_output=True, text=True, env=ENV, timeout=600)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        for out, label in ((moved, "2 then 3 ranks"), (plain, "2 ranks then none")):
+            self.assert_same_sph_run(straight, out, label)
+            self.assertTrue(summary(out)["restarted"], label)
+        self.assertEqual(summary(moved)["mpi_ranks"], 3)
+
+    def test_sph_blow_up_stops_every_rank_with_one_message(self):
+        d = fresh_dir("mpi_sph_blow_up")
+        out = os.path.join(d, "run")
+        # Δt 20 times the CFL limit.
+        case = dict(SPH_COLUMN, **{"sph.time_step": 6e-4, "sph.accept_time_step": True,
+                                   "case.end_time": 0.5})
+        code, text = mpi_run(2, "column_collapse_sph.toml", case, out)
+        self.assertEqual(code, 1, text)
+        self.assertEqual(text.count("granflow: run failed:"), 1, text)
+        self.assertIn("blew up", text)
+        self.assertTrue(os.path.exists(os.path.join(out, "checkpoint.bin")))
+
+    def test_sph_refuses_bricks_and_studies_refuse_several_ranks_once(self):
         d = fresh_dir("mpi_refuse")
         code, text = mpi_run(2, "column_collapse_sph.toml", {"case.end_time": 0.01},
-                             os.path.join(d, "sph"))
+                             os.path.join(d, "sph"), "--bricks", "2x1")
         self.assertEqual(code, 2, text)
         self.assertEqual(text.count("granflow: error:"), 1, text)
-        self.assertIn("one MPI rank only", text)
+        self.assertIn("--bricks 2x1", text)
         r = subprocess.run([MPIRUN, "--oversubscribe", "-np", "2", BINARY, "sweep",
                             case_file("column_collapse_dem.toml"), "--vary", "dem.friction=0.3,0.4",
                             "--out", os.path.join(d, "sweep")],

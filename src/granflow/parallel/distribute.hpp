@@ -8,9 +8,10 @@
 
 namespace granflow::parallel {
 
-/// `sim` (set up whole on every rank) split over the ranks of MPI_COMM_WORLD by domain
-/// decomposition: its particles, frames, diagnostics, health and checkpoints then span all
-/// ranks. `sim` itself where there is one rank. DEM only: InputError for SPH on several ranks.
+/// `sim` (set up whole on every rank) spread over the ranks of MPI_COMM_WORLD: its particles,
+/// frames, diagnostics, health and checkpoints then span all ranks. `sim` itself where there
+/// is one rank. DEM by domain decomposition (distributed_dem.hpp); SPH by chunks of rows over
+/// a state that every rank holds (distributed_sph.hpp; InputError with `bricks`).
 /// `bricks`: the grid of bricks, "AxB" (2D) or "AxBxC" (3D), whose product is the rank count;
 /// empty: the grid of least face area for the particles' extent. `balance`: the cuts follow
 /// the particles (set-up, and when a rank holds 10 % more than the mean); off: even over the

@@ -20,6 +20,7 @@ std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> si
 
 #include "granflow/core/error.hpp"
 #include "granflow/parallel/distributed_dem.hpp"
+#include "granflow/parallel/distributed_sph.hpp"
 #include "granflow/parallel/particle_records.hpp"
 
 namespace granflow::parallel {
@@ -284,10 +285,13 @@ std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> si
                                                   const std::string& bricks, bool balance) {
   const std::vector<int> dims = bricks.empty() ? std::vector<int>{} : parse_bricks(bricks);
   if (mpi_size() <= 1) return sim;
-  if (sim->method() != "dem")
-    throw InputError("case.method = \"" + sim->method() + "\": runs on one MPI rank only, not " +
-                     std::to_string(mpi_size()) +
-                     " (domain decomposition is DEM's); run it without mpirun or with -np 1");
+  if (sim->method() == "sph") {
+    if (!bricks.empty())
+      throw InputError("--bricks " + bricks +
+                       ": an SPH run shares its chunks of rows over the ranks, not bricks "
+                       "(docs/parallel.md SPH); leave --bricks out");
+    return std::make_unique<DistributedSphSimulation>(std::move(sim), MPI_COMM_WORLD);
+  }
   if (auto d = distribute_as<2>(sim, dims, balance)) return d;
   if (auto d = distribute_as<3>(sim, dims, balance)) return d;
   throw InputError("this simulation cannot be distributed over MPI ranks");

@@ -30,6 +30,9 @@ constexpr std::int64_t kChunkRows = 96;
 // A row's particle work (stress update, return, pair inputs) in pairs' worth, for the split of
 // the chunks to the threads.
 constexpr double kRowCost = 6.0;
+// Values per row that the ranks share after the update (advanced_values) and after the
+// momentum pass (kicked_values).
+constexpr int kAdvancedValues = 25, kKickedValues = 4;
 
 // a[k] = a[perm[k]] for k < perm.size() (a may be longer: the rest is kept).
 template <class T>
@@ -284,12 +287,40 @@ void SphSolver::update_chunks() {
   halos_.build(chunk_row_, chunk_reach_);
   halo_.resize(kFields * static_cast<std::size_t>(halos_.size()));
   chunk_done_.assign(nc, 0);
+  assign_rank_chunks();
+}
+
+void SphSolver::assign_rank_chunks() {
+  const int nc = static_cast<int>(chunk_row_.size()) - 1;
+  const int nr = ranks_ != nullptr ? ranks_->ranks() : 1;
+  rank_chunk_.resize(nr + 1);
+  for (int r = 0; r < nr; ++r) rank_chunk_[r] = split_chunks(0, nc, r, nr).first;
+  rank_chunk_[nr] = nc;
+}
+
+void SphSolver::share_over_ranks(RankExchange* exchange) {
+  ranks_ = exchange != nullptr && exchange->ranks() > 1 ? exchange : nullptr;
+  assign_rank_chunks();
+}
+
+std::pair<std::size_t, std::size_t> SphSolver::own_rows() const {
+  const int me = ranks_ != nullptr ? ranks_->rank() : 0;
+  return {chunk_begin(rank_chunk_[me]), chunk_begin(rank_chunk_[me + 1])};
 }
 
 void SphSolver::mark_done(int c, std::uint64_t pass) {
   const std::atomic_ref<std::uint64_t> done(chunk_done_[c]);
   done.store(pass, std::memory_order_release);
   done.notify_all();  // no system call unless a thread waits
+}
+
+void SphSolver::wait_done(int u, std::uint64_t pass) {
+  // Spins a little, then sleeps until mark_done (a busy machine may have descheduled the
+  // thread that computes it).
+  const std::atomic_ref<std::uint64_t> done(chunk_done_[u]);
+  for (std::uint64_t v = done.load(std::memory_order_acquire); v != pass;
+       v = done.load(std::memory_order_acquire))
+    done.wait(v, std::memory_order_acquire);
 }
 
 template <class Finish>
@@ -301,28 +332,116 @@ void SphSolver::finish_chunks(int c0, int c1, std::uint64_t pass, Finish&& finis
     if (halos_.first_source[c] >= c0) finish(c);
   for (int c = c0; c < c1; ++c) {
     if (halos_.first_source[c] >= c0) continue;
-    for (int u = halos_.first_source[c]; u < c0; ++u) {
-      // Spins a little, then sleeps until mark_done (a busy machine may have descheduled the
-      // other thread).
-      const std::atomic_ref<std::uint64_t> done(chunk_done_[u]);
-      for (std::uint64_t v = done.load(std::memory_order_acquire); v != pass;
-           v = done.load(std::memory_order_acquire))
-        done.wait(v, std::memory_order_acquire);
-    }
+    for (int u = halos_.first_source[c]; u < c0; ++u) wait_done(u, pass);
     finish(c);
   }
 }
 
-std::pair<int, int> SphSolver::thread_chunks(int tid, int threads) const {
-  const int nc = static_cast<int>(chunk_row_.size()) - 1;
+std::pair<int, int> SphSolver::split_chunks(int lo, int hi, int part, int parts) const {
   const auto bound = [&](int t) {
-    if (t <= 0) return 0;
-    if (t >= threads) return nc;
-    const double target = chunk_cost_.back() * t / threads;
-    return static_cast<int>(std::lower_bound(chunk_cost_.begin(), chunk_cost_.end(), target) -
-                            chunk_cost_.begin());
+    if (t <= 0) return lo;
+    if (t >= parts) return hi;
+    const double target = chunk_cost_[lo] + (chunk_cost_[hi] - chunk_cost_[lo]) * t / parts;
+    const auto at =
+        std::lower_bound(chunk_cost_.begin() + lo, chunk_cost_.begin() + hi + 1, target);
+    return std::min(static_cast<int>(at - chunk_cost_.begin()), hi);
   };
-  return {std::min(bound(tid), nc), std::min(bound(tid + 1), nc)};
+  return {bound(part), bound(part + 1)};
+}
+
+std::pair<int, int> SphSolver::thread_chunks(int tid, int threads) const {
+  const int me = ranks_ != nullptr ? ranks_->rank() : 0;
+  return split_chunks(rank_chunk_[me], rank_chunk_[me + 1], tid, threads);
+}
+
+std::pair<int, int> SphSolver::thread_all_chunks(int tid, int threads) const {
+  return split_chunks(0, static_cast<int>(chunk_row_.size()) - 1, tid, threads);
+}
+
+void SphSolver::share_halos(std::uint64_t pass, int fields) {
+  const int me = ranks_->rank(), nr = ranks_->ranks();
+  for (int c = rank_chunk_[me]; c < rank_chunk_[me + 1]; ++c) wait_done(c, pass);
+  // Rank r sends the halos of its chunks from the first one that reaches beyond its rows: the
+  // halos of the others end within them. Halos reach later rows only.
+  const auto first_sent = [&](int r) {
+    const int c0 = rank_chunk_[r], c1 = rank_chunk_[r + 1];
+    int c = c0;
+    while (c < c1 && halos_.end[c] <= chunk_row_[c1]) ++c;
+    return c;
+  };
+  share_offsets_.resize(nr + 1);
+  share_offsets_[0] = 0;
+  for (int r = 0; r < nr; ++r)
+    share_offsets_[r + 1] =
+        share_offsets_[r] + fields * (halos_.at[rank_chunk_[r + 1]] - halos_.at[first_sent(r)]);
+  share_buffer_.resize(static_cast<std::size_t>(share_offsets_[nr]));
+  const auto hn = halos_.size();
+  // Block r: field by field, the halo entries [at[first_sent(r)], at[rank_chunk_[r + 1]]).
+  const auto copy = [&](int r, bool out) {
+    const std::int64_t h0 = halos_.at[first_sent(r)], h1 = halos_.at[rank_chunk_[r + 1]];
+    double* block = share_buffer_.data() + share_offsets_[r];
+    for (int f = 0; f < fields; ++f) {
+      double* halo = halo_.data() + f * hn;
+      for (std::int64_t h = h0; h < h1; ++h, ++block) {
+        if (out)
+          *block = halo[h];
+        else
+          halo[h] = *block;
+      }
+    }
+  };
+  copy(me, true);
+  ranks_->share(share_buffer_, share_offsets_);
+  for (int r = 0; r < nr; ++r)
+    if (r != me) copy(r, false);
+  const int nc = static_cast<int>(chunk_row_.size()) - 1;
+  for (int c = 0; c < nc; ++c)
+    if (c < rank_chunk_[me] || c >= rank_chunk_[me + 1]) mark_done(c, pass);
+}
+
+template <class Values>
+void SphSolver::share_rows(int k, Values&& values) {
+  const int me = ranks_->rank(), nr = ranks_->ranks();
+  // Block r: rank r's rows, k values each, row by row.
+  share_offsets_.resize(nr + 1);
+  for (int r = 0; r <= nr; ++r) share_offsets_[r] = k * chunk_row_[rank_chunk_[r]];
+  share_buffer_.resize(static_cast<std::size_t>(share_offsets_[nr]));
+  const auto rows = [&](int r) {
+    return std::pair<std::size_t, std::size_t>{chunk_begin(rank_chunk_[r]),
+                                               chunk_begin(rank_chunk_[r + 1])};
+  };
+  double* out = share_buffer_.data() + share_offsets_[me];
+  for (std::size_t i = rows(me).first; i < rows(me).second; ++i)
+    values(i, [&](double& v) { *out++ = v; });
+  ranks_->share(share_buffer_, share_offsets_);
+  for (int r = 0; r < nr; ++r) {
+    if (r == me) continue;
+    const double* in = share_buffer_.data() + share_offsets_[r];
+    for (std::size_t i = rows(r).first; i < rows(r).second; ++i)
+      values(i, [&](double& v) { v = *in++; });
+  }
+}
+
+template <class Io>
+void SphSolver::advanced_values(std::size_t i, Io&& io) {
+  for (auto* v : {&u_.x, &u_.y, &u_.vx, &u_.vy, &u_.rho, &u_.sxx, &u_.syy, &u_.szz, &u_.sxy,
+                  &eps_p_, &opening_, &contact_rho_})
+    io((*v)[i]);
+  double yielding = yielding_[i];
+  io(yielding);
+  yielding_[i] = static_cast<std::uint8_t>(yielding);
+  for (auto* t : {&vel_grad_, &binv_, &def_grad_}) {
+    VelocityGradient& g = (*t)[i];
+    io(g.xx);
+    io(g.xy);
+    io(g.yx);
+    io(g.yy);
+  }
+}
+
+template <class Io>
+void SphSolver::kicked_values(std::size_t i, Io&& io) {
+  for (auto* v : {&ax_, &ay_, &u_.vx, &u_.vy}) io((*v)[i]);
 }
 
 void SphSolver::maybe_rebuild(double dt) {
@@ -650,7 +769,7 @@ void SphSolver::kinematics(const SphState& u, double t) {
 #pragma omp parallel num_threads(threads_) if (threads_ > 1)
   {
     int c0, c1;
-    std::tie(c0, c1) = thread_chunks(omp_get_thread_num(), omp_get_num_threads());
+    std::tie(c0, c1) = thread_all_chunks(omp_get_thread_num(), omp_get_num_threads());
     for (std::size_t i = chunk_begin(c0); i < chunk_begin(c1); ++i) prepare_particle(i, u, false);
 #pragma omp barrier
     boundary_ghosts(u, t);
@@ -692,7 +811,7 @@ void SphSolver::accelerations(const SphState& u, double t) {
 #pragma omp parallel num_threads(threads_) if (threads_ > 1)
   {
     int c0, c1;
-    std::tie(c0, c1) = thread_chunks(omp_get_thread_num(), omp_get_num_threads());
+    std::tie(c0, c1) = thread_all_chunks(omp_get_thread_num(), omp_get_num_threads());
     for (std::size_t i = chunk_begin(c0); i < chunk_begin(c1); ++i) prepare_particle(i, u, true);
 #pragma omp barrier
     boundary_ghosts(u, t);
@@ -727,12 +846,17 @@ void SphSolver::step() {
   // chunks of the pair loops, and each particle loop also does the per-particle work of the
   // next phase; a thread finishes (reduction, particle work) each of its chunks as soon as the
   // chunks that reach its rows are done, instead of waiting at a barrier (docs/sph.md Threads).
+  // With ranks (docs/parallel.md SPH), a rank's threads take its chunks; the loops over all
+  // particles (predictor, pair inputs, ghosts, filter) run whole on every rank, and the pair
+  // sums, reductions and updates on its own rows, whose results the ranks then share.
+  const bool shared = ranks_ != nullptr;
 #pragma omp parallel num_threads(threads_) if (threads_ > 1)
   {
     const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
-    int c0, c1;
+    int c0, c1, a0, a1;
     std::tie(c0, c1) = thread_chunks(tid, nth);
-    for (std::size_t i = chunk_begin(c0); i < chunk_begin(c1); ++i) {
+    std::tie(a0, a1) = thread_all_chunks(tid, nth);  // c0, c1 without ranks
+    for (std::size_t i = chunk_begin(a0); i < chunk_begin(a1); ++i) {
       if (clamped[i]) {
         mid_.vx[i] = mid_.vy[i] = 0.0;
       } else {
@@ -756,16 +880,26 @@ void SphSolver::step() {
       kinematic_chunk(c);
       mark_done(c, kinematic_pass);
     }
+    if (shared && tid == 0) share_halos(kinematic_pass, nf);
     finish_chunks(c0, c1, kinematic_pass, [&](int c) {
       add_halos(c, nf);
       for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
         reduce_kinematics(i);
         advance_particle(i, dt);
-        prepare_particle(i, u_, true);
+        if (!shared) prepare_particle(i, u_, true);
       }
     });
 #pragma omp barrier
-#pragma omp single
+    if (shared) {
+      // The other ranks' rows, then every row's pair inputs: before the filter, as the update
+      // above prepares them without ranks (the momentum pass sees the ρ before the filter).
+#pragma omp master
+      share_rows(kAdvancedValues, [&](std::size_t i, auto&& io) { advanced_values(i, io); });
+#pragma omp barrier
+      for (std::size_t i = chunk_begin(a0); i < chunk_begin(a1); ++i) prepare_particle(i, u_, true);
+#pragma omp barrier
+    }
+#pragma omp master
     {
       time_ += dt;
       ++step_;
@@ -779,9 +913,11 @@ void SphSolver::step() {
         rebuilt = true;
       }
     }
+#pragma omp barrier
     if (rebuilt) {
       std::tie(c0, c1) = thread_chunks(tid, nth);
-      for (std::size_t i = chunk_begin(c0); i < chunk_begin(c1); ++i) prepare_particle(i, u_, true);
+      std::tie(a0, a1) = thread_all_chunks(tid, nth);
+      for (std::size_t i = chunk_begin(a0); i < chunk_begin(a1); ++i) prepare_particle(i, u_, true);
 #pragma omp barrier
     }
     boundary_ghosts(u_, time_);
@@ -789,6 +925,7 @@ void SphSolver::step() {
       momentum_chunk(c);
       mark_done(c, momentum_pass);
     }
+    if (shared && tid == 0) share_halos(momentum_pass, 2);
     finish_chunks(c0, c1, momentum_pass, [&](int c) {
       add_halos(c, 2);
       for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
@@ -799,6 +936,7 @@ void SphSolver::step() {
       }
     });
   }
+  if (shared) share_rows(kKickedValues, [&](std::size_t i, auto&& io) { kicked_values(i, io); });
 }
 
 void SphSolver::filter_density() {

@@ -3,7 +3,8 @@
 // arrays, a half pair list with a skin rebuilt from a CellGrid, and kick–drift–kick leapfrog
 // (predictor–corrector) time stepping on x, v, ρ, σ. The particles are stored in layers across
 // the longest axis, reordered at each list rebuild; the pair loops run by chunks of rows with
-// halos (core/chunk_halos.hpp), summed in chunk order: the same bits on any number of threads.
+// halos (core/chunk_halos.hpp), summed in chunk order: the same bits on any number of threads,
+// and on any number of ranks sharing the chunks (RankExchange).
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -28,6 +29,21 @@ struct SphState {
   std::vector<double> x, y, vx, vy, rho, sxx, syy, szz, sxy;
   void resize(std::size_t n);
   std::size_t size() const { return x.size(); }
+};
+
+/// The ranks of a distributed run as the solver sees them (parallel/distributed_sph.hpp gives it
+/// with MPI). Every rank holds the whole state; each computes the pair sums and the particle
+/// update of its own contiguous run of chunks, and `share` brings in what the others computed,
+/// so that every row's sums are added in the chunk order of a plain run.
+class RankExchange {
+ public:
+  virtual ~RankExchange() = default;
+  virtual int rank() const = 0;
+  virtual int ranks() const = 0;
+  /// Block r of `buffer` is [offsets[r], offsets[r + 1]) (ranks() + 1 offsets, the same on
+  /// every rank); this rank's block is filled. On return every rank's block is. Every rank
+  /// calls it at the same point, from the thread that started the process.
+  virtual void share(std::vector<double>& buffer, const std::vector<std::int64_t>& offsets) = 0;
 };
 
 class SphSolver {
@@ -82,6 +98,13 @@ class SphSolver {
 
   std::optional<std::string> health_problem() const;
 
+  /// Shares the steps' pair loops and particle updates over the ranks of `exchange` (null, or
+  /// one rank: this process computes everything). Every rank must hold the same state (the
+  /// same case or checkpoint) and step in lockstep; the state stays the same on every rank.
+  void share_over_ranks(RankExchange* exchange);
+  /// The rows (solver slots) whose pair sums and update this rank computes: all without ranks.
+  std::pair<std::size_t, std::size_t> own_rows() const;
+
   void save_state(BinaryWriter& out) const;
   void load_state(BinaryReader& in);
 
@@ -106,8 +129,31 @@ class SphSolver {
   void build_from_reference();  // builds the pair list and its chunks from x_build_, y_build_
   void update_chunks();
   void maybe_rebuild(double dt);
-  /// The chunks [first, last) of thread `tid` of `threads`: contiguous, about equal in cost.
+  /// Part `part` of `parts` of the chunks [lo, hi): contiguous, about equal in cost.
+  std::pair<int, int> split_chunks(int lo, int hi, int part, int parts) const;
+  /// The chunks [first, last) of thread `tid` of `threads` in the pair loops: its share of this
+  /// rank's chunks.
   std::pair<int, int> thread_chunks(int tid, int threads) const;
+  /// Its share of all chunks, for the loops every rank runs whole (thread_chunks without ranks).
+  std::pair<int, int> thread_all_chunks(int tid, int threads) const;
+  /// The ranks' runs of chunks (rank_chunk_), after a list build or a change of ranks.
+  void assign_rank_chunks();
+  /// Waits until chunk u is done in pass `pass`.
+  void wait_done(int u, std::uint64_t pass);
+  /// With ranks, on the process's first thread once this rank's chunks of pass `pass` are
+  /// computed: brings in the other ranks' halos that reach later ranks' rows (the first
+  /// `fields` accumulators) and marks their chunks done.
+  void share_halos(std::uint64_t pass, int fields);
+  /// With ranks: every rank's rows of `values` (k per row; values(i, io) calls io(double&) on
+  /// each of row i's k values, in a fixed order) from the rank that computed them.
+  template <class Values>
+  void share_rows(int k, Values&& values);
+  /// What the kinematic pass and the update change in row i (share_rows).
+  template <class Io>
+  void advanced_values(std::size_t i, Io&& io);
+  /// What the momentum pass changes in row i (share_rows).
+  template <class Io>
+  void kicked_values(std::size_t i, Io&& io);
   std::size_t chunk_begin(int c) const { return static_cast<std::size_t>(chunk_row_[c]); }
   /// The pair-loop inputs of material particle i (positions, velocities, ρ, and with_stress:
   /// M = (σ/ρ²) B⁻ᵀ and the artificial stress).
@@ -202,6 +248,12 @@ class SphSolver {
   ChunkHalos halos_;
   std::vector<std::uint64_t> chunk_done_;  // the last pass each chunk finished
   std::uint64_t pass_ = 0;                 // pair passes started
+  // Ranks sharing the chunks (null: none): rank r computes chunks [rank_chunk_[r],
+  // rank_chunk_[r + 1]), contiguous and about equal in cost; its threads split them.
+  RankExchange* ranks_ = nullptr;
+  std::vector<int> rank_chunk_;
+  std::vector<double> share_buffer_;
+  std::vector<std::int64_t> share_offsets_;
   // Reordering.
   CellGrid<2> order_grid_;
   std::vector<Vec2> order_points_;
