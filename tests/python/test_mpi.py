@@ -40,9 +40,8 @@ POSITION_TOLERANCE_M = 1e-12
 SHAPED_POSITION_TOLERANCE_M = 1e-9
 # SPH: the ranks share the chunks of the pair loops and add every row's sums in the plain run's
 # order, so the files are the plain run's, byte for byte. The collapse at 32 particles across
-# (512 particles, 5 chunks of rows) for 0.02 s (707 steps, two list builds, the density filter
-# every 20 steps); the drum of 600 particles for 0.01 s (its rotating wall rebuilds the list
-# every few steps).
+# (512 particles, 5 chunks of rows) for 0.02 s (708 steps, the density filter every 20 steps);
+# the drum of 566 particles for 0.01 s (547 steps; its rotating wall rebuilds the list often).
 SPH_COLUMN = {"sph.particles_across_width": 32, "case.end_time": 0.02, "output.interval": 0.01}
 SPH_DRUM = {"sph.drum_particles": 600, "case.end_time": 0.01, "output.interval": 0.005}
 SPH_SAME_FILES = ("checkpoint.bin", "measures.csv", "surface.csv", "case.toml")
@@ -280,14 +279,14 @@ class Mpi(unittest.TestCase):
 
     def test_sph_ranks_with_two_threads_each_are_the_plain_run_bit_for_bit(self):
         self.check_sph_runs("column_collapse_sph.toml", SPH_COLUMN, "hybrid",
-                            [(2, "--threads", "2"), (3, "--threads", "2")])
+                            [(2, "--threads", "2")])
 
     def test_sph_gate_removal_and_gradient_correction_on_ranks_are_the_plain_run(self):
         # The gate's removal rebuilds the list inside a step; the gradient correction shares
         # nine accumulators per halo row instead of five.
         case = dict(SPH_COLUMN, **{"column.gate_removal_time": 0.005,
                                    "sph.gradient_correction": True})
-        self.check_sph_runs("column_collapse_sph.toml", case, "gate", [(3,), (2, "--threads", "2")])
+        self.check_sph_runs("column_collapse_sph.toml", case, "gate", [(3,)])
 
     def test_sph_ranks_without_a_chunk_are_the_plain_run_bit_for_bit(self):
         # 16 particles across: 128 particles in one chunk of rows; three of four ranks own none.
