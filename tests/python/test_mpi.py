@@ -62,6 +62,11 @@ def plain_run(case, overrides, out, *extra):
     return r.returncode, r.stdout + r.stderr
 
 
+def physics_diagnostics(s):
+    """A summary's diagnostics without the distributed run's own (mpi_*)."""
+    return {k: v for k, v in s["diagnostics"].items() if not k.startswith("mpi_")}
+
+
 def last_positions(out):
     """The last frame's positions, in id order."""
     frame = read_vtp(sorted(glob.glob(os.path.join(out, "frames", "particles_*.vtp")))[-1])
@@ -72,11 +77,6 @@ def last_positions(out):
 def summary(out):
     with open(os.path.join(out, "summary.json")) as f:
         return json.load(f)
-
-
-def physics_diagnostics(s):
-    """A summary's diagnostics without the distributed run's own (mpi_*)."""
-    return {k: v for k, v in s["diagnostics"].items() if not k.startswith("mpi_")}
 
 
 @unittest.skipIf(MPIRUN is None, "no mpirun (openmpi-bin)")
