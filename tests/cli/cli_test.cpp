@@ -216,14 +216,10 @@ TEST(Cli, CheckRefusesGrainsTooSoftForTheirBed) {
 }
 
 TEST(Cli, CheckRefusesShapesItCannotRun) {
-  // Shaped grains run on half lists, in 3D not in the drum; blockiness below 2 is not convex.
+  // Shaped grains run on half lists; blockiness below 2 is not convex.
   using granflow::test::case_file;
   const std::string rods = case_file("column_collapse_dem_rods_2d.toml");
-  Result r = granflow("check " + case_file("drum_dem_rods_2d.toml") + " --set case.dimension=3");
-  EXPECT_EQ(r.code, 2);
-  expect_contains(r.output, "dem.shape");
-  expect_contains(r.output, "allowed in a 3D drum: sphere");
-  r = granflow("check " + rods + " --set dem.neighbor_list=full");
+  Result r = granflow("check " + rods + " --set dem.neighbor_list=full");
   EXPECT_EQ(r.code, 2);
   expect_contains(r.output, "dem.neighbor_list");
   r = granflow("check " + rods +

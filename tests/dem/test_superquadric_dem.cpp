@@ -229,18 +229,6 @@ TEST(SuperquadricDem, PairForceIsTheSameFromEitherGrain) {
   EXPECT_LE(norm(t_ab[0] - t_ab[1]), 1e-9 * norm(t_ab[0]));
 }
 
-// The drum's cylinder is refused for 3D shaped grains, with an input error.
-TEST(SuperquadricDem, DrumIsRefused) {
-  auto sys = grain_system(true, Superquadric::make(1.0, 1.0, 3.0, 2.0, 20.0),
-                          frictional_contacts(0.4, 0.0, 0.5), 1e-6);
-  WallSet<3> w;
-  DrumWall d;
-  d.present = true;
-  d.radius = 0.1;
-  w.set_drum(d);
-  EXPECT_THROW(sys.set_walls(w), InputError);
-}
-
 // Restart of 3D rods of one length (n1 = 2, n2 = 20, c = 4.5 mm for both radii) falling into a
 // small walled slab: save_state / load_state after 2500 steps, then 2500 more steps: positions,
 // velocities, angular velocities and orientations bit for bit.

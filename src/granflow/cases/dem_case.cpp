@@ -191,10 +191,6 @@ void read_shape(const Config& cfg, int dim, DemInputs& in) {
       if (n1 == 2.0 && n2 == 2.0 && b == 1.0 && c == 1.0) return;  // the sphere itself
       in.grain = dem::Superquadric::make(1, b, c, n1, n2);
     }
-    if (in.drum)
-      cfg.fail("dem.shape", fmt::format("\"{}\": 3D shaped grains have no contact with the "
-                                        "drum's cylinder; allowed in a 3D drum: sphere",
-                                        shape));
   }
   if (cfg.string("dem.neighbor_list") == "full")
     cfg.fail("dem.neighbor_list",
@@ -598,9 +594,9 @@ std::string packing_key(const DemInputs& in, const DemSettings<D>& s, const dem:
                         const std::string& walls) {
   // The version names the algorithm and the state's layout (v3: rms-speed rest, trim until the
   // height, the report stored with the state; v4: orientations in the state; v5: the principal
-  // moments in the state, 3D shaped grains), so a cache written
-  // otherwise is not read.
-  std::string k = fmt::format("granflow-dem-packing-v5\ndim={}\n", D);
+  // moments in the state, 3D shaped grains; v6: the drum's contact of shaped grains by the
+  // farthest point's global search), so a cache written otherwise is not read.
+  std::string k = fmt::format("granflow-dem-packing-v6\ndim={}\n", D);
   auto num = [&k](const char* name, double v) { k += fmt::format("{}={}\n", name, v); };
   auto list = [&k](const char* name, const std::vector<double>& v) {
     k += fmt::format("{}=[{}]\n", name, fmt::join(v, ","));

@@ -366,11 +366,11 @@ void DemSystem<D>::update_wall_mask() {
 }
 
 template <int D>
-void DemSystem<D>::count_solve(const ShapeContact<D>& c) const {
+void DemSystem<D>::count_solve(const ShapeContact<D>& c, bool drum) const {
   if constexpr (D == 2) {
-    if (c.iterations == 0 && !c.fallback) return;  // rejected by the bounding boxes
+    if (!drum && c.iterations == 0 && !c.fallback) return;  // rejected by the bounding boxes
   } else {
-    if (c.scale_k == 0.0 && !c.fallback) return;  // rejected by the bounding spheres or boxes
+    if (!drum && c.scale_k == 0.0 && !c.fallback) return;  // rejected by the bounding spheres/boxes
   }
   ShapeSolveStats& s = shape_counts_[omp_get_thread_num()].s;
   ++s.solves;
@@ -434,12 +434,11 @@ ShapeContact<D> DemSystem<D>::shaped_wall_geometry(std::size_t i, int w,
     if (plane) return section_plane_contact(g, p_.x[i] - c.distance * c.normal, c.normal);
     return section_circle_contact(g, walls_.drum().radius);
   } else {
-    // Planes exactly, by the support function; the drum is refused for 3D shaped grains
-    // (set_walls).
-    if (!plane) return {};
+    // Planes exactly, by the support function; the drum by the farthest point from its axis.
     const Superquadric si = grain_shape(p_.r[i]);
-    return superquadric_plane_contact(PlacedGrain{&si, p_.x[i], quaternion_of(p_.q[i])},
-                                      p_.x[i] - c.distance * c.normal, c.normal);
+    const PlacedGrain g{&si, p_.x[i], quaternion_of(p_.q[i])};
+    if (!plane) return superquadric_cylinder_contact(g, walls_.drum().radius);
+    return superquadric_plane_contact(g, p_.x[i] - c.distance * c.normal, c.normal);
   }
 }
 
@@ -546,14 +545,18 @@ template <class Law, bool Shaped>
 GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t) {
   if constexpr (Shaped) {
     for_each_touching_wall(i, [&](int w, const WallContact<D>& c, ContactHistory<D>& h) {
+      const bool drum = w >= static_cast<int>(walls_.planes().size());
       const ShapeContact<D> g = shaped_wall_geometry(i, w, c);
+      if (drum) count_solve(g, true);
       if (!g.touching) {
         h = ContactHistory<D>{};
         return;
       }
-      // The wall's velocity at the contact point: the plane's own, or the drum's Ω ẑ × x.
+      // The wall's velocity at the contact: the plane's own, or the drum's Ω ẑ × r at its own
+      // surface below the grain's contact point (P + δ n, on the cylinder), where the sphere
+      // kernel takes it (WallSet::query).
       Vec<D> wall_v = c.velocity;
-      if (w >= static_cast<int>(walls_.planes().size())) wall_v = cross(c.omega, p_.x[i] + g.arm_i);
+      if (drum) wall_v = cross(c.omega, p_.x[i] + g.arm_i + g.overlap * g.normal);
       const PairForceOf<double, D> cf = touching_shaped_wall<Law, D>(
           wall_[p_.mat[i]], g.normal, g.overlap, g.arm_i, wall_v, c.omega,
           BodyOf<double, D>{p_.v[i], p_.w[i], p_.r[i]}, equivalent_radius(p_.r[i]), p_.m[i],

@@ -174,10 +174,6 @@ class DemSystem {
     wall_[a] = make_pair_params(materials_[a], wall, c);
   }
   void set_walls(const WallSet<D>& w) {
-    if (D == 3 && shaped() && w.drum().present)
-      throw InputError(
-          "3D shaped grains (dem.shape other than sphere) have no contact with the drum's "
-          "cylinder; allowed in a 3D drum: dem.shape = sphere, or case.dimension = 2");
     walls_ = w;
     wall_hist_.assign(p_.size() * walls_.count(), {});
     update_wall_mask();
@@ -498,8 +494,9 @@ class DemSystem {
   /// The contact geometry of shaped grain i with wall w (from its query at the bounding
   /// radius, c).
   ShapeContact<D> shaped_wall_geometry(std::size_t i, int w, const WallContact<D>& c) const;
-  /// Counts one shaped contact solve on the calling thread.
-  void count_solve(const ShapeContact<D>& c) const;
+  /// Counts one shaped contact solve on the calling thread: a pair's unless rejected by its
+  /// bounding boxes, a drum contact's always (the wall query has culled the grains out of reach).
+  void count_solve(const ShapeContact<D>& c, bool drum = false) const;
   /// Calls f(w, contact, history) for each wall w touching particle i, in wall order (the
   /// culled ones only); zeroes the history of the walls asked that do not touch.
   template <class F>

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "granflow/dem/shape/farthest_from_axis.hpp"
+
 namespace granflow::dem {
 
 namespace {
@@ -306,22 +308,24 @@ SectionContact section_plane_contact(const PlacedSection& i, const Vec2& point,
 SectionContact section_circle_contact(const PlacedSection& i, double radius) {
   SectionContact c;
   const Turn2& r = i.turn;
-  const double rc = norm(i.centre);
-  Vec2 u = rc > 0.0 ? i.centre / rc : Vec2{{0.0, -1.0}};
-  Vec2 p{}, s;
-  for (int it = 0; it < 8; ++it) {
-    i.shape->support(r.to_body(u), s);
-    p = i.centre + r.to_world(s);
-    const double len = norm(p);
-    if (!(len > 0.0)) break;
-    u = p / len;
+  const AxisFarthest far =
+      farthest_from_axis(i.centre, std::min(i.shape->a, i.shape->b), [&](const Vec2& u, Vec2& p) {
+        Vec2 s;
+        i.shape->support(r.to_body(u), s);
+        p = i.centre + r.to_world(s);
+      });
+  c.iterations = far.iterations;
+  c.fallback = far.fallback;
+  if (!far.finite) {
+    c.resolved = false;
+    return c;
   }
-  const double delta = norm(p) - radius;
+  const double delta = far.distance - radius;
   if (!(delta > 0.0)) return c;
   c.touching = true;
-  c.normal = -u;
+  c.normal = -far.point / far.distance;
   c.overlap = delta;
-  c.arm_i = p - i.centre;
+  c.arm_i = far.point - i.centre;
   return c;
 }
 

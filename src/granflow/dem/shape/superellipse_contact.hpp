@@ -61,8 +61,8 @@ SectionContact section_pair_contact_by_search(const PlacedSection& i, const Plac
 SectionContact section_plane_contact(const PlacedSection& i, const Vec2& point, const Vec2& normal);
 
 /// Grain i inside a circle of `radius` about the origin (the drum): the point of the grain
-/// farthest from the axis, by a fixed-point iteration on the support point in the direction
-/// of its own radius (converged to round-off for grains much smaller than the drum).
+/// farthest from the axis (farthest_from_axis.hpp: the support point in the direction of its own
+/// radius, the global maximum among several); `iterations` and `fallback` say how the search went.
 SectionContact section_circle_contact(const PlacedSection& i, double radius);
 
 }  // namespace granflow::dem

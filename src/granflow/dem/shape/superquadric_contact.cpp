@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "granflow/dem/shape/farthest_from_axis.hpp"
+
 namespace granflow::dem {
 
 namespace {
@@ -429,6 +431,34 @@ GrainContact superquadric_plane_contact(const PlacedGrain& i, const Vec3& point,
   c.normal = normal;
   c.overlap = delta;
   c.arm_i = i.orientation.rotate(sb);
+  return c;
+}
+
+GrainContact superquadric_cylinder_contact(const PlacedGrain& pi, double radius) {
+  GrainContact c;
+  const Frame f(pi);
+  const Vec2 centre{{f.centre[0], f.centre[1]}};
+  if (norm(centre) + f.shape->rb <= radius) return c;
+  const double scale = std::min({f.shape->a, f.shape->b, f.shape->c});
+  const AxisFarthest far = farthest_from_axis(centre, scale, [&](const Vec2& u, Vec2& p) {
+    Vec3 s;
+    f.support(Vec3{{u[0], u[1], 0.0}}, s);
+    p = Vec2{{centre[0] + s[0], centre[1] + s[1]}};
+  });
+  c.iterations = far.iterations;
+  c.fallback = far.fallback;
+  if (!far.finite) {
+    c.resolved = false;
+    return c;
+  }
+  const double delta = far.distance - radius;
+  if (!(delta > 0.0)) return c;
+  Vec3 s;  // the farthest point's own support call again, for its z
+  f.support(Vec3{{far.direction[0], far.direction[1], 0.0}}, s);
+  c.touching = true;
+  c.normal = Vec3{{-far.point[0] / far.distance, -far.point[1] / far.distance, 0.0}};
+  c.overlap = delta;
+  c.arm_i = s;
   return c;
 }
 

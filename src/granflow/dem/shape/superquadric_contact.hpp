@@ -1,6 +1,6 @@
 #pragma once
-// Contact geometry of two superquadric grains, and of one with a plane, in 3D (docs/dem.md
-// "Shaped grains"); the 3D counterpart of superellipse_contact.hpp.
+// Contact geometry of two superquadric grains, and of one with a plane or the drum, in 3D
+// (docs/dem.md "Shaped grains"); the 3D counterpart of superellipse_contact.hpp.
 //
 // Pairs: the midway point X of Podlozhnyuk, Pirker & Kloss (2017, Comp. Part. Mech. 4:101),
 // where the two gauges are equal and their gradients opposite,
@@ -69,5 +69,11 @@ bool superquadric_boxes_apart(const PlacedGrain& i, const PlacedGrain& j, double
 /// support point in direction −normal.
 GrainContact superquadric_plane_contact(const PlacedGrain& i, const Vec3& point,
                                         const Vec3& normal);
+
+/// Grain i inside the cylinder of `radius` about the z axis (the drum): the point of the grain
+/// farthest from the axis in the x–y plane (farthest_from_axis.hpp), the overlap its distance
+/// from the axis − radius, the normal minus the radial unit vector there (in x–y). `iterations`
+/// and `fallback` say how the search went; `resolved` false: a non-finite support point.
+GrainContact superquadric_cylinder_contact(const PlacedGrain& i, double radius);
 
 }  // namespace granflow::dem
