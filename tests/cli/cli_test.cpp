@@ -169,7 +169,8 @@ TEST(Cli, PaperNumbersJsonMatchesTheTable) {
 }
 
 TEST(Cli, ShippedCasesAreValid) {
-  for (const char* c : {"column_collapse_dem", "column_collapse_sph", "drum_dem", "drum_sph"}) {
+  for (const char* c :
+       {"column_collapse_dem", "column_collapse_sph", "drum_dem", "drum_sph", "drum_dem_rods"}) {
     // check builds the scene, so use a coarse resolution to keep the test fast.
     const std::string coarse = std::string(c).find("dem") != std::string::npos
                                    ? " --set dem.diameter_scale=3"
