@@ -53,6 +53,13 @@ ParameterTable dem_parameters() {
                  "dem.shape = superquadric, 3D: blockiness n1 of the profile along z"),
       real_param("dem.superquadric.length_ratio", 1.0, "-", 0, inf,
                  "dem.shape = superquadric, 3D: c/a, the half-axis along z over the radius", true),
+      string_param(
+          "dem.superquadric.contact_radius", "equivalent", {"equivalent", "mean_curvature"},
+          "Shaped grains: each grain's R in the Hertz and rolling laws, R* = R_i R_j / "
+          "(R_i + R_j) (walls: R_i): equivalent, the area- (2D) or volume-equivalent (3D) "
+          "radius; mean_curvature, 1/κ with κ the mean curvature of the grain's surface at "
+          "its contact point, clamped to 1/10 to 10 times the equivalent radius (docs/dem.md "
+          "The contact radius)"),
       real_param("dem.time_step", 1.25e-5, "s", 0, 1, "Time step Δt", true),
       bool_param("dem.accept_time_step", false,
                  "Run even if Δt exceeds the safe fraction of the Rayleigh / contact time"),
@@ -169,12 +176,16 @@ struct DemInputs {
   dem::Superellipse section = dem::Superellipse::make(1, 1, 2);  // 2D: for a grain of radius 1
   dem::Superquadric grain = dem::Superquadric::make(1, 1, 1, 2, 2);  // 3D: radius 1
   double grain_half_length = 0.0;  // 3D rods: c of every grain (0: c scales with the radius)
+  dem::ContactRadius contact_radius = dem::ContactRadius::Equivalent;  // shaped grains
 };
 
 /// The grain shape of dem.shape (docs/dem.md Shaped grains): in 2D the section of the rod, in
 /// 3D the superquadric.
 void read_shape(const Config& cfg, int dim, DemInputs& in) {
   const std::string& shape = cfg.string("dem.shape");
+  // For a disk or a sphere 1/κ is the radius: the option changes nothing there.
+  if (cfg.string("dem.superquadric.contact_radius") == "mean_curvature")
+    in.contact_radius = dem::ContactRadius::MeanCurvature;
   if (shape == "sphere") return;
   if (dim == 2 && shape == "circular_rod") return;  // the disk: its section is a circle
   if (dim == 3) {
@@ -360,6 +371,10 @@ DemInputs read_inputs(const Config& cfg, int dim) {
     for (int k = 0; k < 3; ++k)
       turn_factor = std::min(turn_factor, std::sqrt(ip[k] / (m * lever[k] * lever[k]) / 0.4));
   }
+  // With the mean-curvature radius a grain's R may be up to kCurvatureRadiusRange times its
+  // equivalent one: the contact time of the stiffest such contact.
+  if (in.shaped && in.contact_radius == dem::ContactRadius::MeanCurvature)
+    r_eff *= dem::kCurvatureRadiusRange;
   const double m_eff = 0.5 * m;
   const double e_star = in.material.youngs_modulus /
                         (2.0 * (1.0 - in.material.poisson_ratio * in.material.poisson_ratio));
@@ -475,6 +490,7 @@ DemSystem<D> make_system(const Config& cfg, const DemInputs& in, double packing_
   s.rod_length = cfg.real("dem.rod_length");
   s.shaped = in.shaped;
   s.section = in.section;
+  s.contact_radius = in.contact_radius;
   if constexpr (D == 3) {
     s.grain = in.grain;
     s.grain_half_length = in.grain_half_length;
@@ -627,6 +643,7 @@ std::string packing_key(const DemInputs& in, const DemSettings<D>& s, const dem:
   num("skin", s.skin);
   num("rod_length", s.rod_length);
   k += fmt::format("shaped={}\n", s.shaped);
+  if (s.shaped) k += fmt::format("contact_radius={}\n", static_cast<int>(s.contact_radius));
   if (s.shaped && D == 2) {
     num("section_a", s.section.a);
     num("section_b", s.section.b);

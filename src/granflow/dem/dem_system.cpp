@@ -463,7 +463,7 @@ GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
   if constexpr (Periodic) s_.periodic.minimum_image(d);
   if constexpr (Shaped) {
     // Shaped grains (docs/dem.md "Shaped grains"): the contact solve gives n, δ and the arms;
-    // R* from the area-equivalent radii.
+    // R* from each grain's contact radius (the equivalent radius, or 1/κ at its contact point).
     const ShapeContact<D> g = shaped_pair_geometry(i, j, d, warm);
     count_solve(g);
     if (!g.touching) {
@@ -471,7 +471,7 @@ GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
       return false;
     }
     double r_eff, m_eff, i_r;
-    dem::pair_constants(equivalent_radius(p_.r[i]), equivalent_radius(p_.r[j]), p_.m[i], p_.m[j],
+    dem::pair_constants(contact_radius(i, g.arm_i), contact_radius(j, g.arm_j), p_.m[i], p_.m[j],
                         p_.inv_roll[i], p_.inv_roll[j], r_eff, m_eff, i_r);
     const PairForceOf<double, D> c = touching_shaped_pair<Law, D>(
         pair_[p_.mat[i] * materials_.size() + p_.mat[j]], g.normal, g.overlap, g.arm_i, g.arm_j,
@@ -559,7 +559,7 @@ GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot
       if (drum) wall_v = cross(c.omega, p_.x[i] + g.arm_i + g.overlap * g.normal);
       const PairForceOf<double, D> cf = touching_shaped_wall<Law, D>(
           wall_[p_.mat[i]], g.normal, g.overlap, g.arm_i, wall_v, c.omega,
-          BodyOf<double, D>{p_.v[i], p_.w[i], p_.r[i]}, equivalent_radius(p_.r[i]), p_.m[i],
+          BodyOf<double, D>{p_.v[i], p_.w[i], p_.r[i]}, contact_radius(i, g.arm_i), p_.m[i],
           1.0 / p_.inv_roll[i], s_.time_step, h);
       f += cf.f;
       t += cf.ti;
@@ -782,7 +782,7 @@ double DemSystem<D>::wall_normal_force(int w) const {
       if (!g.touching) continue;
       delta = g.overlap;
       vn = dot(p_.v[i] + cross(p_.w[i], g.arm_i) - c.velocity, g.normal);
-      r_eff = equivalent_radius(p_.r[i]);
+      r_eff = contact_radius(i, g.arm_i);
     }
     total += with_normal_law(s_.normal, [&]<class Law>() {
       return Law::eval(normal_params<Law>(pp), delta, vn, r_eff, p_.m[i]).fn;

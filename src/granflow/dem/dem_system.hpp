@@ -37,6 +37,7 @@
 #include "granflow/dem/contact/normal_law_table.hpp"
 #include "granflow/dem/contact_list.hpp"
 #include "granflow/dem/particles.hpp"
+#include "granflow/dem/shape/mean_curvature.hpp"
 #include "granflow/dem/shape/rigid_rotation.hpp"
 #include "granflow/dem/shape/superellipse.hpp"
 #include "granflow/dem/shape/superellipse_contact.hpp"
@@ -61,6 +62,9 @@ struct Material {
 PairParams make_pair_params(const Material& a, const Material& b, const ContactSettings& s);
 /// PHYSICS.md §1 Effective properties: E* = 1/((1 − ν_a²)/E_a + (1 − ν_b²)/E_b).
 double effective_youngs_modulus(const Material& a, const Material& b);
+
+/// R of a shaped grain in its contact laws (DemSettings::contact_radius).
+enum class ContactRadius { Equivalent, MeanCurvature };
 
 template <int D>
 struct DemSettings {
@@ -91,6 +95,11 @@ struct DemSettings {
   Superellipse section = Superellipse::make(1.0, 1.0, 2.0);
   Superquadric grain = Superquadric::make(1.0, 1.0, 1.0, 2.0, 2.0);
   double grain_half_length = 0.0;  // 3D: m (0: c scales with the radius as a and b do)
+  // Shaped grains: each grain's R in the Hertz and rolling laws (R* = R_i R_j / (R_i + R_j), a
+  // wall's R* = R_i): its area- or volume-equivalent radius, or 1/κ with κ the mean curvature of
+  // its surface at its contact point, clamped to 1/10 to 10 times the equivalent radius
+  // (shape/mean_curvature.hpp; docs/dem.md "The contact radius").
+  ContactRadius contact_radius = ContactRadius::Equivalent;
 };
 
 /// The contact geometry of shaped grains: superellipse sections in 2D, superquadrics in 3D.
@@ -318,6 +327,19 @@ class DemSystem {
     if constexpr (D == 3)
       if (shaped() && fixed_length()) return eq_factor_ * std::cbrt(r * r);  // V ∝ r²
     return r * eq_factor_;
+  }
+  /// Shaped grain i's R in its contact laws at its contact point `arm` (minus its centre, world):
+  /// its equivalent radius, or with ContactRadius::MeanCurvature the clamped 1/κ there.
+  double contact_radius(std::size_t i, const Vec<D>& arm) const {
+    const double r_eq = equivalent_radius(p_.r[i]);
+    if (s_.contact_radius != ContactRadius::MeanCurvature) return r_eq;
+    if constexpr (D == 2) {
+      const Superellipse sec = s_.section.scaled(p_.r[i]);
+      return curvature_radius(mean_curvature(sec, turns_[i].to_body(arm)), r_eq);
+    } else {
+      const Superquadric g = grain_shape(p_.r[i]);
+      return curvature_radius(mean_curvature(g, quaternion_of(p_.q[i]).rotate_inverse(arm)), r_eq);
+    }
   }
   /// 3D shaped grains: the superquadric of the grain of radius r (DemSettings::grain).
   Superquadric grain_shape(double r) const {
