@@ -170,7 +170,8 @@ TEST(Cli, PaperNumbersJsonMatchesTheTable) {
 }
 
 TEST(Cli, ShippedCasesAreValid) {
-  for (const char* c : {"column_collapse_dem", "column_collapse_sph", "drum_dem", "drum_sph"}) {
+  for (const char* c :
+       {"column_collapse_dem", "column_collapse_sph", "drum_dem", "drum_sph", "drum_dem_rods"}) {
     // check builds the scene, so use a coarse resolution to keep the test fast.
     const std::string coarse = std::string(c).find("dem") != std::string::npos
                                    ? " --set dem.diameter_scale=3"
@@ -217,14 +218,10 @@ TEST(Cli, CheckRefusesGrainsTooSoftForTheirBed) {
 }
 
 TEST(Cli, CheckRefusesShapesItCannotRun) {
-  // Shaped grains run on half lists, in 3D not in the drum; blockiness below 2 is not convex.
+  // Shaped grains run on half lists; blockiness below 2 is not convex.
   using granflow::test::case_file;
   const std::string rods = case_file("column_collapse_dem_rods_2d.toml");
-  Result r = granflow("check " + case_file("drum_dem_rods_2d.toml") + " --set case.dimension=3");
-  EXPECT_EQ(r.code, 2);
-  expect_contains(r.output, "dem.shape");
-  expect_contains(r.output, "allowed in a 3D drum: sphere");
-  r = granflow("check " + rods + " --set dem.neighbor_list=full");
+  Result r = granflow("check " + rods + " --set dem.neighbor_list=full");
   EXPECT_EQ(r.code, 2);
   expect_contains(r.output, "dem.neighbor_list");
   r = granflow("check " + rods +

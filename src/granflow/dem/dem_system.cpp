@@ -366,11 +366,11 @@ void DemSystem<D>::update_wall_mask() {
 }
 
 template <int D>
-void DemSystem<D>::count_solve(const ShapeContact<D>& c) const {
+void DemSystem<D>::count_solve(const ShapeContact<D>& c, bool drum) const {
   if constexpr (D == 2) {
-    if (c.iterations == 0 && !c.fallback) return;  // rejected by the bounding boxes
+    if (!drum && c.iterations == 0 && !c.fallback) return;  // rejected by the bounding boxes
   } else {
-    if (c.scale_k == 0.0 && !c.fallback) return;  // rejected by the bounding spheres or boxes
+    if (!drum && c.scale_k == 0.0 && !c.fallback) return;  // rejected by the bounding spheres/boxes
   }
   ShapeSolveStats& s = shape_counts_[omp_get_thread_num()].s;
   ++s.solves;
@@ -434,12 +434,11 @@ ShapeContact<D> DemSystem<D>::shaped_wall_geometry(std::size_t i, int w,
     if (plane) return section_plane_contact(g, p_.x[i] - c.distance * c.normal, c.normal);
     return section_circle_contact(g, walls_.drum().radius);
   } else {
-    // Planes exactly, by the support function; the drum is refused for 3D shaped grains
-    // (set_walls).
-    if (!plane) return {};
+    // Planes exactly, by the support function; the drum by the farthest point from its axis.
     const Superquadric si = grain_shape(p_.r[i]);
-    return superquadric_plane_contact(PlacedGrain{&si, p_.x[i], quaternion_of(p_.q[i])},
-                                      p_.x[i] - c.distance * c.normal, c.normal);
+    const PlacedGrain g{&si, p_.x[i], quaternion_of(p_.q[i])};
+    if (!plane) return superquadric_cylinder_contact(g, walls_.drum().radius);
+    return superquadric_plane_contact(g, p_.x[i] - c.distance * c.normal, c.normal);
   }
 }
 
@@ -464,7 +463,7 @@ GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
   if constexpr (Periodic) s_.periodic.minimum_image(d);
   if constexpr (Shaped) {
     // Shaped grains (docs/dem.md "Shaped grains"): the contact solve gives n, δ and the arms;
-    // R* from the area-equivalent radii.
+    // R* from each grain's contact radius (the equivalent radius, or 1/κ at its contact point).
     const ShapeContact<D> g = shaped_pair_geometry(i, j, d, warm);
     count_solve(g);
     if (!g.touching) {
@@ -472,7 +471,7 @@ GRANFLOW_DEM_INLINE bool DemSystem<D>::pair_force(std::size_t i, std::size_t j,
       return false;
     }
     double r_eff, m_eff, i_r;
-    dem::pair_constants(equivalent_radius(p_.r[i]), equivalent_radius(p_.r[j]), p_.m[i], p_.m[j],
+    dem::pair_constants(contact_radius(i, g.arm_i), contact_radius(j, g.arm_j), p_.m[i], p_.m[j],
                         p_.inv_roll[i], p_.inv_roll[j], r_eff, m_eff, i_r);
     const PairForceOf<double, D> c = touching_shaped_pair<Law, D>(
         pair_[p_.mat[i] * materials_.size() + p_.mat[j]], g.normal, g.overlap, g.arm_i, g.arm_j,
@@ -546,17 +545,21 @@ template <class Law, bool Shaped>
 GRANFLOW_DEM_INLINE void DemSystem<D>::wall_forces(std::size_t i, Vec<D>& f, Rot<D>& t) {
   if constexpr (Shaped) {
     for_each_touching_wall(i, [&](int w, const WallContact<D>& c, ContactHistory<D>& h) {
+      const bool drum = w >= static_cast<int>(walls_.planes().size());
       const ShapeContact<D> g = shaped_wall_geometry(i, w, c);
+      if (drum) count_solve(g, true);
       if (!g.touching) {
         h = ContactHistory<D>{};
         return;
       }
-      // The wall's velocity at the contact point: the plane's own, or the drum's Ω ẑ × x.
+      // The wall's velocity at the contact: the plane's own, or the drum's Ω ẑ × r at its own
+      // surface below the grain's contact point (P + δ n, on the cylinder), where the sphere
+      // kernel takes it (WallSet::query).
       Vec<D> wall_v = c.velocity;
-      if (w >= static_cast<int>(walls_.planes().size())) wall_v = cross(c.omega, p_.x[i] + g.arm_i);
+      if (drum) wall_v = cross(c.omega, p_.x[i] + g.arm_i + g.overlap * g.normal);
       const PairForceOf<double, D> cf = touching_shaped_wall<Law, D>(
           wall_[p_.mat[i]], g.normal, g.overlap, g.arm_i, wall_v, c.omega,
-          BodyOf<double, D>{p_.v[i], p_.w[i], p_.r[i]}, equivalent_radius(p_.r[i]), p_.m[i],
+          BodyOf<double, D>{p_.v[i], p_.w[i], p_.r[i]}, contact_radius(i, g.arm_i), p_.m[i],
           1.0 / p_.inv_roll[i], s_.time_step, h);
       f += cf.f;
       t += cf.ti;
@@ -779,7 +782,7 @@ double DemSystem<D>::wall_normal_force(int w) const {
       if (!g.touching) continue;
       delta = g.overlap;
       vn = dot(p_.v[i] + cross(p_.w[i], g.arm_i) - c.velocity, g.normal);
-      r_eff = equivalent_radius(p_.r[i]);
+      r_eff = contact_radius(i, g.arm_i);
     }
     total += with_normal_law(s_.normal, [&]<class Law>() {
       return Law::eval(normal_params<Law>(pp), delta, vn, r_eff, p_.m[i]).fn;
