@@ -51,6 +51,23 @@ inline ContactSettings frictional_contacts(double mu, double mu_r, double e) {
   return c;
 }
 
+/// A 3D system of superquadric grains (`grain` scaled by each radius) or spheres, one thread.
+inline DemSystem<3> grain_system(bool shaped, const Superquadric& grain, const ContactSettings& c,
+                                 double dt, ListMode list = ListMode::Half) {
+  DemSettings<3> s;
+  s.time_step = dt;
+  s.threads = 1;
+  s.skin = 1e-4;
+  s.list = list;
+  s.shaped = shaped;
+  s.grain = grain;
+  DemSystem<3> sys(s);
+  sys.add_material({1e8, 0.3, 2500});
+  sys.set_pair_settings(0, 0, c);
+  sys.set_wall_settings(0, {kInf, 0.0, 0.0}, c);
+  return sys;
+}
+
 /// A system with one material, the given contact settings for pairs and walls.
 template <int D>
 inline DemSystem<D> make_system(const Material& m, const ContactSettings& c, double dt,

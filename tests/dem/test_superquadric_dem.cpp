@@ -19,23 +19,6 @@ using namespace granflow::dem::test;
 
 namespace {
 
-/// A 3D system of superquadric grains (`grain` scaled by each radius) or spheres.
-DemSystem<3> grain_system(bool shaped, const Superquadric& grain, const ContactSettings& c,
-                          double dt, ListMode list = ListMode::Half) {
-  DemSettings<3> s;
-  s.time_step = dt;
-  s.threads = 1;
-  s.skin = 1e-4;
-  s.list = list;
-  s.shaped = shaped;
-  s.grain = grain;
-  DemSystem<3> sys(s);
-  sys.add_material({1e8, 0.3, 2500});
-  sys.set_pair_settings(0, 0, c);
-  sys.set_wall_settings(0, {kInf, 0.0, 0.0}, c);
-  return sys;
-}
-
 std::string g3(double x) {
   char b[32];
   std::snprintf(b, sizeof b, "%.3g", x);

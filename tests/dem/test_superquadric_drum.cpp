@@ -101,22 +101,6 @@ double farthest_by_brute_force(const PlacedGrain& g) {
   return best;
 }
 
-/// A 3D system of superquadric grains (`grain` scaled by each radius) or spheres, one thread.
-DemSystem<3> grain_system(bool shaped, const Superquadric& grain, const ContactSettings& c,
-                          double dt) {
-  DemSettings<3> s;
-  s.time_step = dt;
-  s.threads = 1;
-  s.skin = 1e-4;
-  s.shaped = shaped;
-  s.grain = grain;
-  DemSystem<3> sys(s);
-  sys.add_material({1e8, 0.3, 2500});
-  sys.set_pair_settings(0, 0, c);
-  sys.set_wall_settings(0, {kInf, 0.0, 0.0}, c);
-  return sys;
-}
-
 }  // namespace
 
 // The sphere limit of the drum contact (n1 = n2 = 2, a = b = c): two spheres pressed on the wall
