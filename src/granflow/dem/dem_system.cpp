@@ -236,20 +236,30 @@ void DemSystem<D>::build_list() {
 }
 
 template <int D>
+std::vector<std::uint32_t> DemSystem<D>::owned_pair_counts() const {
+  const std::size_t no = owned();
+  std::vector<std::uint32_t> count(no, 0);
+  if (!list_.covers(p_.size())) return count;
+  // Each entry counts for its row and, if the partner is owned too, for the partner.
+  for (std::size_t i = 0; i < no; ++i)
+    for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
+      ++count[i];
+      if (list_.nbr[k] < no) ++count[list_.nbr[k]];
+    }
+  return count;
+}
+
+template <int D>
 PairHistories<D> DemSystem<D>::owned_pair_histories() const {
   const std::size_t no = owned();
   PairHistories<D> h;
   h.offsets.assign(no + 1, 0);
   if (!list_.covers(p_.size())) return h;
   const bool warm = shaped();
-  // Each entry counts for its row and, if the partner is owned too, for the partner (seen from
+  // Each entry belongs to its row and, if the partner is owned too, to the partner (seen from
   // there: negated, as ContactList::build carries a half list's pairs).
-  for (std::size_t i = 0; i < no; ++i)
-    for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
-      ++h.offsets[i + 1];
-      if (list_.nbr[k] < no) ++h.offsets[list_.nbr[k] + 1];
-    }
-  for (std::size_t i = 0; i < no; ++i) h.offsets[i + 1] += h.offsets[i];
+  const std::vector<std::uint32_t> count = owned_pair_counts();
+  for (std::size_t i = 0; i < no; ++i) h.offsets[i + 1] = h.offsets[i] + count[i];
   std::vector<std::uint32_t> at(h.offsets.begin(), h.offsets.end() - 1);
   h.partner.resize(h.offsets[no]);
   h.hist.resize(h.offsets[no]);

@@ -374,6 +374,9 @@ class DemSystem {
   void set_domain_link(DomainLink<D>* link) { link_ = link; }
   /// The pair histories of the owned particles, from the current list (none without one).
   PairHistories<D> owned_pair_histories() const;
+  /// How many pairs of the current list each owned particle takes part in (all zero without
+  /// a list).
+  std::vector<std::uint32_t> owned_pair_counts() const;
   /// The wall histories of particle i (walls().count() of them).
   const ContactHistory<D>* wall_histories(std::size_t i) const {
     return wall_hist_.data() + i * walls_.count();

@@ -103,11 +103,24 @@ DemDomain<D>::~DemDomain() {
   if (cart_ != MPI_COMM_NULL) MPI_Comm_free(&cart_);
 }
 
+/// The work of each owned particle, in units of one pair's contact kernel: half of each list
+/// pair it takes part in (the pair's two particles share it) and one for its own integration,
+/// wall queries and list build (LAMMPS' `balance weight neigh` idea). Without a list (at
+/// set-up) every particle weighs one.
+template <int D>
+static std::vector<double> work_weights(const dem::DemSystem<D>& s) {
+  const std::vector<std::uint32_t> pairs = s.owned_pair_counts();
+  std::vector<double> w(pairs.size());
+  for (std::size_t i = 0; i < pairs.size(); ++i) w[i] = 1.0 + 0.5 * pairs[i];
+  return w;
+}
+
 template <int D>
 void DemDomain<D>::balance(const dem::DemSystem<D>& s, bool collective) {
   constexpr int kBins = 1024;
   const auto& p = s.particles();
   const std::size_t no = s.owned();
+  const std::vector<double> weight = work_weights(s);
   for (int k = 0; k < D; ++k) {
     if (grid_.dims[k] == 1) continue;
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
@@ -130,7 +143,7 @@ void DemDomain<D>::balance(const dem::DemSystem<D>& s, bool collective) {
     const double scale = kBins / (hi - lo);
     for (std::size_t i = 0; i < no; ++i) {
       const auto b = static_cast<long>((p.x[i][k] - lo) * scale);
-      counts[std::clamp(b, 0L, static_cast<long>(kBins - 1))] += 1.0;
+      counts[std::clamp(b, 0L, static_cast<long>(kBins - 1))] += weight[i];
     }
     if (collective) MPI_Allreduce(MPI_IN_PLACE, counts.data(), kBins, MPI_DOUBLE, MPI_SUM, cart_);
     grid_.cut_by_histogram(k, lo, hi, counts);
@@ -205,15 +218,18 @@ void DemDomain<D>::choose_ghosts(dem::DemSystem<D>& s) {
 
 template <int D>
 void DemDomain<D>::update_stats(const dem::DemSystem<D>& s) {
-  std::uint64_t owned = s.owned(), most = owned, total = owned, fewest = owned;
+  std::uint64_t owned = s.owned(), total = owned, fewest = owned;
   MPI_Allreduce(MPI_IN_PLACE, &fewest, 1, MPI_UINT64_T, MPI_MIN, cart_);
   stats_.fewest = fewest;
   MPI_Allreduce(MPI_IN_PLACE, &total, 1, MPI_UINT64_T, MPI_SUM, cart_);
-  MPI_Allreduce(MPI_IN_PLACE, &most, 1, MPI_UINT64_T, MPI_MAX, cart_);
   stats_.total = total;
   stats_.ghosts = s.particles().size() - owned;
-  stats_.imbalance =
-      total > 0 ? static_cast<double>(most) * size_ / static_cast<double>(total) : 1.0;
+  double work = 0.0;
+  for (double w : work_weights(s)) work += w;
+  double most = work, sum = work;
+  MPI_Allreduce(MPI_IN_PLACE, &most, 1, MPI_DOUBLE, MPI_MAX, cart_);
+  MPI_Allreduce(MPI_IN_PLACE, &sum, 1, MPI_DOUBLE, MPI_SUM, cart_);
+  stats_.imbalance = sum > 0.0 ? most * size_ / sum : 1.0;
 }
 
 template <int D>
@@ -230,8 +246,8 @@ void DemDomain<D>::distribute(dem::DemSystem<D>& s) {
 template <int D>
 void DemDomain<D>::rebuild(dem::DemSystem<D>& s) {
   const double t0 = MPI_Wtime();
-  // Even out the counts when one rank holds 10 % more than the mean, at most every tenth
-  // build (a rebalance moves many particles).
+  // Even out the work when one rank has 10 % more than the mean, at most every tenth build
+  // (a rebalance moves many particles).
   constexpr double kImbalance = 1.1;
   constexpr std::int64_t kBuildsBetween = 10;
   if (balance_ && ++builds_since_balance_ >= kBuildsBetween && stats_.imbalance > kImbalance)

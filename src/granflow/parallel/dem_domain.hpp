@@ -10,7 +10,7 @@
 // the drift, and the ranks vote on a list build. At a list build the particles move to the
 // rank that owns their position, carrying their wall histories and every pair history they
 // take part in; the ghosts are chosen anew; every so often the cuts move to even out the
-// counts.
+// work (particles and their pairs).
 #include <mpi.h>
 
 #include <cstdint>
@@ -25,7 +25,7 @@ namespace granflow::parallel {
 struct DomainStats {
   double exchange_seconds = 0.0;   // ghost refreshes and list-build votes, every step
   double migration_seconds = 0.0;  // migrations and ghost choices at list builds
-  double imbalance = 1.0;          // most owned particles on a rank / the mean, last build
+  double imbalance = 1.0;          // most work on a rank / the mean, last build (work_weights)
   std::int64_t rebalances = 0;     // times the cuts moved
   std::uint64_t total = 0;         // particles on all ranks
   std::uint64_t fewest = 0;        // the fewest owned particles on a rank, last build
@@ -58,8 +58,8 @@ class DemDomain final : public dem::DomainLink<D> {
   const DomainStats& stats() const { return stats_; }
 
  private:
-  /// New cuts from the histograms of the owned positions (`collective`: summed over the
-  /// ranks; else every rank holds them all).
+  /// New cuts from the histograms of the owned positions, each weighted by its particle's work
+  /// (`collective`: summed over the ranks; else every rank holds them all).
   void balance(const dem::DemSystem<D>& s, bool collective);
   /// Each owned particle to the rank owning its position (`whole`: every rank holds all of
   /// them; each keeps its own and sends nothing).

@@ -160,11 +160,12 @@ std::vector<Quantity> DistributedDemSimulation<D>::diagnostics() const {
   MPI_Allreduce(MPI_IN_PLACE, &bytes, 1, MPI_DOUBLE, MPI_MAX, comm);
   d.push_back({"mpi_ranks", static_cast<double>(domain_->size()), "-", ""});
   d.push_back({"mpi_imbalance", st.imbalance, "-",
-               "most particles on one rank / the mean, at the last list build"});
+               "most work on one rank / the mean (particles + half their list pairs), at the last "
+               "list build"});
   d.push_back({"mpi_fewest_particles", static_cast<double>(st.fewest), "-",
                "the fewest particles a rank owned, at the last list build"});
   d.push_back({"mpi_rebalances", static_cast<double>(st.rebalances), "-",
-               "times the brick cuts moved to even out the counts"});
+               "times the brick cuts moved to even out the work"});
   d.push_back({"mpi_ghosts", ghosts, "-", "ghost copies on all ranks, at the last list build"});
   d.push_back({"memory_bytes_per_particle", bytes, "B",
                "particle and list arrays (ghosts included) per owned particle, the largest rank"});
