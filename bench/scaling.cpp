@@ -13,6 +13,10 @@
 // series reaches 1e6 in minutes; the contacts per particle are printed to show the beds are
 // alike. One untimed step (the first list build) precedes the timed steps. Peak memory: the
 // process's getrusage ru_maxrss.
+//
+// Under mpirun the DEM bed runs by bricks (parallel/dem_domain.hpp), as `granflow run` does:
+// every rank builds the whole bed, then keeps its brick's share. Wall seconds are the slowest
+// rank's, CPU seconds the sum over the ranks, the peak memory the largest rank's times the ranks.
 #include <omp.h>
 #include <sys/resource.h>
 
@@ -22,6 +26,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -32,8 +37,14 @@
 #include "granflow/dem/dem_system.hpp"
 #include "granflow/dem/packing.hpp"
 #include "granflow/dem/restitution.hpp"
+#include "granflow/parallel/mpi_session.hpp"
 #include "granflow/sph/scene_builders.hpp"
 #include "granflow/sph/sph_solver.hpp"
+#if GRANFLOW_HAS_MPI
+#include <mpi.h>
+
+#include "granflow/parallel/dem_domain.hpp"
+#endif
 
 using namespace granflow;
 
@@ -61,17 +72,28 @@ struct Timer {
   double cpu_s() const { return cpu_seconds() - cpu; }
 };
 
+/// v reduced over the ranks with `op` (v itself without MPI).
+double over_ranks(double v, [[maybe_unused]] bool sum) {
+#if GRANFLOW_HAS_MPI
+  if (parallel::mpi_size() > 1)
+    MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_DOUBLE, sum ? MPI_SUM : MPI_MAX, MPI_COMM_WORLD);
+#endif
+  return v;
+}
+
 void print(const char* method, int dim, std::size_t n, int threads, long long steps, const Timer& t,
            double settle_s, const std::string& extra) {
-  const double wall = t.wall_s(), cpu = t.cpu_s();
+  const double wall = over_ranks(t.wall_s(), false), cpu = over_ranks(t.cpu_s(), true);
+  const double rss = over_ranks(peak_rss_bytes(), false) * parallel::mpi_size();
   const double ps = static_cast<double>(n) * static_cast<double>(steps);
   std::printf(
-      "{\"method\":\"%s\",\"dimension\":%d,\"particles\":%zu,\"threads\":%d,\"steps\":%lld,"
-      "\"wall_seconds\":%.6g,\"cpu_seconds\":%.6g,\"particle_steps_per_second\":%.6g,"
-      "\"particle_steps_per_cpu_second\":%.6g,\"seconds_per_particle_step\":%.6g,"
-      "\"peak_rss_bytes_per_particle\":%.6g,\"setup_seconds\":%.4g%s}\n",
-      method, dim, n, threads, steps, wall, cpu, ps / wall, ps / cpu, wall / ps,
-      peak_rss_bytes() / static_cast<double>(n), settle_s, extra.c_str());
+      "{\"method\":\"%s\",\"dimension\":%d,\"particles\":%zu,\"threads\":%d,\"ranks\":%d,"
+      "\"steps\":%lld,\"wall_seconds\":%.6g,\"cpu_seconds\":%.6g,"
+      "\"particle_steps_per_second\":%.6g,\"particle_steps_per_cpu_second\":%.6g,"
+      "\"seconds_per_particle_step\":%.6g,\"peak_rss_bytes_per_particle\":%.6g,"
+      "\"setup_seconds\":%.4g%s}\n",
+      method, dim, n, threads, parallel::mpi_size(), steps, wall, cpu, ps / wall, ps / cpu,
+      wall / ps, rss / static_cast<double>(n), settle_s, extra.c_str());
 }
 
 constexpr std::size_t kTile = 10000;        // the settled bed tiled for large N
@@ -109,21 +131,35 @@ int run_dem(std::size_t n, int threads, long long steps, dem::ListMode list) {
     const auto tile = settled_bed<D>(kTile, threads, list);
     return bench::tiled_bed<D>(tile, kTile, kx, kz, list, threads);
   }();
+#if GRANFLOW_HAS_MPI
+  std::unique_ptr<parallel::DemDomain<D>> domain;
+  if (parallel::mpi_size() > 1) {
+    domain = std::make_unique<parallel::DemDomain<D>>(MPI_COMM_WORLD, sys);
+    domain->distribute(sys);
+    sys.set_domain_link(domain.get());
+  }
+#endif
   sys.step();  // untimed: the first list build (and reorder)
-  const double setup_s = setup.wall_s();
+  const double setup_s = over_ranks(setup.wall_s(), false);
   const auto builds0 = sys.list_builds();
+#if GRANFLOW_HAS_MPI
+  if (domain) MPI_Barrier(MPI_COMM_WORLD);
+#endif
   const Timer t;
   for (long long k = 0; k < steps; ++k) sys.step();
-  const auto stats = sys.contact_stats();
+  // On ranks, a pair across a brick face is counted on both of its ranks.
+  const double contacts = over_ranks(static_cast<double>(sys.contact_stats().contacts), true);
   char extra[200];
   std::snprintf(extra, sizeof extra,
                 ",\"list\":\"%s\",\"list_builds\":%lld,\"contacts_per_particle\":%.4g,"
                 "\"tiled\":%s",
                 list == dem::ListMode::Half ? "half" : "full",
                 static_cast<long long>(sys.list_builds() - builds0),
-                2.0 * static_cast<double>(stats.contacts) / static_cast<double>(n),
-                n > kMaxSettled ? "true" : "false");
+                2.0 * contacts / static_cast<double>(n), n > kMaxSettled ? "true" : "false");
   print("dem", D, n, threads, steps, t, setup_s, extra);
+#if GRANFLOW_HAS_MPI
+  if (domain) sys.set_domain_link(nullptr);
+#endif
   return 0;
 }
 
@@ -149,7 +185,12 @@ dem::DemSystem<D> settled_bed(std::size_t n, int threads, dem::ListMode list) {
     std::ostringstream buf;
     BinaryWriter w(buf);
     sys.save_state(w);
-    std::ofstream(file, std::ios::binary) << buf.str();
+    // Every rank settles the same bed; one writes it, whole, under its final name.
+    if (parallel::mpi_rank() == 0) {
+      const auto part = file.string() + ".part";
+      std::ofstream(part, std::ios::binary) << buf.str();
+      std::filesystem::rename(part, file);
+    }
   }
   return sys;
 }
@@ -170,6 +211,7 @@ int run_sph(int across, int threads, long long steps) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const parallel::MpiSession mpi(argc, argv);  // only under an MPI launcher
   const std::string what = argc > 1 ? argv[1] : "";
   if (what == "dem" && argc >= 6) {
     const int dim = std::atoi(argv[2]);
@@ -182,6 +224,10 @@ int main(int argc, char** argv) {
     return dim == 3 ? run_dem<3>(n, threads, steps, list) : run_dem<2>(n, threads, steps, list);
   }
   if (what == "sph" && argc >= 5) {
+    if (parallel::mpi_size() > 1) {
+      std::fprintf(stderr, "scaling: the SPH series runs on one rank\n");
+      return 2;
+    }
     omp_set_num_threads(std::atoi(argv[3]));
     return run_sph(std::atoi(argv[2]), std::atoi(argv[3]), std::atoll(argv[4]));
   }
