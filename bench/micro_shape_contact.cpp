@@ -5,7 +5,13 @@
 //   BM_SectionContact/n/warm the midway-point solve of two superellipse sections of blockiness n
 //                            (2: circles; 20: the paper's rods) at overlaps of 0.1–5 %, from the
 //                            centre line (warm = 0) or from the solve of the same pair one
-//                            paper time step earlier (warm = 1, as in a run).
+//                            paper time step earlier (warm = 1, as in a run);
+//   BM_GrainContact/shape/warm the 3D midway-point solve (dem/shape/superquadric_contact.hpp) of
+//                            two rods of the 3D collapse (shape 0: the paper's rod read
+//                            literally, n1 = 2, n2 = 20; 1: the circular rod, n1 = 20, n2 = 2;
+//                            diameters 1.6 and 3 mm, length 50 mm) lying side by side as in the
+//                            slab (axes along z, tilted by up to 0.05 rad) at overlaps of
+//                            0.1–5 %, cold (warm = 0) or warm (warm = 1) as above.
 // Counters: iterations = Newton iterations per solve, fallbacks per solve.
 #include <benchmark/benchmark.h>
 
@@ -15,6 +21,7 @@
 #include <vector>
 
 #include "granflow/dem/shape/superellipse_contact.hpp"
+#include "granflow/dem/shape/superquadric_contact.hpp"
 
 using namespace granflow;
 using namespace granflow::dem;
@@ -101,8 +108,71 @@ void BM_SectionContact(benchmark::State& state) {
   state.counters["fallbacks"] = fallbacks / solves;
 }
 
+struct GrainPair {
+  Superquadric a, b;
+  PlacedGrain i{nullptr, {}, {}}, j{nullptr, {}, {}};
+};
+
+/// Rod pairs side by side as in the slab: axes along z tilted by up to 0.05 rad about a random
+/// horizontal axis, centres a random direction apart in x–y (and up to 1 mm in z), j at an
+/// overlap of 0.1–5 % of the distance of first touch (superquadric_touching_scale). The pairs live
+/// in a vector that is not resized afterwards: PlacedGrain points at the shapes.
+std::vector<GrainPair> grain_pairs(bool circular, std::size_t count) {
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double n1 = circular ? 20.0 : 2.0, n2 = circular ? 2.0 : 20.0;
+  std::vector<GrainPair> out(count);
+  auto tilted = [&] {
+    const double psi = 2 * M_PI * u(rng);
+    const Quaternion spin = Quaternion::about_axis(2, 2 * M_PI * u(rng));
+    const Vec3 axis{{std::cos(psi), std::sin(psi), 0.0}};
+    return Quaternion::from_axis_angle(axis, 0.05 * u(rng)) * spin;
+  };
+  for (GrainPair& p : out) {
+    p.a = Superquadric::make(8e-4, 8e-4, 25e-3, n1, n2);
+    p.b = Superquadric::make(1.5e-3, 1.5e-3, 25e-3, n1, n2);
+    const double phi = 2 * M_PI * u(rng);
+    const Vec3 e{{std::cos(phi), std::sin(phi), 1e-3 * (2.0 * u(rng) - 1.0)}};
+    p.i = PlacedGrain{&p.a, Vec3{}, tilted()};
+    p.j = PlacedGrain{&p.b, e, tilted()};
+    const double k1 = superquadric_touching_scale(p.i, p.j);
+    p.j.centre = e * ((1.0 - 0.001 - 0.049 * u(rng)) / k1);
+  }
+  return out;
+}
+
+void BM_GrainContact(benchmark::State& state) {
+  const bool circular = state.range(0) != 0;
+  const bool warm = state.range(1) != 0;
+  const auto ps = grain_pairs(circular, 256);
+  // Warm starts as in BM_SectionContact: one step of 1.25e-5 s earlier at 0.1 m/s and 10 rad/s.
+  std::vector<std::array<double, 4>> starts(ps.size(), {0.0, 0.0, 0.0, 0.0});
+  if (warm)
+    for (std::size_t k = 0; k < ps.size(); ++k) {
+      PlacedGrain i = ps[k].i, j = ps[k].j;
+      i.orientation = i.orientation * Quaternion::about_axis(0, -1.25e-4);
+      j.centre += Vec3{{1.25e-6, 0.0, 0.0}};
+      superquadric_pair_contact(i, j, &starts[k]);
+    }
+  std::size_t k = 0;
+  double iterations = 0.0, fallbacks = 0.0, solves = 0.0;
+  for (auto _ : state) {
+    const std::size_t q = k++ & 255;
+    std::array<double, 4> w = starts[q];
+    const GrainContact c = superquadric_pair_contact(ps[q].i, ps[q].j, warm ? &w : nullptr);
+    benchmark::DoNotOptimize(c);
+    iterations += c.iterations;
+    fallbacks += c.fallback ? 1.0 : 0.0;
+    solves += 1.0;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["iterations"] = iterations / solves;
+  state.counters["fallbacks"] = fallbacks / solves;
+}
+
 }  // namespace
 
 BENCHMARK(BM_SphereGeometry);
 BENCHMARK(BM_SectionContact)->Args({2, 0})->Args({2, 1})->Args({20, 0})->Args({20, 1});
+BENCHMARK(BM_GrainContact)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1});
 BENCHMARK_MAIN();
