@@ -18,18 +18,28 @@ struct Sym2 {
 };
 
 /// s^e for s >= 0: repeated squaring when e is a small whole number (the usual blockiness
-/// 2, 4, 8, 20: a few multiplications instead of a pow), else std::pow.
+/// 2, 4, 8, 20: a few multiplications instead of a pow; the test by conversion, not std::round,
+/// which is a library call on the baseline x86-64), else std::pow.
 inline double power_of(double s, double e) {
-  const double k = std::round(e);
-  if (k == e && k >= 0.0 && k <= 64.0) {
-    double r = 1.0, b = s;
-    for (auto m = static_cast<unsigned>(k); m != 0; m >>= 1) {
-      if (m & 1u) r *= b;
-      b *= b;
+  if (e >= 0.0 && e <= 64.0) {
+    const auto k = static_cast<unsigned>(e);
+    if (static_cast<double>(k) == e) {
+      double r = 1.0, b = s;
+      for (unsigned m = k; m != 0; m >>= 1) {
+        if (m & 1u) r *= b;
+        b *= b;
+      }
+      return r;
     }
-    return r;
   }
   return std::pow(s, e);
+}
+
+/// u^(1/n) for u >= 0: the square root for n = 2 (some four times quicker than std::pow),
+/// else std::pow (exp(log(u)/n) measured slower in the contact solve).
+inline double root_of(double u, double n) {
+  if (n == 2.0) return std::sqrt(u);
+  return std::pow(u, 1.0 / n);
 }
 
 struct Superellipse {
@@ -49,31 +59,35 @@ struct Superellipse {
   /// G(p), its gradient g and Hessian H in the body frame (p != 0):
   /// with s_k = |p_k|/a_k, u = Σ s_k^n, G = u^{1/n}, w_k = sgn(p_k) s_k^{n−1}/a_k:
   /// g_k = (G/u) w_k, H_kl = (n − 1)(G/u)(δ_kl s_k^{n−2}/a_k² − w_k w_l/u).
+  /// (Three divisions, 1/a, 1/b, 1/u, in parallel, rather than one per term: this runs a few
+  /// times per contact and step.)
   void gauge(const Vec2& p, double& G, Vec2& g, Sym2& H) const {
-    const double sx = std::abs(p[0]) / a, sy = std::abs(p[1]) / b;
+    const double ia = 1.0 / a, ib = 1.0 / b;
+    const double sx = std::abs(p[0]) * ia, sy = std::abs(p[1]) * ib;
     const double px2 = power_of(sx, n - 2.0), py2 = power_of(sy, n - 2.0);
     const double px1 = px2 * sx, py1 = py2 * sy;
-    const double u = px1 * sx + py1 * sy;
-    G = std::pow(u, 1.0 / n);
-    const double wx = std::copysign(px1 / a, p[0]), wy = std::copysign(py1 / b, p[1]);
-    const double gu = G / u;
+    const double u = px1 * sx + py1 * sy, iu = 1.0 / u;
+    G = root_of(u, n);
+    const double wx = std::copysign(px1 * ia, p[0]), wy = std::copysign(py1 * ib, p[1]);
+    const double gu = G * iu;
     g = Vec2{{gu * wx, gu * wy}};
-    const double c = (n - 1.0) * gu;
-    H.xx = c * (px2 / (a * a) - wx * wx / u);
-    H.yy = c * (py2 / (b * b) - wy * wy / u);
-    H.xy = -c * wx * wy / u;
+    const double c = (n - 1.0) * gu, ciu = c * iu;
+    H.xx = c * px2 * ia * ia - ciu * wx * wx;
+    H.yy = c * py2 * ib * ib - ciu * wy * wy;
+    H.xy = -ciu * wx * wy;
   }
   /// G(p) and its gradient only.
   double gauge(const Vec2& p, Vec2& g) const {
-    const double sx = std::abs(p[0]) / a, sy = std::abs(p[1]) / b;
+    const double ia = 1.0 / a, ib = 1.0 / b;
+    const double sx = std::abs(p[0]) * ia, sy = std::abs(p[1]) * ib;
     const double px1 = power_of(sx, n - 1.0), py1 = power_of(sy, n - 1.0);
     const double u = px1 * sx + py1 * sy;
-    const double G = std::pow(u, 1.0 / n);
+    const double G = root_of(u, n);
     const double gu = u > 0.0 ? G / u : 0.0;
-    g = Vec2{{gu * std::copysign(px1 / a, p[0]), gu * std::copysign(py1 / b, p[1])}};
+    g = Vec2{{gu * std::copysign(px1 * ia, p[0]), gu * std::copysign(py1 * ib, p[1])}};
     return G;
   }
-  double gauge(const Vec2& p) const { return std::pow(power_sum(p), 1.0 / n); }
+  double gauge(const Vec2& p) const { return root_of(power_sum(p), n); }
 
   /// u = |x/a|^n + |y/b|^n = G^n (no root: whole powers only for whole n).
   double power_sum(const Vec2& p) const {

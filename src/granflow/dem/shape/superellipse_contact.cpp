@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "granflow/dem/shape/exit_solve.hpp"
 #include "granflow/dem/shape/farthest_from_axis.hpp"
 
 namespace granflow::dem {
@@ -13,6 +14,10 @@ namespace {
 constexpr int kMaxNewton = 40;
 constexpr int kMaxHalvings = 12;
 constexpr double kTolerance = 1e-12;  // residual, in units of the smaller grain's size
+// The error a last Newton step may leave in X (in units of the smaller grain's size) and in λ
+// (relative), as quadratic convergence estimates it (quadratic_done): such a step is taken
+// without evaluating the gauges after it.
+constexpr double kStepTolerance = 1e-14;
 
 /// G, ∇G and the Hessian of a placed grain at the world point X, in world components.
 struct WorldGauge {
@@ -40,12 +45,13 @@ double world_gauge(const PlacedSection& s, const Turn2& r, const Vec2& x, Vec2& 
 }
 
 /// The t >= 0 where the line x + t e (e a unit vector) leaves the grain (u = G^n = 1), x
-/// inside: Newton from the first-order estimate (1 − k)/(∇G·e) on the convex u along the line
-/// (whole powers only; the iterates converge from outside).
+/// inside, from the start t0 (quadratic_exit_estimate): Newton on the convex u along the line
+/// (whole powers only), whose iterates converge from outside after the first step; it stops
+/// when the error left is below 1e-14 of the size (quadratic_done).
 double exit_distance(const PlacedSection& s, const Turn2& r, const Vec2& x, const Vec2& e,
-                     double scale) {
+                     double t0, double scale) {
   const Vec2 p0 = r.to_body(x - s.centre), eb = r.to_body(e);
-  double t = 0.0;
+  double t = t0, previous = 0.0;
   for (int it = 0; it < 60; ++it) {
     Vec2 g;
     const double phi = s.shape->power_sum(p0 + t * eb, g) - 1.0;
@@ -53,23 +59,48 @@ double exit_distance(const PlacedSection& s, const Turn2& r, const Vec2& x, cons
     if (!(slope > 0.0)) break;
     const double step = phi / slope;
     t -= step;
-    if (std::abs(step) <= 1e-14 * scale) break;
+    if (quadratic_done(std::abs(step), previous, scale, 1e-14 * scale)) break;
+    previous = std::abs(step);
   }
   return std::max(t, 0.0);
 }
 
-/// Fills the contact from the midway point X (G_i(X) = G_j(X) = k < 1) and its normal.
+/// eᵀ H e.
+double along(const Sym2& h, const Vec2& e) {
+  return h.xx * e[0] * e[0] + 2.0 * h.xy * e[0] * e[1] + h.yy * e[1] * e[1];
+}
+
+/// Fills the contact from the midway point X (G_i(X) = G_j(X) = k < 1), its normal and both
+/// gauges there.
 SectionContact finish_pair(const PlacedSection& i, const Turn2& ri, const PlacedSection& j,
-                           const Turn2& rj, const Vec2& x, const Vec2& normal, double scale) {
+                           const Turn2& rj, const Vec2& x, const Vec2& normal, const WorldGauge& wi,
+                           const WorldGauge& wj, double scale) {
   SectionContact c;
   c.touching = true;
   c.normal = normal;
-  const double ti = exit_distance(i, ri, x, -normal, scale);
-  const double tj = exit_distance(j, rj, x, normal, scale);
+  const double ti0 = quadratic_exit_estimate(wi.G, -dot(wi.g, normal), along(wi.H, normal));
+  const double tj0 = quadratic_exit_estimate(wj.G, dot(wj.g, normal), along(wj.H, normal));
+  const double ti = exit_distance(i, ri, x, -normal, ti0, scale);
+  const double tj = exit_distance(j, rj, x, normal, tj0, scale);
   c.overlap = ti + tj;
   c.arm_i = x - ti * normal - i.centre;
   c.arm_j = x + tj * normal - j.centre;
   return c;
+}
+
+/// The gauge at x + dx from its value, gradient and Hessian at x, to second order in dx.
+WorldGauge stepped(const WorldGauge& w, const Vec2& dx) {
+  const Vec2 hdx{{w.H.xx * dx[0] + w.H.xy * dx[1], w.H.xy * dx[0] + w.H.yy * dx[1]}};
+  WorldGauge s = w;
+  s.G += dot(w.g, dx) + 0.5 * dot(hdx, dx);
+  s.g = w.g + hdx;
+  return s;
+}
+
+/// The size of a Newton step (dx, dλ) for the convergence test: the larger of |dx| in units of
+/// the smaller grain's size and |dλ| relative to λ.
+double relative_step_length(const Vec2& dx, double dl, double lambda, double scale) {
+  return std::max(norm(dx) / scale, std::abs(dl) / lambda);
 }
 
 /// Whether the two grains' bounding rectangles (the superellipse lies inside [−a, a] × [−b, b])
@@ -160,6 +191,7 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
   WorldGauge wi = world_gauge(i, ri, x), wj = world_gauge(j, rj, x);
   int it = 0;
   bool converged = false;
+  double previous = 0.0;  // the last full step's length (relative_step_length), 0: none
   for (; it < kMaxNewton; ++it) {
     const Vec2 r1 = wi.g + lambda * wj.g;
     const double r2 = wi.G - wj.G;
@@ -174,6 +206,18 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
     if (!solve3(m, rhs, z)) break;
     Vec2 dx{{z[0], z[1]}};
     double dl = z[2];
+    const double step = relative_step_length(dx, dl, lambda, scale);
+    if (quadratic_done(step, previous, 1.0, kStepTolerance)) {
+      // Converged: the step leaves an error below the tolerance; it is taken without evaluating
+      // the gauges there, whose second-order update is as accurate.
+      x += dx;
+      lambda += dl;
+      wi = stepped(wi, dx);
+      wj = stepped(wj, dx);
+      converged = true;
+      ++it;
+      break;
+    }
     // Bounded step: at most half the smaller grain's size, λ kept positive.
     double alpha = 1.0;
     const double len = norm(dx);
@@ -190,6 +234,7 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
       if (merit(ti, tj, lambda + alpha * dl) < m0) break;
     }
     if (halvings == kMaxHalvings) break;
+    previous = alpha == 1.0 ? step : 0.0;
     x += alpha * dx;
     lambda += alpha * dl;
     wi = ti;
@@ -212,7 +257,7 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
   // The normal from both gradients (opposite at X): swapping i and j only flips its sign.
   Vec2 n = gj / norm(gj) - gi / norm(gi);
   n = n / norm(n);
-  SectionContact c = finish_pair(i, ri, j, rj, x, n, scale);
+  SectionContact c = finish_pair(i, ri, j, rj, x, n, wi, wj, scale);
   c.iterations = it;
   return c;
 }
@@ -287,7 +332,7 @@ SectionContact section_pair_contact_by_search(const PlacedSection& i, const Plac
   };
   const double reach = 2.0 * std::max(i.shape->rb, j.shape->rb);
   const Vec2 x = x0 + golden_section(on_line, -reach, reach, -1.0) * tangent;
-  return finish_pair(i, ri, j, rj, x, -u, scale);
+  return finish_pair(i, ri, j, rj, x, -u, world_gauge(i, ri, x), world_gauge(j, rj, x), scale);
 }
 
 SectionContact section_plane_contact(const PlacedSection& i, const Vec2& point,

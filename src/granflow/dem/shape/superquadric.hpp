@@ -48,9 +48,11 @@ struct NestedNorm {
       r.cuu = r.cvv = n == 2.0 ? 1.0 : 0.0;
       return r;
     }
-    const double ru = au / m, rv = av / m;  // one of them is 1
-    r.N = m * std::pow(power_of(ru, n) + power_of(rv, n), 1.0 / n);
-    const double tu = au / r.N, tv = av / r.N;
+    const double im = 1.0 / m;
+    const double ru = au * im, rv = av * im;  // one of them is 1
+    r.N = m * root_of(power_of(ru, n) + power_of(rv, n), n);
+    const double iN = 1.0 / r.N;
+    const double tu = au * iN, tv = av * iN;
     r.tu2 = power_of(tu, n - 2.0);
     r.tv2 = power_of(tv, n - 2.0);
     const double tu1 = r.tu2 * tu, tv1 = r.tv2 * tv;
@@ -85,28 +87,33 @@ struct Superquadric {
   }
   /// G(p) and its gradient g.
   double gauge(const Vec3& p, Vec3& g) const {
-    const NestedNorm in = NestedNorm::of(p[0] / a, p[1] / b, n2);
-    const NestedNorm out = NestedNorm::of(in.N, p[2] / c, n1);
-    g = Vec3{{out.du * in.du / a, out.du * in.dv / b, out.dv / c}};
+    const double ia = 1.0 / a, ib = 1.0 / b, ic = 1.0 / c;
+    const NestedNorm in = NestedNorm::of(p[0] * ia, p[1] * ib, n2);
+    const NestedNorm out = NestedNorm::of(in.N, p[2] * ic, n1);
+    g = Vec3{{out.du * in.du * ia, out.du * in.dv * ib, out.dv * ic}};
     return out.N;
   }
   /// G(p), its gradient g and Hessian H (p != 0). With R = N_n2(x/a, y/b) and
   /// G = N_n1(R, z/c), the chain rule: ∂²G/∂s_x² = G_RR R_x² + G_R R_xx, ∂²G/∂s_x∂s_y =
   /// G_RR R_x R_y + G_R R_xy, ∂²G/∂s_x∂s_z = G_Rz R_x, ∂²G/∂s_z² = G_zz (s = x/a, y/b, z/c),
-  /// where G_R R_xx = (R/G)^(n1−2) (R R_xx)/G stays finite on the z axis.
+  /// where G_R R_xx = (R/G)^(n1−2) (R R_xx)/G stays finite on the z axis. (The reciprocals of
+  /// a, b, c and G once, rather than a division per term: this runs a few times per contact and
+  /// step.)
   void gauge(const Vec3& p, double& G, Vec3& g, Sym3& H) const {
-    const NestedNorm in = NestedNorm::of(p[0] / a, p[1] / b, n2);
-    const NestedNorm out = NestedNorm::of(in.N, p[2] / c, n1);
+    const double ia = 1.0 / a, ib = 1.0 / b, ic = 1.0 / c;
+    const NestedNorm in = NestedNorm::of(p[0] * ia, p[1] * ib, n2);
+    const NestedNorm out = NestedNorm::of(in.N, p[2] * ic, n1);
     G = out.N;
-    g = Vec3{{out.du * in.du / a, out.du * in.dv / b, out.dv / c}};
+    g = Vec3{{out.du * in.du * ia, out.du * in.dv * ib, out.dv * ic}};
     const double iG = 1.0 / G;
     const double inner = out.tu2 * iG;  // G_R / R, by (R/G)^(n1−2)/G
-    H.xx = (out.cuu * iG * in.du * in.du + inner * in.cuu) / (a * a);
-    H.yy = (out.cuu * iG * in.dv * in.dv + inner * in.cvv) / (b * b);
-    H.xy = (out.cuu * iG * in.du * in.dv + inner * in.cuv) / (a * b);
-    H.xz = out.cuv * iG * in.du / (a * c);
-    H.yz = out.cuv * iG * in.dv / (b * c);
-    H.zz = out.cvv * iG / (c * c);
+    const double outer = out.cuu * iG;
+    H.xx = (outer * in.du * in.du + inner * in.cuu) * ia * ia;
+    H.yy = (outer * in.dv * in.dv + inner * in.cvv) * ib * ib;
+    H.xy = (outer * in.du * in.dv + inner * in.cuv) * ia * ib;
+    H.xz = out.cuv * iG * in.du * ia * ic;
+    H.yz = out.cuv * iG * in.dv * ib * ic;
+    H.zz = out.cvv * iG * ic * ic;
   }
 
   /// The support function h(u) = max over the grain of u·p, and the point where it is reached.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "granflow/dem/shape/exit_solve.hpp"
 #include "granflow/dem/shape/farthest_from_axis.hpp"
 
 namespace granflow::dem {
@@ -12,6 +13,11 @@ namespace {
 constexpr int kMaxNewton = 40;
 constexpr int kMaxHalvings = 12;
 constexpr double kTolerance = 1e-12;  // residual, in units of the smaller grain's size
+constexpr double kMaxStep = 0.25;     // Newton's step in each grain's half-axes, at most
+// The error a last Newton step may leave in X (in units of the smallest half-axis) and in λ
+// (relative), as quadratic convergence estimates it (quadratic_done): such a step is taken
+// without evaluating the gauges after it.
+constexpr double kStepTolerance = 1e-14;
 
 /// A placed grain with its rotation matrix (body → world; rows) computed once per solve.
 struct Frame {
@@ -64,12 +70,13 @@ WorldGauge world_gauge(const Frame& f, const Vec3& x) {
   return w;
 }
 
-/// The t >= 0 where the line x + t e (e a unit vector) leaves the grain (G = 1), x inside:
-/// Newton on the convex G along the line, whose first step overshoots and whose iterates then
-/// converge from outside.
-double exit_distance(const Frame& f, const Vec3& x, const Vec3& e, double scale) {
+/// The t >= 0 where the line x + t e (e a unit vector) leaves the grain (G = 1), x inside,
+/// from the start t0 (quadratic_exit_estimate): Newton on the convex G along the line, whose
+/// iterates converge from outside after the first step; it stops when the error left is below
+/// 1e-14 of the size (quadratic_done).
+double exit_distance(const Frame& f, const Vec3& x, const Vec3& e, double t0, double scale) {
   const Vec3 p0 = f.to_body(x - f.centre), eb = f.to_body(e);
-  double t = 0.0;
+  double t = t0, previous = 0.0;
   for (int it = 0; it < 60; ++it) {
     Vec3 g;
     const double phi = f.shape->gauge(p0 + t * eb, g) - 1.0;
@@ -77,20 +84,63 @@ double exit_distance(const Frame& f, const Vec3& x, const Vec3& e, double scale)
     if (!(slope > 0.0)) break;
     const double step = phi / slope;
     t -= step;
-    if (std::abs(step) <= 1e-14 * scale) break;
+    if (quadratic_done(std::abs(step), previous, scale, 1e-14 * scale)) break;
+    previous = std::abs(step);
   }
   return std::max(t, 0.0);
 }
 
-/// Fills the contact from the midway point X and its normal.
+/// eᵀ H e.
+double along(const Sym3& h, const Vec3& e) {
+  return h.xx * e[0] * e[0] + h.yy * e[1] * e[1] + h.zz * e[2] * e[2] +
+         2.0 * (h.xy * e[0] * e[1] + h.xz * e[0] * e[2] + h.yz * e[1] * e[2]);
+}
+
+/// The length of the world vector v measured in the grain's half-axes, |(v_x/a, v_y/b, v_z/c)|
+/// in its body frame. Newton's step is bounded in these units (kMaxStep) rather than by the
+/// smallest half-axis: for rods side by side and slightly tilted the midway point lies near their
+/// ends, up to ten diameters along the axis from the centre-line start, and a bound of a fraction
+/// of the diameter takes tens of iterations to get there (and falls back). A quarter rather than
+/// a half: longer steps let some solves of rods in random orientations wander off and fall back.
+double length_in_half_axes(const Frame& f, const Vec3& v) {
+  const Vec3 b = f.to_body(v);
+  const Superquadric& s = *f.shape;
+  return std::sqrt(b[0] * b[0] / (s.a * s.a) + b[1] * b[1] / (s.b * s.b) +
+                   b[2] * b[2] / (s.c * s.c));
+}
+
+/// H v.
+Vec3 times(const Sym3& h, const Vec3& v) {
+  return Vec3{{h.xx * v[0] + h.xy * v[1] + h.xz * v[2], h.xy * v[0] + h.yy * v[1] + h.yz * v[2],
+               h.xz * v[0] + h.yz * v[1] + h.zz * v[2]}};
+}
+
+/// The gauge at x + dx from its value, gradient and Hessian at x, to second order in dx.
+WorldGauge stepped(const WorldGauge& w, const Vec3& dx) {
+  const Vec3 hdx = times(w.H, dx);
+  WorldGauge s = w;
+  s.G += dot(w.g, dx) + 0.5 * dot(hdx, dx);
+  s.g = w.g + hdx;
+  return s;
+}
+
+/// The size of a Newton step (dx, dλ) for the convergence test: the larger of |dx| in units of
+/// the smallest half-axis and |dλ| relative to λ.
+double relative_step_length(const Vec3& dx, double dl, double lambda, double scale) {
+  return std::max(norm(dx) / scale, std::abs(dl) / lambda);
+}
+
+/// Fills the contact from the midway point X, its normal and both gauges there.
 GrainContact finish_pair(const Frame& i, const Frame& j, const Vec3& x, const Vec3& normal,
-                         double k, double scale) {
+                         const WorldGauge& wi, const WorldGauge& wj, double k, double scale) {
   GrainContact c;
   c.touching = true;
   c.normal = normal;
   c.scale_k = k;
-  const double ti = exit_distance(i, x, -normal, scale);
-  const double tj = exit_distance(j, x, normal, scale);
+  const double ti0 = quadratic_exit_estimate(wi.G, -dot(wi.g, normal), along(wi.H, normal));
+  const double tj0 = quadratic_exit_estimate(wj.G, dot(wj.g, normal), along(wj.H, normal));
+  const double ti = exit_distance(i, x, -normal, ti0, scale);
+  const double tj = exit_distance(j, x, normal, tj0, scale);
   c.overlap = ti + tj;
   c.arm_i = x - ti * normal - i.centre;
   c.arm_j = x + tj * normal - j.centre;
@@ -290,12 +340,15 @@ GrainContact superquadric_pair_contact(const PlacedGrain& pi, const PlacedGrain&
   WorldGauge wi = world_gauge(i, x), wj = world_gauge(j, x);
   int it = 0;
   bool converged = false;
-  // Tries the step (dx, dl): bounded to half the smaller grain's size with λ kept positive, then
-  // halved up to `halvings` times until the merit decreases; takes it if it does.
+  // Tries the step (dx, dl): bounded to a quarter of each grain along each of its body axes
+  // (length_in_half_axes) with λ kept positive, then halved up to `halvings` times until the merit
+  // decreases; takes it if it does.
+  double previous = 0.0;  // the last whole Newton step's length (relative_step_length), 0: none
+  bool whole = false;     // whether take_step took the whole step it was given
   auto take_step = [&](Vec3 dx, double dl, double m0, int halvings) {
     double alpha = 1.0;
-    const double len = norm(dx);
-    if (len > 0.5 * scale) alpha = 0.5 * scale / len;
+    const double len = std::max(length_in_half_axes(i, dx), length_in_half_axes(j, dx));
+    if (len > kMaxStep) alpha = kMaxStep / len;
     if (lambda + alpha * dl < 0.1 * lambda) alpha = 0.9 * lambda / -dl;
     for (int h = 0; h <= halvings; ++h, alpha *= 0.5) {
       const Vec3 y = x + alpha * dx;
@@ -305,6 +358,7 @@ GrainContact superquadric_pair_contact(const PlacedGrain& pi, const PlacedGrain&
         lambda += alpha * dl;
         wi = ti;
         wj = tj;
+        whole = alpha == 1.0;
         return true;
       }
     }
@@ -328,7 +382,26 @@ GrainContact superquadric_pair_contact(const PlacedGrain& pi, const PlacedGrain&
     const double m0 = merit(wi, wj, lambda);
     double m[4][4], rhs[4] = {-r1[0], -r1[1], -r1[2], -r2}, z[4];
     std::copy(&jac[0][0], &jac[0][0] + 16, &m[0][0]);
-    if (solve4(m, rhs, z) && take_step(Vec3{{z[0], z[1], z[2]}}, z[3], m0, kMaxHalvings)) continue;
+    if (solve4(m, rhs, z)) {
+      const Vec3 dx{{z[0], z[1], z[2]}};
+      const double step = relative_step_length(dx, z[3], lambda, scale);
+      if (quadratic_done(step, previous, 1.0, kStepTolerance)) {
+        // Converged: the step leaves an error below the tolerance; it is taken without
+        // evaluating the gauges there, whose second-order update is as accurate.
+        x += dx;
+        lambda += z[3];
+        wi = stepped(wi, dx);
+        wj = stepped(wj, dx);
+        converged = true;
+        ++it;
+        break;
+      }
+      if (take_step(dx, z[3], m0, kMaxHalvings)) {
+        previous = whole ? step : 0.0;
+        continue;
+      }
+    }
+    previous = 0.0;
     // Newton's step failed: the Jacobian is near singular where both grains are nearly flat
     // (blocky faces, H ≈ 0 along them). Levenberg–Marquardt steps instead, descent directions of
     // the merit for every damping μ: (JᵀJ + μ tr(JᵀJ)/4 I) z = −Jᵀρ in the scaled unknowns
@@ -375,7 +448,7 @@ GrainContact superquadric_pair_contact(const PlacedGrain& pi, const PlacedGrain&
   // The normal from both gradients (opposite at X): swapping i and j only flips its sign.
   Vec3 n = wj.g / norm(wj.g) - wi.g / norm(wi.g);
   n = n / norm(n);
-  GrainContact c = finish_pair(i, j, x, n, k, scale);
+  GrainContact c = finish_pair(i, j, x, n, wi, wj, k, scale);
   c.iterations = it;
   return c;
 }
@@ -417,7 +490,8 @@ GrainContact superquadric_pair_contact_by_search(const PlacedGrain& pi, const Pl
   const double reach = 2.0 * std::max(i.shape->rb, j.shape->rb);
   double s, r;
   nested_minimum(on_plane, 0.0, 0.0, reach, s, r);
-  return finish_pair(i, j, x0 + s * e1 + r * e2, -u, k, scale);
+  const Vec3 x = x0 + s * e1 + r * e2;
+  return finish_pair(i, j, x, -u, world_gauge(i, x), world_gauge(j, x), k, scale);
 }
 
 GrainContact superquadric_plane_contact(const PlacedGrain& i, const Vec3& point,

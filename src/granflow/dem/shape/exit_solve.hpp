@@ -1,0 +1,30 @@
+#pragma once
+// Pieces of the exit-distance solve that the 2D and 3D contacts share (docs/dem.md "Shaped
+// grains"): after the midway point X, each grain's contact point is where the line X + t n
+// leaves it, found by Newton's method along the line from a second-order start.
+#include <algorithm>
+#include <cmath>
+
+namespace granflow::dem {
+
+/// Where the second-order model of G along the line x + t e, k + s t + q t²/2 (s = ∇G·e > 0,
+/// q = eᵀ H e >= 0 for the convex gauge, both at x), reaches 1: the start of the exit-distance
+/// Newton solve, written without cancellation. The error is of third order in the overlap, so
+/// that one or two Newton steps finish the solve.
+inline double quadratic_exit_estimate(double k, double s, double q) {
+  const double rest = 1.0 - k;
+  if (!(s > 0.0) || !(rest > 0.0)) return 0.0;
+  return 2.0 * rest / (s + std::sqrt(s * s + 2.0 * std::max(q, 0.0) * rest));
+}
+
+/// Whether a Newton iteration converging quadratically may stop after a step of length `step`
+/// that followed one of length `previous` (0: none): when the step itself is below `tolerance`,
+/// or when the error it leaves, about C step² with C ≈ step / previous², is. The estimate of C
+/// is trusted only once the steps are small (1e-6 of the size), where it holds.
+inline bool quadratic_done(double step, double previous, double size, double tolerance) {
+  if (step <= tolerance) return true;
+  return previous > 0.0 && step <= 1e-6 * size &&
+         step * step * step <= tolerance * previous * previous;
+}
+
+}  // namespace granflow::dem
