@@ -42,6 +42,19 @@ inline double root_of(double u, double n) {
   return std::pow(u, 1.0 / n);
 }
 
+/// u^(1/n) for u >= 0 from an estimate r > 0 of it, for whole n: with ε = u / r^n − 1,
+/// r (1 + ε)^(1/n) by the binomial series to ε³, whose remainder is about ε⁴/(4n) (some 1e-18
+/// for |ε| <= 1e-4; r^n by repeated squaring costs a third of a pow); root_of where ε is larger
+/// or n not whole.
+inline double root_near(double u, double n, double r) {
+  if (!(n >= 0.0 && n <= 64.0) || static_cast<double>(static_cast<unsigned>(n)) != n)
+    return root_of(u, n);
+  const double e = u / power_of(r, n) - 1.0;
+  if (!(std::abs(e) <= 1e-4)) return root_of(u, n);
+  const double c1 = 1.0 / n, c2 = 0.5 * c1 * (c1 - 1.0), c3 = c2 * (c1 - 2.0) / 3.0;
+  return r * (1.0 + e * (c1 + e * (c2 + e * c3)));
+}
+
 struct Superellipse {
   double a = 1.0, b = 1.0;  // half-axes along the body's x and y
   double n = 2.0;           // blockiness (2: ellipse; large: a rounded rectangle)
@@ -61,13 +74,15 @@ struct Superellipse {
   /// g_k = (G/u) w_k, H_kl = (n − 1)(G/u)(δ_kl s_k^{n−2}/a_k² − w_k w_l/u).
   /// (Three divisions, 1/a, 1/b, 1/u, in parallel, rather than one per term: this runs a few
   /// times per contact and step.)
-  void gauge(const Vec2& p, double& G, Vec2& g, Sym2& H) const {
+  /// `guess`, if positive, is an estimate of G (from the last Newton point): the root is then
+  /// refined from it (root_near) instead of taken by a pow.
+  void gauge(const Vec2& p, double& G, Vec2& g, Sym2& H, double guess = 0.0) const {
     const double ia = 1.0 / a, ib = 1.0 / b;
     const double sx = std::abs(p[0]) * ia, sy = std::abs(p[1]) * ib;
     const double px2 = power_of(sx, n - 2.0), py2 = power_of(sy, n - 2.0);
     const double px1 = px2 * sx, py1 = py2 * sy;
     const double u = px1 * sx + py1 * sy, iu = 1.0 / u;
-    G = root_of(u, n);
+    G = guess > 0.0 ? root_near(u, n, guess) : root_of(u, n);
     const double wx = std::copysign(px1 * ia, p[0]), wy = std::copysign(py1 * ib, p[1]);
     const double gu = G * iu;
     g = Vec2{{gu * wx, gu * wy}};

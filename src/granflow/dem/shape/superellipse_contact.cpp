@@ -26,11 +26,12 @@ struct WorldGauge {
   Sym2 H;
 };
 
-WorldGauge world_gauge(const PlacedSection& s, const Turn2& r, const Vec2& x) {
+/// `guess`, if positive, estimates G there (Superellipse::gauge).
+WorldGauge world_gauge(const PlacedSection& s, const Turn2& r, const Vec2& x, double guess = 0.0) {
   WorldGauge w;
   Vec2 gb;
   Sym2 hb;
-  s.shape->gauge(r.to_body(x - s.centre), w.G, gb, hb);
+  s.shape->gauge(r.to_body(x - s.centre), w.G, gb, hb, guess);
   w.g = r.to_world(gb);
   w.H = r.to_world(hb);
   return w;
@@ -95,6 +96,12 @@ WorldGauge stepped(const WorldGauge& w, const Vec2& dx) {
   s.G += dot(w.g, dx) + 0.5 * dot(hdx, dx);
   s.g = w.g + hdx;
   return s;
+}
+
+/// The second-order estimate of G at x + dx from the gauge at x, G + ∇G·dx + dxᵀH dx/2.
+double predicted(const WorldGauge& w, const Vec2& dx) {
+  const Vec2 hdx{{w.H.xx * dx[0] + w.H.xy * dx[1], w.H.xy * dx[0] + w.H.yy * dx[1]}};
+  return w.G + dot(w.g, dx) + 0.5 * dot(hdx, dx);
 }
 
 /// The size of a Newton step (dx, dλ) for the convergence test: the larger of |dx| in units of
@@ -229,8 +236,8 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
     for (;; alpha *= 0.5, ++halvings) {
       if (halvings == kMaxHalvings) break;
       const Vec2 y = x + alpha * dx;
-      ti = world_gauge(i, ri, y);
-      tj = world_gauge(j, rj, y);
+      ti = world_gauge(i, ri, y, predicted(wi, alpha * dx));
+      tj = world_gauge(j, rj, y, predicted(wj, alpha * dx));
       if (merit(ti, tj, lambda + alpha * dl) < m0) break;
     }
     if (halvings == kMaxHalvings) break;
