@@ -276,6 +276,9 @@ TEST(Superellipse, ContactMatchesTightlyConvergedReference) {
         const SectionContact hot = section_pair_contact(i, j, &w);
         ASSERT_TRUE(cold.touching) << n << " " << aspect << " " << k;
         ASSERT_TRUE(hot.touching) << n << " " << aspect << " " << k;
+        // Newton's answers (the search's are good to some 1e-6, and leave no warm start).
+        ASSERT_FALSE(cold.fallback) << n << " " << aspect << " " << k;
+        ASSERT_FALSE(hot.fallback) << n << " " << aspect << " " << k;
         ++touching;
         // The reference from the warm solve's answer (w: X minus the centres' midpoint, log λ).
         const Vec2 mid = 0.5 * (i.centre + j.centre);
@@ -325,6 +328,9 @@ TEST(Superquadric, ContactMatchesTightlyConvergedReference) {
       const GrainContact hot = superquadric_pair_contact(i, j, &w);
       ASSERT_TRUE(cold.touching) << f << " " << k;
       ASSERT_TRUE(hot.touching) << f << " " << k;
+      // Newton's answers (the search's are good to some 1e-6, and leave no warm start).
+      ASSERT_FALSE(cold.fallback) << f << " " << k;
+      ASSERT_FALSE(hot.fallback) << f << " " << k;
       const double smallest = std::min({a.a, a.b, a.c, b.a, b.b, b.c});
       const Vec3 mid = 0.5 * (i.centre + j.centre);
       const VecL<4> start{mid[0] + w[0], mid[1] + w[1], mid[2] + w[2], std::exp(w[3])};

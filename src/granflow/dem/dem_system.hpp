@@ -345,11 +345,12 @@ class DemSystem {
   Superquadric grain_shape(double r) const {
     if (!fixed_length()) return s_.grain.scaled(r);
     // a and b scale, c is fixed: for n1 = 2 the bounding radius is max(r2, c) with r2 the
-    // section's (superquadric.hpp); otherwise the corner of the (r2, c) box bounds it.
+    // section's (superquadric.hpp); otherwise the corner of the (r2, c) box bounds it (by sqrt,
+    // not std::hypot, which costs several times more, twice per pair solve; no overflow here).
     Superquadric g{r * s_.grain.a, r * s_.grain.b, s_.grain_half_length,
                    s_.grain.n1,    s_.grain.n2,    0.0};
     const double r2 = r * section_rb_;
-    g.rb = g.n1 == 2.0 ? std::max(r2, g.c) : std::hypot(r2, g.c) * (1.0 + 1e-12);
+    g.rb = g.n1 == 2.0 ? std::max(r2, g.c) : std::sqrt(r2 * r2 + g.c * g.c) * (1.0 + 1e-12);
     return g;
   }
   /// 3D shaped grains: the bounding radius of the x–y section of the grain of radius r.

@@ -150,28 +150,41 @@ GrainContact finish_pair(const Frame& i, const Frame& j, const Vec3& x, const Ve
 /// Whether the grains' bounding boxes (the superquadric lies inside [−a, a] × [−b, b] × [−c, c])
 /// are apart along one of the 15 separating axes of two boxes (faces, and edge cross products).
 /// With `margin`, each box enlarged by margin/2 (for an axis u, margin |u| more in all).
+/// Written in i's body frame, where j's axes are the columns of C = R_iᵀ R_j and every axis's
+/// projections are entries of C (the usual form of the test: a sixth of the arithmetic of
+/// rotating each axis into both frames; it runs for every listed pair and step).
 bool boxes_apart(const Frame& i, const Frame& j, double margin = 0.0) {
-  const Vec3 d = j.centre - i.centre;
-  auto extent = [](const Frame& f, const Vec3& u) {
-    const Vec3 ub = f.to_body(u);
-    return f.shape->a * std::abs(ub[0]) + f.shape->b * std::abs(ub[1]) +
-           f.shape->c * std::abs(ub[2]);
-  };
-  auto apart = [&](const Vec3& u) {
-    const double pad = margin > 0.0 ? margin * norm(u) : 0.0;
-    return std::abs(dot(u, d)) > extent(i, u) + extent(j, u) + pad;
-  };
-  Vec3 ai[3], aj[3];
-  for (int k = 0; k < 3; ++k) {
-    ai[k] = Vec3{{i.r[0][k], i.r[1][k], i.r[2][k]}};
-    aj[k] = Vec3{{j.r[0][k], j.r[1][k], j.r[2][k]}};
-    if (apart(ai[k]) || apart(aj[k])) return true;
-  }
+  const Vec3 t = i.to_body(j.centre - i.centre);
+  const double ea[3] = {i.shape->a, i.shape->b, i.shape->c};
+  const double eb[3] = {j.shape->a, j.shape->b, j.shape->c};
+  double c[3][3], ac[3][3];
   for (int p = 0; p < 3; ++p)
     for (int q = 0; q < 3; ++q) {
-      const Vec3 u = cross(ai[p], aj[q]);
-      if (norm2(u) > 1e-12 && apart(u)) return true;  // parallel edges: covered by the faces
+      c[p][q] = i.r[0][p] * j.r[0][q] + i.r[1][p] * j.r[1][q] + i.r[2][p] * j.r[2][q];
+      ac[p][q] = std::abs(c[p][q]);
     }
+  for (int k = 0; k < 3; ++k) {
+    // i's face axis k, then j's.
+    const double ri = ea[k], rj = eb[0] * ac[k][0] + eb[1] * ac[k][1] + eb[2] * ac[k][2];
+    if (std::abs(t[k]) > ri + rj + margin) return true;
+    const double si = ea[0] * ac[0][k] + ea[1] * ac[1][k] + ea[2] * ac[2][k], sj = eb[k];
+    const double tk = t[0] * c[0][k] + t[1] * c[1][k] + t[2] * c[2][k];
+    if (std::abs(tk) > si + sj + margin) return true;
+  }
+  for (int p = 0; p < 3; ++p) {
+    const int p1 = (p + 1) % 3, p2 = (p + 2) % 3;
+    for (int q = 0; q < 3; ++q) {
+      const int q1 = (q + 1) % 3, q2 = (q + 2) % 3;
+      // The axis A_p × B_q, of squared length 1 − C_pq²; parallel edges: covered by the faces.
+      const double len2 = 1.0 - c[p][q] * c[p][q];
+      if (!(len2 > 1e-12)) continue;
+      const double dist = std::abs(t[p2] * c[p1][q] - t[p1] * c[p2][q]);
+      const double ri = ea[p1] * ac[p2][q] + ea[p2] * ac[p1][q];
+      const double rj = eb[q1] * ac[p][q2] + eb[q2] * ac[p][q1];
+      const double pad = margin > 0.0 ? margin * std::sqrt(len2) : 0.0;
+      if (dist > ri + rj + pad) return true;
+    }
+  }
   return false;
 }
 
