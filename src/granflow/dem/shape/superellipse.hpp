@@ -44,7 +44,7 @@ inline double root_of(double u, double n) {
 
 /// u^(1/n) for u >= 0 from an estimate r > 0 of it, for whole n: with ε = u / r^n − 1,
 /// r (1 + ε)^(1/n) by the binomial series to ε³, whose remainder is about ε⁴/(4n) (some 1e-18
-/// for |ε| <= 1e-4; r^n by repeated squaring costs a third of a pow); root_of where ε is larger
+/// for |ε| <= 1e-4; r^n by repeated squaring costs a fifth of a pow); root_of where ε is larger
 /// or n not whole.
 inline double root_near(double u, double n, double r) {
   if (!(n >= 0.0 && n <= 64.0) || static_cast<double>(static_cast<unsigned>(n)) != n)
