@@ -77,6 +77,22 @@ void BM_SphereGeometry(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
+/// Newton iterations and fallbacks per solve, as the benchmark's counters.
+struct SolveTally {
+  double iterations = 0.0, fallbacks = 0.0, solves = 0.0;
+  template <class Contact>
+  void add(const Contact& c) {
+    iterations += c.iterations;
+    fallbacks += c.fallback ? 1.0 : 0.0;
+    solves += 1.0;
+  }
+  void report(benchmark::State& state) const {
+    state.SetItemsProcessed(state.iterations());
+    state.counters["iterations"] = iterations / solves;
+    state.counters["fallbacks"] = fallbacks / solves;
+  }
+};
+
 void BM_SectionContact(benchmark::State& state) {
   const double n = static_cast<double>(state.range(0));
   const bool warm = state.range(1) != 0;
@@ -91,7 +107,7 @@ void BM_SectionContact(benchmark::State& state) {
                            &starts[k]);
     }
   std::size_t k = 0;
-  double iterations = 0.0, fallbacks = 0.0, solves = 0.0;
+  SolveTally tally;
   for (auto _ : state) {
     const std::size_t q = k++ & 1023;
     const Pair& p = ps[q];
@@ -99,13 +115,9 @@ void BM_SectionContact(benchmark::State& state) {
     const SectionContact c =
         section_pair_contact({&p.a, p.xi, p.ti}, {&p.b, p.xj, p.tj}, warm ? &w : nullptr);
     benchmark::DoNotOptimize(c);
-    iterations += c.iterations;
-    fallbacks += c.fallback ? 1.0 : 0.0;
-    solves += 1.0;
+    tally.add(c);
   }
-  state.SetItemsProcessed(state.iterations());
-  state.counters["iterations"] = iterations / solves;
-  state.counters["fallbacks"] = fallbacks / solves;
+  tally.report(state);
 }
 
 struct GrainPair {
@@ -155,19 +167,15 @@ void BM_GrainContact(benchmark::State& state) {
       superquadric_pair_contact(i, j, &starts[k]);
     }
   std::size_t k = 0;
-  double iterations = 0.0, fallbacks = 0.0, solves = 0.0;
+  SolveTally tally;
   for (auto _ : state) {
     const std::size_t q = k++ & 255;
     std::array<double, 4> w = starts[q];
     const GrainContact c = superquadric_pair_contact(ps[q].i, ps[q].j, warm ? &w : nullptr);
     benchmark::DoNotOptimize(c);
-    iterations += c.iterations;
-    fallbacks += c.fallback ? 1.0 : 0.0;
-    solves += 1.0;
+    tally.add(c);
   }
-  state.SetItemsProcessed(state.iterations());
-  state.counters["iterations"] = iterations / solves;
-  state.counters["fallbacks"] = fallbacks / solves;
+  tally.report(state);
 }
 
 }  // namespace

@@ -18,9 +18,12 @@
 #include "granflow/dem/shape/quaternion.hpp"
 #include "granflow/dem/shape/superellipse_contact.hpp"
 #include "granflow/dem/shape/superquadric_contact.hpp"
+#include "shape_test_util.hpp"
 
 using namespace granflow;
 using namespace granflow::dem;
+using granflow::dem::test::random_rotation;
+using granflow::dem::test::scientific;
 
 namespace {
 
@@ -236,17 +239,6 @@ double section_touching_scale(const PlacedSection& i, const PlacedSection& j) {
     best = std::max(best, dot(u, j.centre - i.centre) / h);
   }
   return best;
-}
-
-std::string scientific(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", x);
-  return buf;
-}
-
-Quaternion random_rotation(std::mt19937_64& rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  return Quaternion{n(rng), n(rng), n(rng), n(rng)}.normalized();
 }
 
 }  // namespace

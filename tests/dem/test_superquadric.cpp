@@ -17,9 +17,12 @@
 #include "granflow/dem/shape/quaternion.hpp"
 #include "granflow/dem/shape/superquadric.hpp"
 #include "granflow/dem/shape/superquadric_contact.hpp"
+#include "shape_test_util.hpp"
 
 using namespace granflow;
 using namespace granflow::dem;
+using granflow::dem::test::random_rotation;
+using granflow::dem::test::scientific;
 
 namespace {
 
@@ -57,17 +60,6 @@ std::array<double, 4> quadrature(const Superquadric& s, int cells) {
       m[3] += w * 2.0 * z * z * z / 3.0;
     }
   return m;
-}
-
-std::string scientific(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", x);
-  return buf;
-}
-
-Quaternion random_rotation(std::mt19937_64& rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  return Quaternion{n(rng), n(rng), n(rng), n(rng)}.normalized();
 }
 
 }  // namespace
