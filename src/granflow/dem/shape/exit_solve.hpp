@@ -27,4 +27,22 @@ inline bool quadratic_done(double step, double previous, double size, double tol
          step * step * step <= tolerance * previous * previous;
 }
 
+/// The root t >= 0 of φ along the line (φ convex and increasing there) by Newton's method from
+/// t0: phi(t, slope) returns φ(t) and sets slope = φ'(t). Stops when the error left is below
+/// 1e-14 of `scale` (quadratic_done), after 60 steps, or where the slope is not positive.
+template <class Phi>
+double exit_newton(double t0, double scale, Phi&& phi) {
+  double t = t0, previous = 0.0;
+  for (int it = 0; it < 60; ++it) {
+    double slope = 0.0;
+    const double value = phi(t, slope);
+    if (!(slope > 0.0)) break;
+    const double step = value / slope;
+    t -= step;
+    if (quadratic_done(std::abs(step), previous, scale, 1e-14 * scale)) break;
+    previous = std::abs(step);
+  }
+  return std::max(t, 0.0);
+}
+
 }  // namespace granflow::dem

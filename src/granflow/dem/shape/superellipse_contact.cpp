@@ -52,18 +52,12 @@ double world_gauge(const PlacedSection& s, const Turn2& r, const Vec2& x, Vec2& 
 double exit_distance(const PlacedSection& s, const Turn2& r, const Vec2& x, const Vec2& e,
                      double t0, double scale) {
   const Vec2 p0 = r.to_body(x - s.centre), eb = r.to_body(e);
-  double t = t0, previous = 0.0;
-  for (int it = 0; it < 60; ++it) {
+  return exit_newton(t0, scale, [&](double t, double& slope) {
     Vec2 g;
     const double phi = s.shape->power_sum(p0 + t * eb, g) - 1.0;
-    const double slope = dot(g, eb);
-    if (!(slope > 0.0)) break;
-    const double step = phi / slope;
-    t -= step;
-    if (quadratic_done(std::abs(step), previous, scale, 1e-14 * scale)) break;
-    previous = std::abs(step);
-  }
-  return std::max(t, 0.0);
+    slope = dot(g, eb);
+    return phi;
+  });
 }
 
 /// eᵀ H e.

@@ -76,18 +76,12 @@ WorldGauge world_gauge(const Frame& f, const Vec3& x) {
 /// 1e-14 of the size (quadratic_done).
 double exit_distance(const Frame& f, const Vec3& x, const Vec3& e, double t0, double scale) {
   const Vec3 p0 = f.to_body(x - f.centre), eb = f.to_body(e);
-  double t = t0, previous = 0.0;
-  for (int it = 0; it < 60; ++it) {
+  return exit_newton(t0, scale, [&](double t, double& slope) {
     Vec3 g;
     const double phi = f.shape->gauge(p0 + t * eb, g) - 1.0;
-    const double slope = dot(g, eb);
-    if (!(slope > 0.0)) break;
-    const double step = phi / slope;
-    t -= step;
-    if (quadratic_done(std::abs(step), previous, scale, 1e-14 * scale)) break;
-    previous = std::abs(step);
-  }
-  return std::max(t, 0.0);
+    slope = dot(g, eb);
+    return phi;
+  });
 }
 
 /// eᵀ H e.
