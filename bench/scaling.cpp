@@ -72,7 +72,7 @@ struct Timer {
   double cpu_s() const { return cpu_seconds() - cpu; }
 };
 
-/// v reduced over the ranks with `op` (v itself without MPI).
+/// v summed (`sum`) or its largest value over the ranks (v itself without MPI).
 double over_ranks(double v, [[maybe_unused]] bool sum) {
 #if GRANFLOW_HAS_MPI
   if (parallel::mpi_size() > 1)

@@ -1,11 +1,26 @@
 #pragma once
-// Pieces of the exit-distance solve that the 2D and 3D contacts share (docs/dem.md "Shaped
-// grains"): after the midway point X, each grain's contact point is where the line X + t n
-// leaves it, found by Newton's method along the line from a second-order start.
+// Pieces of the contact solves that the 2D and 3D contacts share (docs/dem.md "Shaped grains"):
+// the midway-point Newton's stopping test, and the exit distances (after the midway point X,
+// each grain's contact point is where the line X + t n leaves it, found by Newton's method along
+// the line from a second-order start).
 #include <algorithm>
 #include <cmath>
 
+#include "granflow/core/vec.hpp"
+
 namespace granflow::dem {
+
+/// The error a last midway-point Newton step may leave in X (in the solve's length unit) and
+/// in λ (relative), as quadratic convergence estimates it (quadratic_done): such a
+/// step is taken without evaluating the gauges after it.
+inline constexpr double kStepTolerance = 1e-14;
+
+/// The size of a midway-point Newton step (dx, dλ) for the convergence test: the larger of |dx|
+/// in units of `scale` (the solve's length unit) and |dλ| relative to λ.
+template <class V>
+double relative_step_length(const V& dx, double dl, double lambda, double scale) {
+  return std::max(norm(dx) / scale, std::abs(dl) / lambda);
+}
 
 /// Where the second-order model of G along the line x + t e, k + s t + q t²/2 (s = ∇G·e > 0,
 /// q = eᵀ H e >= 0 for the convex gauge, both at x), reaches 1: the start of the exit-distance

@@ -14,10 +14,6 @@ namespace {
 constexpr int kMaxNewton = 40;
 constexpr int kMaxHalvings = 12;
 constexpr double kTolerance = 1e-12;  // residual, in units of the smaller grain's size
-// The error a last Newton step may leave in X (in units of the smaller grain's size) and in λ
-// (relative), as quadratic convergence estimates it (quadratic_done): such a step is taken
-// without evaluating the gauges after it.
-constexpr double kStepTolerance = 1e-14;
 
 /// G, ∇G and the Hessian of a placed grain at the world point X, in world components.
 struct WorldGauge {
@@ -96,12 +92,6 @@ WorldGauge stepped(const WorldGauge& w, const Vec2& dx) {
 double predicted(const WorldGauge& w, const Vec2& dx) {
   const Vec2 hdx{{w.H.xx * dx[0] + w.H.xy * dx[1], w.H.xy * dx[0] + w.H.yy * dx[1]}};
   return w.G + dot(w.g, dx) + 0.5 * dot(hdx, dx);
-}
-
-/// The size of a Newton step (dx, dλ) for the convergence test: the larger of |dx| in units of
-/// the smaller grain's size and |dλ| relative to λ.
-double relative_step_length(const Vec2& dx, double dl, double lambda, double scale) {
-  return std::max(norm(dx) / scale, std::abs(dl) / lambda);
 }
 
 /// Whether the two grains' bounding rectangles (the superellipse lies inside [−a, a] × [−b, b])

@@ -14,10 +14,6 @@ constexpr int kMaxNewton = 40;
 constexpr int kMaxHalvings = 12;
 constexpr double kTolerance = 1e-12;  // residual, in units of the smaller grain's size
 constexpr double kMaxStep = 0.25;     // Newton's step in each grain's half-axes, at most
-// The error a last Newton step may leave in X (in units of the smallest half-axis) and in λ
-// (relative), as quadratic convergence estimates it (quadratic_done): such a step is taken
-// without evaluating the gauges after it.
-constexpr double kStepTolerance = 1e-14;
 
 /// A placed grain with its rotation matrix (body → world; rows) computed once per solve.
 struct Frame {
@@ -116,12 +112,6 @@ WorldGauge stepped(const WorldGauge& w, const Vec3& dx) {
   s.G += dot(w.g, dx) + 0.5 * dot(hdx, dx);
   s.g = w.g + hdx;
   return s;
-}
-
-/// The size of a Newton step (dx, dλ) for the convergence test: the larger of |dx| in units of
-/// the smallest half-axis and |dλ| relative to λ.
-double relative_step_length(const Vec3& dx, double dl, double lambda, double scale) {
-  return std::max(norm(dx) / scale, std::abs(dl) / lambda);
 }
 
 /// Fills the contact from the midway point X, its normal and both gauges there.
