@@ -99,7 +99,7 @@ void BM_SectionContact(benchmark::State& state) {
   const auto ps = pairs(n, 1024);
   // Warm starts from the same pair one step of 1.25e-5 s earlier at a relative speed of 0.1 m/s
   // and a spin of 10 rad/s.
-  std::vector<std::array<double, 3>> starts(ps.size(), {0.0, 0.0, 0.0});
+  std::vector<SectionWarmStart> starts(ps.size(), SectionWarmStart{});
   if (warm)
     for (std::size_t k = 0; k < ps.size(); ++k) {
       const Pair& p = ps[k];
@@ -111,7 +111,7 @@ void BM_SectionContact(benchmark::State& state) {
   for (auto _ : state) {
     const std::size_t q = k++ & 1023;
     const Pair& p = ps[q];
-    std::array<double, 3> w = starts[q];
+    SectionWarmStart w = starts[q];
     const SectionContact c =
         section_pair_contact({&p.a, p.xi, p.ti}, {&p.b, p.xj, p.tj}, warm ? &w : nullptr);
     benchmark::DoNotOptimize(c);

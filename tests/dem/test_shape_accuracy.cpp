@@ -15,6 +15,7 @@
 #include <random>
 #include <string>
 
+#include "granflow/dem/shape/exit_solve.hpp"
 #include "granflow/dem/shape/quaternion.hpp"
 #include "granflow/dem/shape/superellipse_contact.hpp"
 #include "granflow/dem/shape/superquadric_contact.hpp"
@@ -260,11 +261,11 @@ TEST(Superellipse, ContactMatchesTightlyConvergedReference) {
         PlacedSection j{&b, i.centre + e, 2.0 * M_PI * u(rng)};
         j.centre = i.centre + e * ((1.0 - overlap_fraction(rng)) / section_touching_scale(i, j));
         // Cold, then warm from the same pair a step's motion earlier.
-        std::array<double, 3> warm{};
+        SectionWarmStart warm{};
         PlacedSection earlier{&b, j.centre + Vec2{{1e-6, -5e-7}}, j.turn};
         section_pair_contact(i, earlier, &warm);
         const SectionContact cold = section_pair_contact(i, j);
-        std::array<double, 3> w = warm;
+        SectionWarmStart w = warm;
         const SectionContact hot = section_pair_contact(i, j, &w);
         ASSERT_TRUE(cold.touching) << n << " " << aspect << " " << k;
         ASSERT_TRUE(hot.touching) << n << " " << aspect << " " << k;
@@ -272,9 +273,9 @@ TEST(Superellipse, ContactMatchesTightlyConvergedReference) {
         ASSERT_FALSE(cold.fallback) << n << " " << aspect << " " << k;
         ASSERT_FALSE(hot.fallback) << n << " " << aspect << " " << k;
         ++touching;
-        // The reference from the warm solve's answer (w: X minus the centres' midpoint, log λ).
+        // The reference from the warm solve's answer (w: X minus the centres' midpoint, ...).
         const Vec2 mid = 0.5 * (i.centre + j.centre);
-        const VecL<3> start{mid[0] + w[0], mid[1] + w[1], std::exp(w[2])};
+        const VecL<3> start{mid[0] + w[0], mid[1] + w[1], lambda_of_code(w[2])};
         const RefContact<2> r = reference<2>(ref_grain(i), ref_grain(j), start,
                                              std::min({a.a, a.b, b.a, b.b}), 2.0 * (a.rb + b.rb));
         const double smallest = std::min({a.a, a.b, b.a, b.b});
@@ -325,7 +326,7 @@ TEST(Superquadric, ContactMatchesTightlyConvergedReference) {
       ASSERT_FALSE(hot.fallback) << f << " " << k;
       const double smallest = std::min({a.a, a.b, a.c, b.a, b.b, b.c});
       const Vec3 mid = 0.5 * (i.centre + j.centre);
-      const VecL<4> start{mid[0] + w[0], mid[1] + w[1], mid[2] + w[2], std::exp(w[3])};
+      const VecL<4> start{mid[0] + w[0], mid[1] + w[1], mid[2] + w[2], lambda_of_code(w[3])};
       const RefContact<3> r =
           reference<3>(ref_grain(i), ref_grain(j), start, smallest, 2.0 * (a.rb + b.rb));
       const double dc = worst_difference<3>(cold, r, smallest);

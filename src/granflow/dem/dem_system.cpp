@@ -408,7 +408,7 @@ ShapeContact<D> DemSystem<D>::shaped_pair_geometry(std::size_t i, std::size_t j,
   // (−d is that row's d, bit for bit): the same bits whichever grain's row asks, so the two
   // copies of a pair across a domain face (parallel/dem_domain.hpp) stay exact opposites, and
   // the force on j is exactly minus the force on i. The warm start is seen from the solving
-  // grain (its log λ negated when that is j).
+  // grain (its λ code negated when that is j).
   const bool lower = p_.id[i] < p_.id[j];
   const std::size_t a = lower ? i : j, b = lower ? j : i;
   const Vec<D> xb = lower ? p_.x[i] - d : p_.x[j] + d;
@@ -416,11 +416,8 @@ ShapeContact<D> DemSystem<D>::shaped_pair_geometry(std::size_t i, std::size_t j,
   ShapeContact<D> c;
   if constexpr (D == 2) {
     const Superellipse sa = s_.section.scaled(p_.r[a]), sb = s_.section.scaled(p_.r[b]);
-    std::array<double, 3> w3{};
-    if (warm != nullptr) w3 = {(*warm)[0], (*warm)[1], (*warm)[2]};
     c = section_pair_contact(PlacedSection{&sa, p_.x[a], turns_[a]},
-                             PlacedSection{&sb, xb, turns_[b]}, warm != nullptr ? &w3 : nullptr);
-    if (warm != nullptr) *warm = {w3[0], w3[1], w3[2], 0.0};
+                             PlacedSection{&sb, xb, turns_[b]}, warm);
   } else {
     const Superquadric sa = grain_shape(p_.r[a]), sb = grain_shape(p_.r[b]);
     c = superquadric_pair_contact(PlacedGrain{&sa, p_.x[a], quaternion_of(p_.q[a])},
@@ -835,7 +832,9 @@ ContactStats DemSystem<D>::contact_stats() const {
         const std::uint32_t j = list_.nbr[k];
         double delta;
         if (shaped()) {
-          const ShapeContact<D> g = shaped_pair_geometry(i, j, separation(p_.x[i], p_.x[j]));
+          // Warm-started from a copy of the pair's last solve: as the force pass solves it.
+          WarmStart warm = list_.warm[k];
+          const ShapeContact<D> g = shaped_pair_geometry(i, j, separation(p_.x[i], p_.x[j]), &warm);
           delta = g.touching ? g.overlap : 0.0;
         } else {
           delta = p_.r[i] + p_.r[j] - norm(separation(p_.x[i], p_.x[j]));

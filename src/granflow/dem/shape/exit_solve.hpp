@@ -15,6 +15,18 @@ namespace granflow::dem {
 /// step is taken without evaluating the gauges after it.
 inline constexpr double kStepTolerance = 1e-14;
 
+/// λ > 0 as a pair's warm start keeps it: s = (λ − 1/λ)/2, odd under λ → 1/λ as the other
+/// grain's view of the pair needs (warm_start_from_partner negates it), and turned back
+/// (lambda_of_code) by a square root rather than the exp that log λ would need.
+inline double lambda_code(double lambda) {
+  return 0.5 * (lambda - 1.0 / lambda);
+}
+/// λ from its code s: s + √(s² + 1), written without cancellation for s < 0.
+inline double lambda_of_code(double s) {
+  const double root = std::sqrt(s * s + 1.0);
+  return s >= 0.0 ? s + root : 1.0 / (root - s);
+}
+
 /// The size of a midway-point Newton step (dx, dλ) for the convergence test: the larger of |dx|
 /// in units of `scale` (the solve's length unit) and |dλ| relative to λ.
 template <class V>
@@ -43,19 +55,25 @@ inline bool quadratic_done(double step, double previous, double size, double tol
 }
 
 /// The root t >= 0 of φ along the line (φ convex and increasing there) by Newton's method from
-/// t0: phi(t, slope) returns φ(t) and sets slope = φ'(t). Stops when the error left is below
-/// 1e-14 of `scale` (quadratic_done), after 60 steps, or where the slope is not positive.
+/// t0: phi(t, slope, curvature) returns φ(t) and sets slope = φ'(t) and curvature = φ''(t), or
+/// leaves curvature 0 (unknown). Stops when the error left is below 1e-14 of `scale`, by the
+/// curvature (a Newton step s leaves about φ''/(2φ') s², trusted once s is below 1e-6 of the
+/// scale) or by quadratic_done; after 60 steps; or where the slope is not positive.
 template <class Phi>
 double exit_newton(double t0, double scale, Phi&& phi) {
+  const double tolerance = 1e-14 * scale;
   double t = t0, previous = 0.0;
   for (int it = 0; it < 60; ++it) {
-    double slope = 0.0;
-    const double value = phi(t, slope);
+    double slope = 0.0, curvature = 0.0;
+    const double value = phi(t, slope, curvature);
     if (!(slope > 0.0)) break;
-    const double step = value / slope;
+    const double step = value / slope, size = std::abs(step);
     t -= step;
-    if (quadratic_done(std::abs(step), previous, scale, 1e-14 * scale)) break;
-    previous = std::abs(step);
+    if (curvature > 0.0 && size <= 1e-6 * scale &&
+        0.5 * curvature * size * size <= tolerance * slope)
+      break;
+    if (quadratic_done(size, previous, scale, tolerance)) break;
+    previous = size;
   }
   return std::max(t, 0.0);
 }

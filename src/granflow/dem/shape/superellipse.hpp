@@ -56,28 +56,30 @@ inline double root_near(double u, double n, double r) {
 }
 
 struct Superellipse {
-  double a = 1.0, b = 1.0;  // half-axes along the body's x and y
-  double n = 2.0;           // blockiness (2: ellipse; large: a rounded rectangle)
-  double rb = 1.0;          // bounding radius (see bounding_radius_of)
+  double a = 1.0, b = 1.0;    // half-axes along the body's x and y
+  double n = 2.0;             // blockiness (2: ellipse; large: a rounded rectangle)
+  double rb = 1.0;            // bounding radius (see bounding_radius_of)
+  double ia = 1.0, ib = 1.0;  // 1/a and 1/b (the gauges multiply by them a few times a solve)
 
   /// The section with half-axes a, b and blockiness n, its bounding radius computed.
   static Superellipse make(double a, double b, double n) {
-    Superellipse s{a, b, n, 1.0};
+    Superellipse s{a, b, n, 1.0, 1.0 / a, 1.0 / b};
     s.rb = s.bounding_radius_of();
     return s;
   }
   /// The same section scaled by k (half-axes and bounding radius).
-  Superellipse scaled(double k) const { return Superellipse{k * a, k * b, n, k * rb}; }
+  Superellipse scaled(double k) const {
+    const double ka = k * a, kb = k * b;
+    return Superellipse{ka, kb, n, k * rb, 1.0 / ka, 1.0 / kb};
+  }
 
   /// G(p), its gradient g and Hessian H in the body frame (p != 0):
   /// with s_k = |p_k|/a_k, u = Σ s_k^n, G = u^{1/n}, w_k = sgn(p_k) s_k^{n−1}/a_k:
   /// g_k = (G/u) w_k, H_kl = (n − 1)(G/u)(δ_kl s_k^{n−2}/a_k² − w_k w_l/u).
-  /// (Three divisions, 1/a, 1/b, 1/u, in parallel, rather than one per term: this runs a few
-  /// times per contact and step.)
+  /// (One division, 1/u, rather than one per term: this runs a few times per contact and step.)
   /// `guess`, if positive, is an estimate of G (from the last Newton point): the root is then
   /// refined from it (root_near) instead of taken by a pow.
   void gauge(const Vec2& p, double& G, Vec2& g, Sym2& H, double guess = 0.0) const {
-    const double ia = 1.0 / a, ib = 1.0 / b;
     const double sx = std::abs(p[0]) * ia, sy = std::abs(p[1]) * ib;
     const double px2 = power_of(sx, n - 2.0), py2 = power_of(sy, n - 2.0);
     const double px1 = px2 * sx, py1 = py2 * sy;
@@ -91,28 +93,21 @@ struct Superellipse {
     H.yy = c * py2 * ib * ib - ciu * wy * wy;
     H.xy = -ciu * wx * wy;
   }
-  /// G(p) and its gradient only.
-  double gauge(const Vec2& p, Vec2& g) const {
-    const double ia = 1.0 / a, ib = 1.0 / b;
-    const double sx = std::abs(p[0]) * ia, sy = std::abs(p[1]) * ib;
-    const double px1 = power_of(sx, n - 1.0), py1 = power_of(sy, n - 1.0);
-    const double u = px1 * sx + py1 * sy;
-    const double G = root_of(u, n);
-    const double gu = u > 0.0 ? G / u : 0.0;
-    g = Vec2{{gu * std::copysign(px1 * ia, p[0]), gu * std::copysign(py1 * ib, p[1])}};
-    return G;
-  }
   double gauge(const Vec2& p) const { return root_of(power_sum(p), n); }
 
   /// u = |x/a|^n + |y/b|^n = G^n (no root: whole powers only for whole n).
   double power_sum(const Vec2& p) const {
-    return power_of(std::abs(p[0]) / a, n) + power_of(std::abs(p[1]) / b, n);
+    return power_of(std::abs(p[0]) * ia, n) + power_of(std::abs(p[1]) * ib, n);
   }
-  /// u and its gradient ∇u = n w.
-  double power_sum(const Vec2& p, Vec2& grad) const {
-    const double sx = std::abs(p[0]) / a, sy = std::abs(p[1]) / b;
-    const double px1 = power_of(sx, n - 1.0), py1 = power_of(sy, n - 1.0);
-    grad = Vec2{{n * std::copysign(px1 / a, p[0]), n * std::copysign(py1 / b, p[1])}};
+  /// u at p and its first and second derivatives along the direction e:
+  /// ∇u·e = n Σ sgn(p_k) s_k^{n−1} e_k/a_k, eᵀ∇∇u e = n (n − 1) Σ s_k^{n−2} (e_k/a_k)².
+  double power_sum_along(const Vec2& p, const Vec2& e, double& slope, double& curvature) const {
+    const double sx = std::abs(p[0]) * ia, sy = std::abs(p[1]) * ib;
+    const double px2 = power_of(sx, n - 2.0), py2 = power_of(sy, n - 2.0);
+    const double px1 = px2 * sx, py1 = py2 * sy;
+    const double ex = e[0] * ia, ey = e[1] * ib;
+    slope = n * (std::copysign(px1, p[0]) * ex + std::copysign(py1, p[1]) * ey);
+    curvature = n * (n - 1.0) * (px2 * ex * ex + py2 * ey * ey);
     return px1 * sx + py1 * sy;
   }
 

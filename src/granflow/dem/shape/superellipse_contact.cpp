@@ -33,14 +33,6 @@ WorldGauge world_gauge(const PlacedSection& s, const Turn2& r, const Vec2& x, do
   return w;
 }
 
-/// G and ∇G at the world point X.
-double world_gauge(const PlacedSection& s, const Turn2& r, const Vec2& x, Vec2& g) {
-  Vec2 gb;
-  const double G = s.shape->gauge(r.to_body(x - s.centre), gb);
-  g = r.to_world(gb);
-  return G;
-}
-
 /// The t >= 0 where the line x + t e (e a unit vector) leaves the grain (u = G^n = 1), x
 /// inside, from the start t0 (quadratic_exit_estimate): Newton on the convex u along the line
 /// (whole powers only), whose iterates converge from outside after the first step; it stops
@@ -48,11 +40,8 @@ double world_gauge(const PlacedSection& s, const Turn2& r, const Vec2& x, Vec2& 
 double exit_distance(const PlacedSection& s, const Turn2& r, const Vec2& x, const Vec2& e,
                      double t0, double scale) {
   const Vec2 p0 = r.to_body(x - s.centre), eb = r.to_body(e);
-  return exit_newton(t0, scale, [&](double t, double& slope) {
-    Vec2 g;
-    const double phi = s.shape->power_sum(p0 + t * eb, g) - 1.0;
-    slope = dot(g, eb);
-    return phi;
+  return exit_newton(t0, scale, [&](double t, double& slope, double& curvature) {
+    return s.shape->power_sum_along(p0 + t * eb, eb, slope, curvature) - 1.0;
   });
 }
 
@@ -109,40 +98,36 @@ bool boxes_apart(const PlacedSection& i, const Turn2& ri, const PlacedSection& j
   return false;
 }
 
-/// Solves the 3 × 3 system m z = rhs by Gaussian elimination with partial pivoting; false if
-/// singular.
-bool solve3(double m[3][3], double rhs[3], double z[3]) {
-  int perm[3] = {0, 1, 2};
-  for (int col = 0; col < 3; ++col) {
-    int best = col;
-    for (int r = col + 1; r < 3; ++r)
-      if (std::abs(m[perm[r]][col]) > std::abs(m[perm[best]][col])) best = r;
-    std::swap(perm[col], perm[best]);
-    const double piv = m[perm[col]][col];
-    if (!(std::abs(piv) > 0.0) || !std::isfinite(piv)) return false;
-    for (int r = col + 1; r < 3; ++r) {
-      const double f = m[perm[r]][col] / piv;
-      for (int k = col; k < 3; ++k) m[perm[r]][k] -= f * m[perm[col]][k];
-      rhs[perm[r]] -= f * rhs[perm[col]];
-    }
-  }
-  for (int col = 2; col >= 0; --col) {
-    double s = rhs[perm[col]];
-    for (int k = col + 1; k < 3; ++k) s -= m[perm[col]][k] * z[k];
-    z[col] = s / m[perm[col]][col];
-  }
-  return std::isfinite(z[0]) && std::isfinite(z[1]) && std::isfinite(z[2]);
+/// The Newton step (dx, dλ) of the midway-point conditions, the bordered system
+///   [A   b] [dx]   [r1]
+///   [cᵀ  0] [dλ] = [r2],   A = H_i + λ H_j (symmetric), b = ∇G_j, c = ∇G_i − ∇G_j,
+/// by Cramer's rule: every term of a determinant has the same unit, so for three unknowns the
+/// rule is as good as elimination, without its pivot search. False if singular. (A alone is
+/// singular for circles, whose Hessians both vanish along the centre line; the border is not.)
+bool newton_step(const Sym2& A, const Vec2& b, const Vec2& c, const Vec2& r1, double r2, Vec2& dx,
+                 double& dl) {
+  const double det = b[0] * (A.xy * c[1] - A.yy * c[0]) - b[1] * (A.xx * c[1] - A.xy * c[0]);
+  if (!(std::abs(det) > 0.0) || !std::isfinite(det)) return false;
+  const double inv = 1.0 / det;
+  // The determinants with the first, second and third column replaced by (r1, r2).
+  const double d0 = b[0] * (r1[1] * c[1] - A.yy * r2) - b[1] * (r1[0] * c[1] - A.xy * r2);
+  const double d1 = b[1] * (r1[0] * c[0] - A.xx * r2) - b[0] * (r1[1] * c[0] - A.xy * r2);
+  const double d2 = A.xx * (A.yy * r2 - r1[1] * c[1]) - A.xy * (A.xy * r2 - r1[1] * c[0]) +
+                    r1[0] * (A.xy * c[1] - A.yy * c[0]);
+  dx = Vec2{{d0 * inv, d1 * inv}};
+  dl = d2 * inv;
+  return std::isfinite(dx[0]) && std::isfinite(dx[1]) && std::isfinite(dl);
 }
 
 }  // namespace
 
 SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection& j,
-                                    std::array<double, 3>* warm) {
+                                    SectionWarmStart* warm) {
   SectionContact none;
   const Vec2 d = j.centre - i.centre;
   const double dist = norm(d);
   auto forget = [&] {
-    if (warm) *warm = {0.0, 0.0, 0.0};
+    if (warm) *warm = {0.0, 0.0, 0.0, 0.0};
   };
   if (dist >= i.shape->rb + j.shape->rb) {
     forget();
@@ -159,19 +144,23 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
 
   Vec2 x;
   double lambda;
-  if (warm && ((*warm)[0] != 0.0 || (*warm)[1] != 0.0 || (*warm)[2] != 0.0)) {
-    // Start where this pair's last solve ended.
+  WorldGauge wi, wj;
+  if (warm && ((*warm)[0] != 0.0 || (*warm)[1] != 0.0 || (*warm)[3] != 0.0)) {
+    // Start where this pair's last solve ended, its k the estimate of both gauges there.
     x = mid + Vec2{{(*warm)[0], (*warm)[1]}};
-    lambda = std::exp((*warm)[2]);
+    lambda = lambda_of_code((*warm)[2]);
+    wi = world_gauge(i, ri, x, (*warm)[3]);
+    wj = world_gauge(j, rj, x, (*warm)[3]);
   } else {
-    // Start: the centre-line point where G_i = G_j (G is linear along rays from each centre).
+    // Start: the centre-line point x_i + t d where G_i = G_j (G is linear along rays from each
+    // centre, so both are known there: t G_i(x_j) = (1 − t) G_j(x_i)).
     const double gi_at_j = i.shape->gauge(ri.to_body(d));
     const double gj_at_i = j.shape->gauge(rj.to_body(-d));
-    x = i.centre + (gj_at_i / (gi_at_j + gj_at_i)) * d;
-    Vec2 gi, gj;
-    world_gauge(i, ri, x, gi);
-    world_gauge(j, rj, x, gj);
-    lambda = norm(gi) / norm(gj);
+    const double t = gj_at_i / (gi_at_j + gj_at_i);
+    x = i.centre + t * d;
+    wi = world_gauge(i, ri, x, t * gi_at_j);
+    wj = world_gauge(j, rj, x, (1.0 - t) * gj_at_i);
+    lambda = norm(wi.g) / norm(wj.g);
   }
   // The merit ||r||² of the residual (r1 in units of the smaller grain's size) at the gauges
   // wi, wj; a trial point's gauges are kept for the next iteration when it is taken.
@@ -179,7 +168,6 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
     const Vec2 r1 = a.g + l * b.g;
     return norm2(r1) * scale * scale + (a.G - b.G) * (a.G - b.G);
   };
-  WorldGauge wi = world_gauge(i, ri, x), wj = world_gauge(j, rj, x);
   int it = 0;
   bool converged = false;
   double previous = 0.0;  // the last full step's length (relative_step_length), 0: none
@@ -190,13 +178,11 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
       converged = true;
       break;
     }
-    double m[3][3] = {{wi.H.xx + lambda * wj.H.xx, wi.H.xy + lambda * wj.H.xy, wj.g[0]},
-                      {wi.H.xy + lambda * wj.H.xy, wi.H.yy + lambda * wj.H.yy, wj.g[1]},
-                      {wi.g[0] - wj.g[0], wi.g[1] - wj.g[1], 0.0}};
-    double rhs[3] = {-r1[0], -r1[1], -r2}, z[3];
-    if (!solve3(m, rhs, z)) break;
-    Vec2 dx{{z[0], z[1]}};
-    double dl = z[2];
+    const Sym2 A{wi.H.xx + lambda * wj.H.xx, wi.H.xy + lambda * wj.H.xy,
+                 wi.H.yy + lambda * wj.H.yy};
+    Vec2 dx;
+    double dl;
+    if (!newton_step(A, wj.g, wi.g - wj.g, -1.0 * r1, -r2, dx, dl)) break;
     const double step = relative_step_length(dx, dl, lambda, scale);
     if (quadratic_done(step, previous, 1.0, kStepTolerance)) {
       // Converged: the step leaves an error below the tolerance; it is taken without evaluating
@@ -240,7 +226,7 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
   }
   const Vec2 gi = wi.g, gj = wj.g;
   const double k = wi.G;
-  if (warm) *warm = {x[0] - mid[0], x[1] - mid[1], std::log(lambda)};
+  if (warm) *warm = {x[0] - mid[0], x[1] - mid[1], lambda_code(lambda), k};
   if (!(k < 1.0)) {
     none.iterations = it;
     return none;

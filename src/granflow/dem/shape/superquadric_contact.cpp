@@ -72,7 +72,7 @@ WorldGauge world_gauge(const Frame& f, const Vec3& x) {
 /// 1e-14 of the size (quadratic_done).
 double exit_distance(const Frame& f, const Vec3& x, const Vec3& e, double t0, double scale) {
   const Vec3 p0 = f.to_body(x - f.centre), eb = f.to_body(e);
-  return exit_newton(t0, scale, [&](double t, double& slope) {
+  return exit_newton(t0, scale, [&](double t, double& slope, double&) {
     Vec3 g;
     const double phi = f.shape->gauge(p0 + t * eb, g) - 1.0;
     slope = dot(g, eb);
@@ -318,7 +318,7 @@ GrainContact superquadric_pair_contact(const PlacedGrain& pi, const PlacedGrain&
   if (warm && ((*warm)[0] != 0.0 || (*warm)[1] != 0.0 || (*warm)[2] != 0.0 || (*warm)[3] != 0.0)) {
     // Start where this pair's last solve ended.
     x = mid + Vec3{{(*warm)[0], (*warm)[1], (*warm)[2]}};
-    lambda = std::exp((*warm)[3]);
+    lambda = lambda_of_code((*warm)[3]);
   } else {
     // Start: the centre-line point where G_i = G_j (G is linear along rays from each centre).
     const double gi_at_j = i.gauge(j.centre), gj_at_i = j.gauge(i.centre);
@@ -436,7 +436,7 @@ GrainContact superquadric_pair_contact(const PlacedGrain& pi, const PlacedGrain&
     return c;
   }
   const double k = wi.G;
-  if (warm) *warm = {x[0] - mid[0], x[1] - mid[1], x[2] - mid[2], std::log(lambda)};
+  if (warm) *warm = {x[0] - mid[0], x[1] - mid[1], x[2] - mid[2], lambda_code(lambda)};
   if (!(k < 1.0)) {
     none.iterations = it;
     none.scale_k = k;

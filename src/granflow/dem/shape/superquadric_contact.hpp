@@ -49,7 +49,8 @@ struct GrainContact {
 
 /// The contact of grains i and j (symmetric: swapping them gives the same points and the
 /// opposite normal, to the solver's tolerance). `warm`, if given, is where the last solve of this
-/// pair ended (the midway point minus the centres' midpoint, log λ; all zero: none): Newton
+/// pair ended (the midway point minus the centres' midpoint, λ as lambda_code in exit_solve.hpp
+/// keeps it; all zero: none): Newton
 /// starts there, and it is updated (zeroed when the grains are rejected or Newton fails).
 GrainContact superquadric_pair_contact(const PlacedGrain& i, const PlacedGrain& j,
                                        std::array<double, 4>* warm = nullptr);
