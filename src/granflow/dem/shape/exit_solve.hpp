@@ -54,28 +54,61 @@ inline bool quadratic_done(double step, double previous, double size, double tol
          step * step * step <= tolerance * previous * previous;
 }
 
-/// The root t >= 0 of φ along the line (φ convex and increasing there) by Newton's method from
-/// t0: phi(t, slope, curvature) returns φ(t) and sets slope = φ'(t) and curvature = φ''(t), or
-/// leaves curvature 0 (unknown). Stops when the error left is below 1e-14 of `scale`, by the
-/// curvature (a Newton step s leaves about φ''/(2φ') s², trusted once s is below 1e-6 of the
-/// scale) or by quadratic_done; after 60 steps; or where the slope is not positive.
-template <class Phi>
-double exit_newton(double t0, double scale, Phi&& phi) {
-  const double tolerance = 1e-14 * scale;
-  double t = t0, previous = 0.0;
-  for (int it = 0; it < 60; ++it) {
-    double slope = 0.0, curvature = 0.0;
-    const double value = phi(t, slope, curvature);
-    if (!(slope > 0.0)) break;
+/// The root t >= 0 of φ along the line (φ convex and increasing there) by Newton's method:
+/// one solve's state. Each step takes φ(t), φ'(t) and φ''(t) (0: unknown); the solve is done
+/// when the error left is below 1e-14 of `scale`, by the curvature (a Newton step s leaves about
+/// φ''/(2φ') s², trusted once s is below 1e-6 of the scale) or by quadratic_done; after 60
+/// steps; or where the slope is not positive.
+struct ExitNewton {
+  double t, scale;
+  double previous = 0.0;
+  int steps = 0;
+  bool done = false;
+  ExitNewton(double t0, double size) : t(t0), scale(size) {}
+  void take(double value, double slope, double curvature) {
+    const double tolerance = 1e-14 * scale;
+    if (!(slope > 0.0)) {
+      done = true;
+      return;
+    }
     const double step = value / slope, size = std::abs(step);
     t -= step;
-    if (curvature > 0.0 && size <= 1e-6 * scale &&
-        0.5 * curvature * size * size <= tolerance * slope)
-      break;
-    if (quadratic_done(size, previous, scale, tolerance)) break;
+    done = ++steps == 60 ||
+           (curvature > 0.0 && size <= 1e-6 * scale &&
+            0.5 * curvature * size * size <= tolerance * slope) ||
+           quadratic_done(size, previous, scale, tolerance);
     previous = size;
   }
-  return std::max(t, 0.0);
+  double root() const { return std::max(t, 0.0); }
+};
+
+/// The exit distance from t0: phi(t, slope, curvature) returns φ(t) and sets φ'(t) and φ''(t)
+/// (or leaves curvature 0).
+template <class Phi>
+double exit_newton(double t0, double scale, Phi&& phi) {
+  ExitNewton s(t0, scale);
+  while (!s.done) {
+    double slope = 0.0, curvature = 0.0;
+    const double value = phi(s.t, slope, curvature);
+    s.take(value, slope, curvature);
+  }
+  return s.root();
+}
+
+/// Two exit distances side by side (from ta and tb, replaced by the roots): their evaluations
+/// are independent, so a step of both overlaps in the processor's pipeline.
+template <class PhiA, class PhiB>
+void exit_newton_both(double& ta, double& tb, double scale, PhiA&& phi_a, PhiB&& phi_b) {
+  ExitNewton a(ta, scale), b(tb, scale);
+  while (!a.done || !b.done) {
+    double sa = 0.0, ca = 0.0, sb = 0.0, cb = 0.0, va = 0.0, vb = 0.0;
+    if (!a.done) va = phi_a(a.t, sa, ca);
+    if (!b.done) vb = phi_b(b.t, sb, cb);
+    if (!a.done) a.take(va, sa, ca);
+    if (!b.done) b.take(vb, sb, cb);
+  }
+  ta = a.root();
+  tb = b.root();
 }
 
 }  // namespace granflow::dem

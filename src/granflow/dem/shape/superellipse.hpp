@@ -110,6 +110,16 @@ struct Superellipse {
     curvature = n * (n - 1.0) * (px2 * ex * ex + py2 * ey * ey);
     return px1 * sx + py1 * sy;
   }
+  /// G at p near the boundary (its root refined from 1, root_near) and its first and second
+  /// derivatives along e, from u's: G' = G u'/(n u), G'' = G (u'' + (1/n − 1) u'²/u)/(n u).
+  double gauge_along(const Vec2& p, const Vec2& e, double& slope, double& curvature) const {
+    double du, ddu;
+    const double u = power_sum_along(p, e, du, ddu);
+    const double G = root_near(u, n, 1.0), iu = 1.0 / u, c = G * iu / n;
+    slope = c * du;
+    curvature = c * (ddu + (1.0 / n - 1.0) * du * du * iu);
+    return G;
+  }
 
   /// The support function h(u) = max over the section of u·p (u a unit vector), and the point
   /// where it is reached: the dual norm, with q = n/(n − 1),

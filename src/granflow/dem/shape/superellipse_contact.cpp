@@ -23,7 +23,8 @@ struct WorldGauge {
 };
 
 /// `guess`, if positive, estimates G there (Superellipse::gauge).
-WorldGauge world_gauge(const PlacedSection& s, const Turn2& r, const Vec2& x, double guess = 0.0) {
+[[gnu::always_inline]] inline WorldGauge world_gauge(const PlacedSection& s, const Turn2& r,
+                                                     const Vec2& x, double guess = 0.0) {
   WorldGauge w;
   Vec2 gb;
   Sym2 hb;
@@ -33,17 +34,17 @@ WorldGauge world_gauge(const PlacedSection& s, const Turn2& r, const Vec2& x, do
   return w;
 }
 
-/// The t >= 0 where the line x + t e (e a unit vector) leaves the grain (u = G^n = 1), x
-/// inside, from the start t0 (quadratic_exit_estimate): Newton on the convex u along the line
-/// (whole powers only), whose iterates converge from outside after the first step; it stops
-/// when the error left is below 1e-14 of the size (quadratic_done).
-double exit_distance(const PlacedSection& s, const Turn2& r, const Vec2& x, const Vec2& e,
-                     double t0, double scale) {
-  const Vec2 p0 = r.to_body(x - s.centre), eb = r.to_body(e);
-  return exit_newton(t0, scale, [&](double t, double& slope, double& curvature) {
-    return s.shape->power_sum_along(p0 + t * eb, eb, slope, curvature) - 1.0;
-  });
-}
+/// φ(t) = G(x + t e) − 1 along a line from x (e a unit vector) for exit_newton: convex, nearly
+/// linear near the boundary (its root refined from 1: whole powers only there).
+struct ExitLine {
+  const Superellipse* shape;
+  Vec2 p0, eb;  // x and e in the grain's body frame
+  ExitLine(const PlacedSection& s, const Turn2& r, const Vec2& x, const Vec2& e)
+      : shape(s.shape), p0(r.to_body(x - s.centre)), eb(r.to_body(e)) {}
+  double operator()(double t, double& slope, double& curvature) const {
+    return shape->gauge_along(p0 + t * eb, eb, slope, curvature) - 1.0;
+  }
+};
 
 /// eᵀ H e.
 double along(const Sym2& h, const Vec2& e) {
@@ -60,8 +61,10 @@ SectionContact finish_pair(const PlacedSection& i, const Turn2& ri, const Placed
   c.normal = normal;
   const double ti0 = quadratic_exit_estimate(wi.G, -dot(wi.g, normal), along(wi.H, normal));
   const double tj0 = quadratic_exit_estimate(wj.G, dot(wj.g, normal), along(wj.H, normal));
-  const double ti = exit_distance(i, ri, x, -normal, ti0, scale);
-  const double tj = exit_distance(j, rj, x, normal, tj0, scale);
+  // Where the line X + t n leaves each grain (G = 1), X inside both: Newton from the
+  // second-order start, whose iterates converge from outside after the first step.
+  double ti = ti0, tj = tj0;
+  exit_newton_both(ti, tj, scale, ExitLine(i, ri, x, -normal), ExitLine(j, rj, x, normal));
   c.overlap = ti + tj;
   c.arm_i = x - ti * normal - i.centre;
   c.arm_j = x + tj * normal - j.centre;

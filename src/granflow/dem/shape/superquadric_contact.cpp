@@ -66,19 +66,20 @@ WorldGauge world_gauge(const Frame& f, const Vec3& x) {
   return w;
 }
 
-/// The t >= 0 where the line x + t e (e a unit vector) leaves the grain (G = 1), x inside,
-/// from the start t0 (quadratic_exit_estimate): Newton on the convex G along the line, whose
-/// iterates converge from outside after the first step; it stops when the error left is below
-/// 1e-14 of the size (quadratic_done).
-double exit_distance(const Frame& f, const Vec3& x, const Vec3& e, double t0, double scale) {
-  const Vec3 p0 = f.to_body(x - f.centre), eb = f.to_body(e);
-  return exit_newton(t0, scale, [&](double t, double& slope, double&) {
+/// φ(t) = G(x + t e) − 1 along a line from x (e a unit vector) for exit_newton: convex; its
+/// curvature is left unknown.
+struct ExitLine {
+  const Superquadric* shape;
+  Vec3 p0, eb;  // x and e in the grain's body frame
+  ExitLine(const Frame& f, const Vec3& x, const Vec3& e)
+      : shape(f.shape), p0(f.to_body(x - f.centre)), eb(f.to_body(e)) {}
+  double operator()(double t, double& slope, double&) const {
     Vec3 g;
-    const double phi = f.shape->gauge(p0 + t * eb, g) - 1.0;
+    const double phi = shape->gauge(p0 + t * eb, g) - 1.0;
     slope = dot(g, eb);
     return phi;
-  });
-}
+  }
+};
 
 /// eᵀ H e.
 double along(const Sym3& h, const Vec3& e) {
@@ -123,8 +124,10 @@ GrainContact finish_pair(const Frame& i, const Frame& j, const Vec3& x, const Ve
   c.scale_k = k;
   const double ti0 = quadratic_exit_estimate(wi.G, -dot(wi.g, normal), along(wi.H, normal));
   const double tj0 = quadratic_exit_estimate(wj.G, dot(wj.g, normal), along(wj.H, normal));
-  const double ti = exit_distance(i, x, -normal, ti0, scale);
-  const double tj = exit_distance(j, x, normal, tj0, scale);
+  // Where the line X + t n leaves each grain (G = 1), X inside both: Newton from the
+  // second-order start, whose iterates converge from outside after the first step.
+  double ti = ti0, tj = tj0;
+  exit_newton_both(ti, tj, scale, ExitLine(i, x, -normal), ExitLine(j, x, normal));
   c.overlap = ti + tj;
   c.arm_i = x - ti * normal - i.centre;
   c.arm_j = x + tj * normal - j.centre;
