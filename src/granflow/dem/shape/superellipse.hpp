@@ -44,15 +44,20 @@ inline double root_of(double u, double n) {
 
 /// u^(1/n) for u >= 0 from an estimate r > 0 of it, for whole n: with ε = u / r^n − 1,
 /// r (1 + ε)^(1/n) by the binomial series to ε³, whose remainder is about ε⁴/(4n) (some 1e-18
-/// for |ε| <= 1e-4; r^n by repeated squaring costs a fifth of a pow); root_of where ε is larger
-/// or n not whole.
+/// for |ε| <= 1e-4; r^n by repeated squaring costs a fifth of a pow). From an estimate off by
+/// up to |ε| = 0.05 the series is applied twice (the first leaves some 1e-7, the second round
+/// off); root_of where ε is larger or n not whole.
 inline double root_near(double u, double n, double r) {
   if (!(n >= 0.0 && n <= 64.0) || static_cast<double>(static_cast<unsigned>(n)) != n)
     return root_of(u, n);
-  const double e = u / power_of(r, n) - 1.0;
-  if (!(std::abs(e) <= 1e-4)) return root_of(u, n);
   const double c1 = 1.0 / n, c2 = 0.5 * c1 * (c1 - 1.0), c3 = c2 * (c1 - 2.0) / 3.0;
-  return r * (1.0 + e * (c1 + e * (c2 + e * c3)));
+  for (int pass = 0; pass < 2; ++pass) {
+    const double e = u / power_of(r, n) - 1.0;
+    if (!(std::abs(e) <= 0.05)) return root_of(u, n);
+    r *= 1.0 + e * (c1 + e * (c2 + e * c3));
+    if (std::abs(e) <= 1e-4) break;
+  }
+  return r;
 }
 
 struct Superellipse {
