@@ -4,8 +4,8 @@
 //                            geometry);
 //   BM_SectionContact/n/warm the midway-point solve of two superellipse sections of blockiness n
 //                            (2: circles; 20: the paper's rods) at overlaps of 0.1–5 %, from the
-//                            centre line (warm = 0) or from the solve of the same pair one
-//                            paper time step earlier (warm = 1, as in a run);
+//                            centre line (warm = 0) or from the solves of the same pair one
+//                            and two paper time steps earlier (warm = 1, as in a run);
 //   BM_GrainContact/shape/warm the 3D midway-point solve (dem/shape/superquadric_contact.hpp) of
 //                            two rods of the 3D collapse (shape 0: the paper's rod read
 //                            literally, n1 = 2, n2 = 20; 1: the circular rod, n1 = 20, n2 = 2;
@@ -97,21 +97,22 @@ void BM_SectionContact(benchmark::State& state) {
   const double n = static_cast<double>(state.range(0));
   const bool warm = state.range(1) != 0;
   const auto ps = pairs(n, 1024);
-  // Warm starts from the same pair one step of 1.25e-5 s earlier at a relative speed of 0.1 m/s
-  // and a spin of 10 rad/s.
-  std::vector<SectionWarmStart> starts(ps.size(), SectionWarmStart{});
+  // Warm starts as a run leaves them: the same pair solved two and one steps of 1.25e-5 s
+  // earlier at a relative speed of 0.1 m/s and a spin of 10 rad/s.
+  std::vector<WarmStart> starts(ps.size(), WarmStart{});
   if (warm)
     for (std::size_t k = 0; k < ps.size(); ++k) {
       const Pair& p = ps[k];
-      section_pair_contact({&p.a, p.xi, p.ti - 1.25e-4}, {&p.b, p.xj + Vec2{{1.25e-6, 0.0}}, p.tj},
-                           &starts[k]);
+      for (int back = 2; back >= 1; --back)
+        section_pair_contact({&p.a, p.xi, p.ti - back * 1.25e-4},
+                             {&p.b, p.xj + Vec2{{back * 1.25e-6, 0.0}}, p.tj}, &starts[k]);
     }
   std::size_t k = 0;
   SolveTally tally;
   for (auto _ : state) {
     const std::size_t q = k++ & 1023;
     const Pair& p = ps[q];
-    SectionWarmStart w = starts[q];
+    WarmStart w = starts[q];
     const SectionContact c =
         section_pair_contact({&p.a, p.xi, p.ti}, {&p.b, p.xj, p.tj}, warm ? &w : nullptr);
     benchmark::DoNotOptimize(c);
@@ -157,20 +158,22 @@ void BM_GrainContact(benchmark::State& state) {
   const bool circular = state.range(0) != 0;
   const bool warm = state.range(1) != 0;
   const auto ps = grain_pairs(circular, 256);
-  // Warm starts as in BM_SectionContact: one step of 1.25e-5 s earlier at 0.1 m/s and 10 rad/s.
-  std::vector<std::array<double, 4>> starts(ps.size(), {0.0, 0.0, 0.0, 0.0});
+  // Warm starts as in BM_SectionContact: two and one steps of 1.25e-5 s earlier at 0.1 m/s and
+  // 10 rad/s.
+  std::vector<WarmStart> starts(ps.size(), WarmStart{});
   if (warm)
-    for (std::size_t k = 0; k < ps.size(); ++k) {
-      PlacedGrain i = ps[k].i, j = ps[k].j;
-      i.orientation = i.orientation * Quaternion::about_axis(0, -1.25e-4);
-      j.centre += Vec3{{1.25e-6, 0.0, 0.0}};
-      superquadric_pair_contact(i, j, &starts[k]);
-    }
+    for (std::size_t k = 0; k < ps.size(); ++k)
+      for (int back = 2; back >= 1; --back) {
+        PlacedGrain i = ps[k].i, j = ps[k].j;
+        i.orientation = i.orientation * Quaternion::about_axis(0, -back * 1.25e-4);
+        j.centre += Vec3{{back * 1.25e-6, 0.0, 0.0}};
+        superquadric_pair_contact(i, j, &starts[k]);
+      }
   std::size_t k = 0;
   SolveTally tally;
   for (auto _ : state) {
     const std::size_t q = k++ & 255;
-    std::array<double, 4> w = starts[q];
+    WarmStart w = starts[q];
     const GrainContact c = superquadric_pair_contact(ps[q].i, ps[q].j, warm ? &w : nullptr);
     benchmark::DoNotOptimize(c);
     tally.add(c);

@@ -261,11 +261,11 @@ TEST(Superellipse, ContactMatchesTightlyConvergedReference) {
         PlacedSection j{&b, i.centre + e, 2.0 * M_PI * u(rng)};
         j.centre = i.centre + e * ((1.0 - overlap_fraction(rng)) / section_touching_scale(i, j));
         // Cold, then warm from the same pair a step's motion earlier.
-        SectionWarmStart warm{};
+        WarmStart warm{};
         PlacedSection earlier{&b, j.centre + Vec2{{1e-6, -5e-7}}, j.turn};
         section_pair_contact(i, earlier, &warm);
         const SectionContact cold = section_pair_contact(i, j);
-        SectionWarmStart w = warm;
+        WarmStart w = warm;
         const SectionContact hot = section_pair_contact(i, j, &w);
         ASSERT_TRUE(cold.touching) << n << " " << aspect << " " << k;
         ASSERT_TRUE(hot.touching) << n << " " << aspect << " " << k;
@@ -311,13 +311,13 @@ TEST(Superquadric, ContactMatchesTightlyConvergedReference) {
       PlacedGrain i{&a, Vec3{{0.05, 0.02, 0.01}}, random_rotation(rng)};
       PlacedGrain j{&b, i.centre + e, random_rotation(rng)};
       j.centre = i.centre + e * ((1.0 - overlap_fraction(rng)) / superquadric_touching_scale(i, j));
-      std::array<double, 4> warm{};
+      WarmStart warm{};
       PlacedGrain earlier = j;
       earlier.centre += Vec3{{1e-6, -5e-7, 3e-7}};
       earlier.orientation = earlier.orientation * Quaternion::about_axis(0, 1e-4);
       superquadric_pair_contact(i, earlier, &warm);
       const GrainContact cold = superquadric_pair_contact(i, j);
-      std::array<double, 4> w = warm;
+      WarmStart w = warm;
       const GrainContact hot = superquadric_pair_contact(i, j, &w);
       ASSERT_TRUE(cold.touching) << f << " " << k;
       ASSERT_TRUE(hot.touching) << f << " " << k;

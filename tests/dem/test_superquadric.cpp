@@ -367,7 +367,7 @@ TEST(Superquadric, WarmStartReducesIterations) {
       RandomPair p;
       place_pair(f, rng, p);
       const double size = std::min({p.a.a, p.a.b, p.a.c, p.b.a, p.b.b, p.b.c});
-      std::array<double, 4> warm{};
+      WarmStart warm{};
       ASSERT_TRUE(superquadric_pair_contact(p.i, p.j, &warm).touching);
       p.j.centre += 1e-3 * size * unit_random(rng);
       p.i.orientation = (p.i.orientation * Quaternion::from_axis_angle(unit_random(rng), 1e-3));

@@ -14,22 +14,9 @@
 #include "granflow/core/chunk_layout.hpp"
 #include "granflow/core/chunk_queue.hpp"
 #include "granflow/dem/contact/number.hpp"
+#include "granflow/dem/shape/warm_start.hpp"
 
 namespace granflow::dem {
-
-/// What a contact solve of shaped grains keeps between steps to start from (warm start): the
-/// midway point relative to the midpoint of the two centres, and s = (λ − 1/λ)/2 (docs/dem.md
-/// Shaped grains; shape/exit_solve.hpp lambda_code): (x, y, s, k) in 2D, k the gauges' value at
-/// the point, (x, y, z, s) in 3D. Symmetric in the two grains but for the sign of s; all zero:
-/// none.
-using WarmStart = std::array<double, 4>;
-
-/// The warm start of a pair seen from its other grain: the same point, s negated (λ → 1/λ).
-template <int D>
-inline WarmStart warm_start_from_partner(WarmStart w) {
-  w[D] = -w[D];
-  return w;
-}
 
 template <int D>
 class ContactList {

@@ -25,8 +25,8 @@ struct CheckpointHeader {
 
 /// The format version this build writes and reads; bump it whenever the layout of the file or
 /// of any method's save_state changes.
-inline constexpr std::uint32_t kCheckpointFormat = 3;  // 2: the "extra" section; 3: DEM inv_ip,
-                                                       // 4-wide shape warm starts
+inline constexpr std::uint32_t kCheckpointFormat = 4;  // 2: the "extra" section; 3: DEM inv_ip;
+                                                       // 4: 8-wide shape warm starts
 
 /// State kept beside the simulation's (the run's accumulated measures): written by `save`,
 /// read back by `load`, which must consume exactly what `save` wrote.

@@ -125,12 +125,12 @@ bool newton_step(const Sym2& A, const Vec2& b, const Vec2& c, const Vec2& r1, do
 }  // namespace
 
 SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection& j,
-                                    SectionWarmStart* warm) {
+                                    WarmStart* warm) {
   SectionContact none;
   const Vec2 d = j.centre - i.centre;
   const double dist = norm(d);
   auto forget = [&] {
-    if (warm) *warm = {0.0, 0.0, 0.0, 0.0};
+    if (warm) *warm = WarmStart{};
   };
   if (dist >= i.shape->rb + j.shape->rb) {
     forget();
@@ -148,12 +148,13 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
   Vec2 x;
   double lambda;
   WorldGauge wi, wj;
-  if (warm && ((*warm)[0] != 0.0 || (*warm)[1] != 0.0 || (*warm)[3] != 0.0)) {
-    // Start where this pair's last solve ended, its k the estimate of both gauges there.
-    x = mid + Vec2{{(*warm)[0], (*warm)[1]}};
-    lambda = lambda_of_code((*warm)[2]);
-    wi = world_gauge(i, ri, x, (*warm)[3]);
-    wj = world_gauge(j, rj, x, (*warm)[3]);
+  if (warm && has_warm_start(*warm)) {
+    // Start from this pair's last solve, extrapolated; its k the estimate of both gauges there.
+    const std::array<double, 4> z = warm_start_point<2>(*warm, scale);
+    x = mid + Vec2{{z[0], z[1]}};
+    lambda = lambda_of_code(z[2]);
+    wi = world_gauge(i, ri, x, z[3]);
+    wj = world_gauge(j, rj, x, z[3]);
   } else {
     // Start: the centre-line point x_i + t d where G_i = G_j (G is linear along rays from each
     // centre, so both are known there: t G_i(x_j) = (1 − t) G_j(x_i)).
@@ -229,7 +230,7 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
   }
   const Vec2 gi = wi.g, gj = wj.g;
   const double k = wi.G;
-  if (warm) *warm = {x[0] - mid[0], x[1] - mid[1], lambda_code(lambda), k};
+  if (warm) *warm = next_warm_start({x[0] - mid[0], x[1] - mid[1], lambda_code(lambda), k}, *warm);
   if (!(k < 1.0)) {
     none.iterations = it;
     return none;

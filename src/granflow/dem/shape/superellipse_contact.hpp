@@ -21,6 +21,7 @@
 
 #include "granflow/core/vec.hpp"
 #include "granflow/dem/shape/superellipse.hpp"
+#include "granflow/dem/shape/warm_start.hpp"
 
 namespace granflow::dem {
 
@@ -46,16 +47,12 @@ struct SectionContact {
   bool resolved = true;   // false: neither solve converged (the contact is skipped)
 };
 
-/// Where the last solve of a pair ended: the midway point minus the centres' midpoint, λ
-/// (as lambda_code in exit_solve.hpp keeps it) and the gauges' common value k there
-/// (0: unknown); all zero: no solve.
-using SectionWarmStart = std::array<double, 4>;
-
 /// The contact of grains i and j (symmetric: swapping them gives the same point and opposite
-/// normal to round-off). `warm`, if given, is where the last solve of this pair ended: Newton
-/// starts there and it is updated (zeroed when the grains do not touch).
+/// normal to round-off). `warm`, if given, is the pair's warm start (warm_start.hpp: z = (X − x̄,
+/// s, k), k the gauges' value at X): Newton starts from it and it is updated (zeroed when the
+/// grains do not touch).
 SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection& j,
-                                    SectionWarmStart* warm = nullptr);
+                                    WarmStart* warm = nullptr);
 
 /// The same, by the search alone (the fallback; tests compare the two).
 SectionContact section_pair_contact_by_search(const PlacedSection& i, const PlacedSection& j);

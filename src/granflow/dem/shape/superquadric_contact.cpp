@@ -296,12 +296,12 @@ double touching_direction(const Frame& i, const Frame& j, Vec3& direction) {
 }  // namespace
 
 GrainContact superquadric_pair_contact(const PlacedGrain& pi, const PlacedGrain& pj,
-                                       std::array<double, 4>* warm) {
+                                       WarmStart* warm) {
   GrainContact none;
   const Vec3 d = pj.centre - pi.centre;
   const double dist = norm(d);
   auto forget = [&] {
-    if (warm) *warm = {0.0, 0.0, 0.0, 0.0};
+    if (warm) *warm = WarmStart{};
   };
   if (dist >= pi.shape->rb + pj.shape->rb) {
     forget();
@@ -318,10 +318,11 @@ GrainContact superquadric_pair_contact(const PlacedGrain& pi, const PlacedGrain&
 
   Vec3 x;
   double lambda;
-  if (warm && ((*warm)[0] != 0.0 || (*warm)[1] != 0.0 || (*warm)[2] != 0.0 || (*warm)[3] != 0.0)) {
-    // Start where this pair's last solve ended.
-    x = mid + Vec3{{(*warm)[0], (*warm)[1], (*warm)[2]}};
-    lambda = lambda_of_code((*warm)[3]);
+  if (warm && has_warm_start(*warm)) {
+    // Start from this pair's last solve, extrapolated.
+    const std::array<double, 4> z = warm_start_point<3>(*warm, scale);
+    x = mid + Vec3{{z[0], z[1], z[2]}};
+    lambda = lambda_of_code(z[3]);
   } else {
     // Start: the centre-line point where G_i = G_j (G is linear along rays from each centre).
     const double gi_at_j = i.gauge(j.centre), gj_at_i = j.gauge(i.centre);
@@ -439,7 +440,8 @@ GrainContact superquadric_pair_contact(const PlacedGrain& pi, const PlacedGrain&
     return c;
   }
   const double k = wi.G;
-  if (warm) *warm = {x[0] - mid[0], x[1] - mid[1], x[2] - mid[2], lambda_code(lambda)};
+  if (warm)
+    *warm = next_warm_start({x[0] - mid[0], x[1] - mid[1], x[2] - mid[2], lambda_code(lambda)}, *warm);
   if (!(k < 1.0)) {
     none.iterations = it;
     none.scale_k = k;

@@ -25,6 +25,7 @@
 #include "granflow/core/vec.hpp"
 #include "granflow/dem/shape/quaternion.hpp"
 #include "granflow/dem/shape/superquadric.hpp"
+#include "granflow/dem/shape/warm_start.hpp"
 
 namespace granflow::dem {
 
@@ -48,12 +49,11 @@ struct GrainContact {
 };
 
 /// The contact of grains i and j (symmetric: swapping them gives the same points and the
-/// opposite normal, to the solver's tolerance). `warm`, if given, is where the last solve of this
-/// pair ended (the midway point minus the centres' midpoint, λ as lambda_code in exit_solve.hpp
-/// keeps it; all zero: none): Newton
-/// starts there, and it is updated (zeroed when the grains are rejected or Newton fails).
+/// opposite normal, to the solver's tolerance). `warm`, if given, is the pair's warm
+/// start (warm_start.hpp: z = (X − x̄, s)): Newton starts from it, and it is updated (zeroed
+/// when the grains are rejected or Newton fails).
 GrainContact superquadric_pair_contact(const PlacedGrain& i, const PlacedGrain& j,
-                                       std::array<double, 4>* warm = nullptr);
+                                       WarmStart* warm = nullptr);
 
 /// The same, by the search alone (the fallback; tests compare the two).
 GrainContact superquadric_pair_contact_by_search(const PlacedGrain& i, const PlacedGrain& j);
