@@ -3,9 +3,10 @@
 // 3.0 mm, 3:2 by mass) dropped into an open box about 4 bed heights wide (2D) or square in
 // x–z (3D), with the paper's contact parameters and Δt. `tiled_bed` lays copies of a settled
 // bed side by side in one wider box (the scaling series beyond N = 3e4, where settling a bed of
-// its own would take longer than the run).
+// its own would take longer than the run), whole or one rank's brick of it.
 #include <cmath>
 #include <cstddef>
+#include <functional>
 
 #include "granflow/dem/dem_system.hpp"
 #include "granflow/dem/packing.hpp"
@@ -73,14 +74,11 @@ dem::DemSystem<D> bed(std::size_t n, dem::ListMode list, int threads) {
   return sys;
 }
 
-/// kx × kz copies (kz = 1 in 2D) of the settled bed `tile` (of n_tile particles, box side
-/// bed_side(n_tile)), positions, velocities and spins copied, side by side in x (and z) in one
-/// box kx (× kz) tiles wide. Contact history starts at zero.
-template <int D>
-dem::DemSystem<D> tiled_bed(const dem::DemSystem<D>& tile, std::size_t n_tile, int kx, int kz,
-                            dem::ListMode list, int threads) {
+/// f(x, r, v, w) for each particle of kx × kz copies (kz = 1 in 2D) of the settled bed `tile`
+/// (of n_tile particles, box side bed_side(n_tile)), side by side in x (and z), in id order.
+template <int D, class F>
+void for_each_tiled(const dem::DemSystem<D>& tile, std::size_t n_tile, int kx, int kz, F&& f) {
   const double side = bed_side<D>(n_tile);
-  auto sys = bed_system<D>(kx * side, kz * side, list, threads);
   const auto& p = tile.particles();
   for (int a = 0; a < kx; ++a)
     for (int b = 0; b < (D == 3 ? kz : 1); ++b)
@@ -88,8 +86,31 @@ dem::DemSystem<D> tiled_bed(const dem::DemSystem<D>& tile, std::size_t n_tile, i
         Vec<D> x = p.x[i];
         x[0] += a * side;
         if constexpr (D == 3) x[2] += b * side;
-        sys.add_particle(x, p.r[i], 0, p.v[i], p.w[i]);
+        f(x, p.r[i], p.v[i], p.w[i]);
       }
+}
+
+/// The tiles of for_each_tiled in one box kx (× kz) tiles wide, positions, velocities and spins
+/// copied; contact history starts at zero. With `keep`, only the particles at positions it
+/// accepts (a rank's brick), each with its id in the whole bed.
+template <int D>
+dem::DemSystem<D> tiled_bed(const dem::DemSystem<D>& tile, std::size_t n_tile, int kx, int kz,
+                            dem::ListMode list, int threads,
+                            const std::function<bool(const Vec<D>&)>& keep = {}) {
+  const double side = bed_side<D>(n_tile);
+  auto sys = bed_system<D>(kx * side, kz * side, list, threads);
+  std::size_t n = 0;
+  for_each_tiled(tile, n_tile, kx, kz, [&](const Vec<D>& x, double, const Vec<D>&, const Rot<D>&) {
+    n += !keep || keep(x);
+  });
+  sys.reserve_particles(n);
+  for_each_tiled(tile, n_tile, kx, kz,
+                 [&](const Vec<D>& x, double r, const Vec<D>& v, const Rot<D>& w) {
+                   if (!keep || keep(x))
+                     sys.add_particle(x, r, 0, v, w);
+                   else
+                     sys.skip_id();
+                 });
   return sys;
 }
 

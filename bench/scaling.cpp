@@ -14,9 +14,11 @@
 // alike. One untimed step (the first list build) precedes the timed steps. Peak memory: the
 // process's getrusage ru_maxrss.
 //
-// Under mpirun the DEM bed runs by bricks (parallel/dem_domain.hpp), as `granflow run` does:
-// every rank builds the whole bed, then keeps its brick's share. Wall seconds are the slowest
-// rank's, CPU seconds the sum over the ranks, the peak memory the largest rank's times the ranks.
+// Under mpirun the DEM bed runs by bricks (parallel/dem_domain.hpp), as `granflow run` does: a
+// tiled bed is built by bricks (the cuts from a sweep over the tiles' positions, then each rank
+// adds only its brick's particles), a settled one whole on every rank, which keeps its share. Wall
+// seconds are the slowest rank's, CPU seconds the sum over the ranks, the peak memory the largest
+// rank's times the ranks.
 #include <omp.h>
 #include <sys/resource.h>
 
@@ -26,6 +28,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <numbers>
 #include <sstream>
@@ -120,25 +123,51 @@ dem::DemSystem<D> settled_bed(std::size_t n, int threads, dem::ListMode list);
 template <int D>
 int run_dem(std::size_t n, int threads, long long steps, dem::ListMode list) {
   const Timer setup;
-  dem::DemSystem<D> sys = [&] {
-    if (n <= kMaxSettled) return settled_bed<D>(n, threads, list);
+  const bool ranks = parallel::mpi_size() > 1;
+  int kx = 0, kz = 0;
+  std::unique_ptr<dem::DemSystem<D>> tile;
+  if (n > kMaxSettled) {
     if (n % kTile != 0) {
       std::fprintf(stderr, "scaling: N above %zu must be a multiple of %zu\n", kMaxSettled, kTile);
       std::exit(2);
     }
-    int kx, kz;
     tiles<D>(n, kx, kz);
-    const auto tile = settled_bed<D>(kTile, threads, list);
-    return bench::tiled_bed<D>(tile, kTile, kx, kz, list, threads);
-  }();
+    tile = std::make_unique<dem::DemSystem<D>>(settled_bed<D>(kTile, threads, list));
+  }
 #if GRANFLOW_HAS_MPI
   std::unique_ptr<parallel::DemDomain<D>> domain;
-  if (parallel::mpi_size() > 1) {
-    domain = std::make_unique<parallel::DemDomain<D>>(MPI_COMM_WORLD, sys);
-    domain->distribute(sys);
-    sys.set_domain_link(domain.get());
+  if (ranks && tile) {
+    // By bricks: the cuts from the tiles' positions, then each rank builds its brick alone.
+    const double side = bench::bed_side<D>(kTile);
+    const auto like = bench::bed_system<D>(kx * side, kz * side, list, threads);
+    domain = std::make_unique<parallel::DemDomain<D>>(
+        MPI_COMM_WORLD, like, [&](const std::function<void(const Vec<D>&, double)>& f) {
+          bench::for_each_tiled(
+              *tile, kTile, kx, kz,
+              [&](const Vec<D>& x, double r, const Vec<D>&, const Rot<D>&) { f(x, r); });
+        });
   }
 #endif
+  dem::DemSystem<D> sys = [&] {
+    if (!tile) return settled_bed<D>(n, threads, list);
+#if GRANFLOW_HAS_MPI
+    if (domain)
+      return bench::tiled_bed<D>(*tile, kTile, kx, kz, list, threads,
+                                 [&](const Vec<D>& x) { return domain->owns(x); });
+#endif
+    return bench::tiled_bed<D>(*tile, kTile, kx, kz, list, threads);
+  }();
+  tile.reset();
+#if GRANFLOW_HAS_MPI
+  if (domain) {
+    domain->adopt_brick(sys);
+  } else if (ranks) {
+    domain = std::make_unique<parallel::DemDomain<D>>(MPI_COMM_WORLD, sys);
+    domain->distribute(sys);
+  }
+  if (domain) sys.set_domain_link(domain.get());
+#endif
+  (void)ranks;
   sys.step();  // untimed: the first list build (and reorder)
   const double setup_s = over_ranks(setup.wall_s(), false);
   const auto builds0 = sys.list_builds();

@@ -256,9 +256,23 @@ PairHistories<D> DemSystem<D>::owned_pair_histories() const {
   h.offsets.assign(no + 1, 0);
   if (!list_.covers(p_.size())) return h;
   const bool warm = shaped();
+  // Only the pairs with a history to carry: a list build gives the others zero history (and
+  // warm start) anyway, and most list pairs are not in contact.
+  auto carried = [&](std::uint32_t k) {
+    const ContactHistory<D>& c = list_.hist[k];
+    bool blank = c.xi == Vec<D>{} && c.mk == Rot<D>{};
+    if (warm) blank = blank && list_.warm[k] == WarmStart{};
+    return !blank;
+  };
   // Each entry belongs to its row and, if the partner is owned too, to the partner (seen from
   // there: negated, as ContactList::build carries a half list's pairs).
-  const std::vector<std::uint32_t> count = owned_pair_counts();
+  std::vector<std::uint32_t> count(no, 0);
+  for (std::size_t i = 0; i < no; ++i)
+    for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
+      if (!carried(k)) continue;
+      ++count[i];
+      if (list_.nbr[k] < no) ++count[list_.nbr[k]];
+    }
   for (std::size_t i = 0; i < no; ++i) h.offsets[i + 1] = h.offsets[i] + count[i];
   std::vector<std::uint32_t> at(h.offsets.begin(), h.offsets.end() - 1);
   h.partner.resize(h.offsets[no]);
@@ -266,6 +280,7 @@ PairHistories<D> DemSystem<D>::owned_pair_histories() const {
   if (warm) h.warm.resize(h.offsets[no]);
   for (std::size_t i = 0; i < no; ++i)
     for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
+      if (!carried(k)) continue;
       const std::uint32_t j = list_.nbr[k];
       std::uint32_t q = at[i]++;
       h.partner[q] = p_.id[j];
@@ -303,6 +318,9 @@ void DemSystem<D>::adopt_owned(Particles<D>&& p, std::vector<ContactHistory<D>>&
   force_reorder_ = false;
   if (do_reorder && n > 0) {
     reorder();
+    // Not kept for the next reorder, as a plain run keeps it: on ranks the copy of the wall
+    // histories would add a third of the particles' memory to every rank's peak.
+    scratch_h_ = {};
   } else {
     prev_index_.resize(n);
     std::iota(prev_index_.begin(), prev_index_.end(), 0u);
@@ -317,9 +335,11 @@ void DemSystem<D>::adopt_ghosts(const Particles<D>& g) {
   g.for_each_field([&](const auto& a) { from.push_back(&a); });
   p_.for_each_field([&](auto& a) {
     const auto& src = *static_cast<const std::remove_reference_t<decltype(a)>*>(from[field++]);
+    a.reserve(no + src.size());
     a.insert(a.end(), src.begin(), src.end());
   });
   ghosts_ = g.size();
+  wall_hist_.reserve(p_.size() * walls_.count());
   wall_hist_.resize(p_.size() * walls_.count(), ContactHistory<D>{});
   prev_index_.resize(p_.size(), static_cast<std::uint32_t>(no));  // the empty row
   turns_valid_ = false;

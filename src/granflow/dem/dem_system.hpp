@@ -249,6 +249,15 @@ class DemSystem {
     invalidate();
     return next_id_++;
   }
+  /// Room for n particles in all, so that adding them does not leave spare capacity (a set-up
+  /// that knows its count).
+  void reserve_particles(std::size_t n) {
+    p_.for_each_field([&](auto& a) { a.reserve(n); });
+    wall_hist_.reserve(n * walls_.count());
+  }
+  /// Uses up the next id without adding a particle: a set-up by bricks (parallel/dem_domain.hpp)
+  /// adds only its brick's particles of a whole system, each with its id there.
+  void skip_id() { ++next_id_; }
   /// Removes the particles with keep[i] == false (trimming a packing). Particle–particle
   /// history is dropped (the list is rebuilt); wall history is kept.
   void remove_if_not(const std::vector<bool>& keep);
@@ -381,6 +390,16 @@ class DemSystem {
   /// The wall histories of particle i (walls().count() of them).
   const ContactHistory<D>* wall_histories(std::size_t i) const {
     return wall_hist_.data() + i * walls_.count();
+  }
+  /// Moves the particle arrays and wall histories (ghosts included, last) out into `p` and
+  /// `wall_hist`, leaving no particles until adopt_owned: a migration keeps its particles in
+  /// the same arrays rather than in copies.
+  void release_particles(Particles<D>& p, std::vector<ContactHistory<D>>& wall_hist) {
+    p = std::move(p_);
+    p_ = Particles<D>{};
+    wall_hist = std::move(wall_hist_);
+    wall_hist_.clear();
+    ghosts_ = 0;
   }
   /// Replaces the particles by the owned ones `p` (no ghosts yet), with their wall histories
   /// (particle-major) and pair histories, which the next list build carries over; reorders

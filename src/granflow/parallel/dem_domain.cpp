@@ -48,33 +48,55 @@ std::vector<char> exchange(MPI_Comm comm, const std::vector<std::vector<char>>& 
   return recv;
 }
 
+/// Every particle of `whole`, in index order.
+template <int D>
+ParticleSweep<D> sweep_of(const dem::DemSystem<D>& whole) {
+  return [&whole](const std::function<void(const Vec<D>&, double)>& f) {
+    const auto& p = whole.particles();
+    for (std::size_t i = 0; i < p.size(); ++i) f(p.x[i], p.r[i]);
+  };
+}
+
 }  // namespace
 
 template <int D>
 DemDomain<D>::DemDomain(MPI_Comm comm, const dem::DemSystem<D>& whole,
                         const std::array<int, D>& dims, const dem::HealthLimits<D>* fixed) {
+  make_grid(comm, whole, sweep_of(whole), dims, fixed);
+}
+
+template <int D>
+DemDomain<D>::DemDomain(MPI_Comm comm, const dem::DemSystem<D>& like, const ParticleSweep<D>& whole,
+                        const std::array<int, D>& dims, const dem::HealthLimits<D>* fixed) {
+  make_grid(comm, like, whole, dims, fixed);
+  if (balance_) balance_whole(whole);
+}
+
+template <int D>
+void DemDomain<D>::make_grid(MPI_Comm comm, const dem::DemSystem<D>& like,
+                             const ParticleSweep<D>& whole, const std::array<int, D>& dims,
+                             const dem::HealthLimits<D>* fixed) {
   int size = 1;
   MPI_Comm_size(comm, &size);
-  const auto& p = whole.particles();
-  grid_.periodic = whole.settings().periodic;
+  grid_.periodic = like.settings().periodic;
   Vec<D> lo, hi, extent;
   for (int k = 0; k < D; ++k) {
     lo[k] = std::numeric_limits<double>::infinity();
     hi[k] = -lo[k];
   }
   double rmax = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  whole([&](const Vec<D>& x, double r) {
     for (int k = 0; k < D; ++k) {
-      lo[k] = std::min(lo[k], p.x[i][k]);
-      hi[k] = std::max(hi[k], p.x[i][k]);
+      lo[k] = std::min(lo[k], x[k]);
+      hi[k] = std::max(hi[k], x[k]);
     }
-    rmax = std::max(rmax, p.r[i]);
-  }
+    rmax = std::max(rmax, r);
+  });
   for (int k = 0; k < D; ++k)
     extent[k] =
         grid_.periodic.periodic[k] ? grid_.periodic.length(k) : std::max(hi[k] - lo[k], 2.0 * rmax);
   grid_.dims = dims[0] > 0 ? dims : BrickGrid<D>::choose_dims(size, extent);
-  halo_ = 2.0 * rmax * whole.reach_factor() + whole.settings().skin;
+  halo_ = 2.0 * rmax * like.reach_factor() + like.settings().skin;
   std::array<int, D> periods{};
   for (int k = 0; k < D; ++k) periods[k] = grid_.periodic.periodic[k] ? 1 : 0;
   MPI_Cart_create(comm, D, grid_.dims.data(), periods.data(), 0, &cart_);
@@ -117,10 +139,29 @@ static std::vector<double> work_weights(const dem::DemSystem<D>& s) {
 
 template <int D>
 void DemDomain<D>::balance(const dem::DemSystem<D>& s, bool collective) {
-  constexpr int kBins = 1024;
   const auto& p = s.particles();
   const std::size_t no = s.owned();
   const std::vector<double> weight = work_weights(s);
+  cut(
+      [&](const std::function<void(const Vec<D>&, double)>& f) {
+        for (std::size_t i = 0; i < no; ++i) f(p.x[i], weight[i]);
+      },
+      collective);
+}
+
+template <int D>
+void DemDomain<D>::balance_whole(const ParticleSweep<D>& whole) {
+  // No list yet: every particle weighs one, as work_weights has it without one.
+  cut(
+      [&](const std::function<void(const Vec<D>&, double)>& f) {
+        whole([&](const Vec<D>& x, double) { f(x, 1.0); });
+      },
+      false);
+}
+
+template <int D>
+void DemDomain<D>::cut(const ParticleSweep<D>& weighted, bool collective) {
+  constexpr int kBins = 1024;
   for (int k = 0; k < D; ++k) {
     if (grid_.dims[k] == 1) continue;
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
@@ -128,10 +169,10 @@ void DemDomain<D>::balance(const dem::DemSystem<D>& s, bool collective) {
       lo = grid_.periodic.lo[k];
       hi = grid_.periodic.hi[k];
     } else {
-      for (std::size_t i = 0; i < no; ++i) {
-        lo = std::min(lo, p.x[i][k]);
-        hi = std::max(hi, p.x[i][k]);
-      }
+      weighted([&](const Vec<D>& x, double) {
+        lo = std::min(lo, x[k]);
+        hi = std::max(hi, x[k]);
+      });
       if (collective) {
         MPI_Allreduce(MPI_IN_PLACE, &lo, 1, MPI_DOUBLE, MPI_MIN, cart_);
         MPI_Allreduce(MPI_IN_PLACE, &hi, 1, MPI_DOUBLE, MPI_MAX, cart_);
@@ -141,10 +182,10 @@ void DemDomain<D>::balance(const dem::DemSystem<D>& s, bool collective) {
     }
     std::vector<double> counts(kBins, 0.0);
     const double scale = kBins / (hi - lo);
-    for (std::size_t i = 0; i < no; ++i) {
-      const auto b = static_cast<long>((p.x[i][k] - lo) * scale);
-      counts[std::clamp(b, 0L, static_cast<long>(kBins - 1))] += weight[i];
-    }
+    weighted([&](const Vec<D>& x, double w) {
+      const auto b = static_cast<long>((x[k] - lo) * scale);
+      counts[std::clamp(b, 0L, static_cast<long>(kBins - 1))] += w;
+    });
     if (collective) MPI_Allreduce(MPI_IN_PLACE, counts.data(), kBins, MPI_DOUBLE, MPI_SUM, cart_);
     grid_.cut_by_histogram(k, lo, hi, counts);
   }
@@ -157,7 +198,7 @@ void DemDomain<D>::migrate(dem::DemSystem<D>& s, bool whole) {
   const auto& p = s.particles();
   const std::size_t no = s.owned();
   const int nw = s.walls().count();
-  const dem::PairHistories<D> pairs = s.owned_pair_histories();
+  dem::PairHistories<D> pairs = s.owned_pair_histories();
   const bool warm = s.shaped();
   std::vector<std::vector<char>> out(size_);
   std::vector<std::uint32_t> keep;
@@ -171,25 +212,38 @@ void DemDomain<D>::migrate(dem::DemSystem<D>& s, bool whole) {
     else if (!whole)
       put_particle(out[to], s, pairs, i);
   }
-  // The kept particles, in their order, then the arrivals (the same order as a particle-by-
-  // particle copy, in one pass per array).
-  dem::Particles<D> kept;
-  std::vector<dem::ContactHistory<D>> kept_walls;
-  dem::PairHistories<D> kept_pairs;
-  append_fields(p, keep, kept);
-  kept_walls.reserve(keep.size() * nw);
-  for (std::uint32_t i : keep) {
-    const dem::ContactHistory<D>* wh = s.wall_histories(i);
-    kept_walls.insert(kept_walls.end(), wh, wh + nw);
-  }
-  append_pairs(pairs, keep, kept_pairs);
+  std::vector<char> in;
   if (!whole) {
     std::vector<int> from;
-    const std::vector<char> in = exchange(cart_, out, from);
-    const char* at = in.data();
-    const char* end = in.data() + in.size();
-    while (at < end) take_particle(at, nw, warm, kept, kept_walls, kept_pairs);
+    in = exchange(cart_, out, from);
   }
+  out.clear();
+  out.shrink_to_fit();
+  std::size_t arrivals = 0, arriving_pairs = 0;
+  count_particles<D>(in.data(), in.data() + in.size(), nw, warm, arrivals, arriving_pairs);
+  // The kept particles, in their order, in the system's own arrays (a copy would double the
+  // set-up's peak), then the arrivals.
+  dem::Particles<D> kept;
+  std::vector<dem::ContactHistory<D>> kept_walls;
+  s.release_particles(kept, kept_walls);
+  keep_fields(kept, keep);
+  reserve_more(kept, arrivals);
+  for (std::size_t k = 0; k < keep.size(); ++k)
+    for (int w = 0; w < nw; ++w) kept_walls[k * nw + w] = kept_walls[keep[k] * nw + w];
+  kept_walls.resize(keep.size() * nw);
+  kept_walls.reserve(kept_walls.size() + arrivals * nw);
+  dem::PairHistories<D> kept_pairs;
+  std::size_t kept_pair_count = 0;
+  for (std::uint32_t i : keep) kept_pair_count += pairs.offsets[i + 1] - pairs.offsets[i];
+  kept_pairs.offsets.reserve(keep.size() + arrivals + 1);
+  kept_pairs.partner.reserve(kept_pair_count + arriving_pairs);
+  kept_pairs.hist.reserve(kept_pair_count + arriving_pairs);
+  if (warm) kept_pairs.warm.reserve(kept_pair_count + arriving_pairs);
+  append_pairs(pairs, keep, kept_pairs);
+  pairs = {};
+  const char* at = in.data();
+  const char* end = in.data() + in.size();
+  while (at < end) take_particle(at, nw, warm, kept, kept_walls, kept_pairs);
   s.adopt_owned(std::move(kept), std::move(kept_walls), std::move(kept_pairs));
 }
 
@@ -234,11 +288,16 @@ void DemDomain<D>::update_stats(const dem::DemSystem<D>& s) {
 
 template <int D>
 void DemDomain<D>::distribute(dem::DemSystem<D>& s) {
-  const double t0 = MPI_Wtime();
   if (balance_) balance(s, false);  // every rank holds every particle: the same cuts everywhere
+  adopt_brick(s);
+  s.shrink_memory();  // the whole system's arrays, now holding this rank's share
+}
+
+template <int D>
+void DemDomain<D>::adopt_brick(dem::DemSystem<D>& s) {
+  const double t0 = MPI_Wtime();
   migrate(s, true);
   choose_ghosts(s);
-  s.shrink_memory();  // the whole system's arrays, now holding this rank's share
   update_stats(s);
   stats_.migration_seconds += MPI_Wtime() - t0;
 }

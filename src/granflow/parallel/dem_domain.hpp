@@ -14,6 +14,7 @@
 #include <mpi.h>
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "granflow/dem/dem_simulation.hpp"
@@ -32,6 +33,11 @@ struct DomainStats {
   std::uint64_t ghosts = 0;        // this rank's ghosts, last build
 };
 
+/// Visits each particle of a whole system once, with its position and radius, in any order:
+/// run again for each pass of a set-up by bricks, so that no rank need hold the whole system.
+template <int D>
+using ParticleSweep = std::function<void(const std::function<void(const Vec<D>& x, double r)>&)>;
+
 template <int D>
 class DemDomain final : public dem::DomainLink<D> {
  public:
@@ -41,6 +47,12 @@ class DemDomain final : public dem::DomainLink<D> {
   /// move; without, they follow the particles (balance).
   DemDomain(MPI_Comm comm, const dem::DemSystem<D>& whole, const std::array<int, D>& dims = {},
             const dem::HealthLimits<D>* fixed = nullptr);
+  /// The same bricks for a whole system that no rank holds: `like` has its settings (no
+  /// particles needed), `whole` visits its particles. The set-up's cuts (every particle weighs
+  /// one) are made here, so that each rank can then build its brick's particles alone (owns)
+  /// and hand them to adopt_brick.
+  DemDomain(MPI_Comm comm, const dem::DemSystem<D>& like, const ParticleSweep<D>& whole,
+            const std::array<int, D>& dims = {}, const dem::HealthLimits<D>* fixed = nullptr);
   ~DemDomain() override;
   DemDomain(const DemDomain&) = delete;
   DemDomain& operator=(const DemDomain&) = delete;
@@ -48,6 +60,14 @@ class DemDomain final : public dem::DomainLink<D> {
   /// Keeps on this rank the particles of its brick, of `s` which every rank holds whole (set-up,
   /// a checkpoint), with their histories, and builds the list with the ghosts.
   void distribute(dem::DemSystem<D>& s);
+  /// Whether position x (wrapped on periodic axes) lies in this rank's brick.
+  bool owns(Vec<D> x) const {
+    grid_.periodic.wrap(x);
+    return grid_.owner(x) == rank_;
+  }
+  /// `s` holds exactly the particles that this rank owns (owns), ids as in the whole system:
+  /// chooses the ghosts and builds the list, as distribute does after its cuts.
+  void adopt_brick(dem::DemSystem<D>& s);
   bool after_drift(dem::DemSystem<D>& s, bool rebuild_here) override;
   void rebuild(dem::DemSystem<D>& s) override;
 
@@ -58,9 +78,16 @@ class DemDomain final : public dem::DomainLink<D> {
   const DomainStats& stats() const { return stats_; }
 
  private:
+  void make_grid(MPI_Comm comm, const dem::DemSystem<D>& like, const ParticleSweep<D>& whole,
+                 const std::array<int, D>& dims, const dem::HealthLimits<D>* fixed);
+  /// The set-up's cuts from every particle of `whole`, each weighing one.
+  void balance_whole(const ParticleSweep<D>& whole);
   /// New cuts from the histograms of the owned positions, each weighted by its particle's work
   /// (`collective`: summed over the ranks; else every rank holds them all).
   void balance(const dem::DemSystem<D>& s, bool collective);
+  /// The cuts from the histograms of the positions that `weighted` visits, each with its
+  /// weight (in place of the radius).
+  void cut(const ParticleSweep<D>& weighted, bool collective);
   /// Each owned particle to the rank owning its position (`whole`: every rank holds all of
   /// them; each keeps its own and sends nothing).
   void migrate(dem::DemSystem<D>& s, bool whole);

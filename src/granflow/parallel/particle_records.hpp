@@ -58,6 +58,19 @@ void append_fields(const dem::Particles<D>& from, const std::vector<std::uint32_
     for (std::uint32_t i : index) a.push_back(f[i]);
   });
 }
+/// Keeps the particles `index` (increasing) of p, in that order, in place: the rest dropped.
+template <int D>
+void keep_fields(dem::Particles<D>& p, const std::vector<std::uint32_t>& index) {
+  p.for_each_field([&](auto& a) {
+    for (std::size_t k = 0; k < index.size(); ++k) a[k] = a[index[k]];
+    a.resize(index.size());
+  });
+}
+/// Reserves room in p for `more` particles beyond its size (exactly, not by doubling).
+template <int D>
+void reserve_more(dem::Particles<D>& p, std::size_t more) {
+  p.for_each_field([&](auto& a) { a.reserve(a.size() + more); });
+}
 /// Appends the pair-history rows `index` of `from` to `to` (one row each, in that order).
 template <int D>
 void append_pairs(const dem::PairHistories<D>& from, const std::vector<std::uint32_t>& index,
@@ -84,6 +97,21 @@ void put_particle(std::vector<char>& b, const dem::DemSystem<D>& s,
     put(b, pairs.partner[k]);
     put(b, pairs.hist[k]);
     if (s.shaped()) put(b, pairs.warm[k]);
+  }
+}
+/// How many particles and pair histories the records of put_particle in [at, end) hold.
+template <int D>
+void count_particles(const char* at, const char* end, int walls_per_particle, bool warm,
+                     std::size_t& particles, std::size_t& pairs) {
+  const std::size_t pair_bytes =
+      sizeof(std::uint32_t) + sizeof(dem::ContactHistory<D>) + (warm ? sizeof(dem::WarmStart) : 0);
+  particles = pairs = 0;
+  while (at < end) {
+    at += fields_bytes<D>() + walls_per_particle * sizeof(dem::ContactHistory<D>);
+    const auto n = take<std::uint32_t>(at);
+    at += n * pair_bytes;
+    ++particles;
+    pairs += n;
   }
 }
 /// A particle of put_particle read from `at` and appended to p, walls and pairs (`walls`
