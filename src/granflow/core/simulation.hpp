@@ -35,6 +35,10 @@ class Simulation {
   virtual void step() = 0;
 
   virtual ParticleFrame particles() const = 0;
+  /// Whether particles() gives the whole frame in this process: not on the ranks other than 0
+  /// of an MPI run that gathers each frame on rank 0 only (their frame is empty). Every rank
+  /// calls particles() at the same points all the same.
+  virtual bool frame_here() const { return true; }
   virtual WallFrame walls() const = 0;
 
   /// Derived quantities for `granflow check` (masses, time step vs stability limits, ...).

@@ -27,21 +27,22 @@ namespace granflow::parallel {
 
 namespace {
 
-/// Every rank's `local` values, concatenated in rank order, on every rank.
-std::vector<double> all_gather(MPI_Comm comm, const std::vector<double>& local) {
-  int size = 1;
+/// Every rank's `local` values, concatenated in rank order, on rank 0 (empty elsewhere).
+std::vector<double> gather_values_to_root(MPI_Comm comm, const std::vector<double>& local) {
+  int size = 1, rank = 0;
   MPI_Comm_size(comm, &size);
+  MPI_Comm_rank(comm, &rank);
   int n = static_cast<int>(local.size());
   std::vector<int> counts(size), disp(size);
-  MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
   int total = 0;
   for (int r = 0; r < size; ++r) {
     disp[r] = total;
     total += counts[r];
   }
-  std::vector<double> all(static_cast<std::size_t>(total));
-  MPI_Allgatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), disp.data(), MPI_DOUBLE,
-                 comm);
+  std::vector<double> all(rank == 0 ? static_cast<std::size_t>(total) : 0);
+  MPI_Gatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), disp.data(), MPI_DOUBLE, 0,
+              comm);
   return all;
 }
 
@@ -100,27 +101,34 @@ DistributedDemSimulation<D>::~DistributedDemSimulation() {
 
 template <int D>
 ParticleFrame DistributedDemSimulation<D>::particles() const {
+  // Field by field, so that rank 0 holds one gathered array beside the frame at a time; the
+  // other ranks send theirs and keep an empty frame (frame_here).
   const MPI_Comm comm = domain_->comm();
   ParticleFrame local = inner_->particles();
   const Field* id = local.find("id");
-  const std::vector<double> ids = all_gather(comm, id->values);
-  const std::vector<std::size_t> o = order_by(ids);
+  const std::vector<std::size_t> o = order_by(gather_values_to_root(comm, id->values));
+  const auto gathered = [&](std::vector<double>& v, int width) {
+    std::vector<double> all = gather_values_to_root(comm, v);
+    v.clear();
+    v.shrink_to_fit();
+    return permuted(all, o, width);
+  };
   ParticleFrame f;
   f.dimension = local.dimension;
   f.time = local.time;
   std::vector<double> xyz;
+  xyz.reserve(3 * local.positions.size());
   for (const auto& x : local.positions) xyz.insert(xyz.end(), x.begin(), x.end());
-  const std::vector<double> all = permuted(all_gather(comm, xyz), o, 3);
+  local.positions = {};
+  const std::vector<double> all = gathered(xyz, 3);
   f.positions.resize(o.size());
   for (std::size_t k = 0; k < o.size(); ++k)
     f.positions[k] = {all[3 * k], all[3 * k + 1], all[3 * k + 2]};
-  f.extents = permuted(all_gather(comm, local.extents), o, 1);
-  if (!local.half_widths.empty())
-    f.half_widths = permuted(all_gather(comm, local.half_widths), o, 1);
-  if (!local.volumes.empty()) f.volumes = permuted(all_gather(comm, local.volumes), o, 1);
-  for (const Field& field : local.fields)
-    f.fields.push_back({field.name, field.components,
-                        permuted(all_gather(comm, field.values), o, field.components)});
+  f.extents = gathered(local.extents, 1);
+  if (!local.half_widths.empty()) f.half_widths = gathered(local.half_widths, 1);
+  if (!local.volumes.empty()) f.volumes = gathered(local.volumes, 1);
+  for (Field& field : local.fields)
+    f.fields.push_back({field.name, field.components, gathered(field.values, field.components)});
   return f;
 }
 

@@ -1,9 +1,9 @@
 #pragma once
 // A DEM simulation over the ranks of an MPI run, behind the run driver's Simulation interface:
-// each rank steps its brick (dem_domain.hpp); frames are gathered, sorted by id, on every rank
-// (so that every rank's measures are the whole run's), diagnostics and the health check are
-// reduced over the ranks, and a checkpoint is the whole system gathered on rank 0 in the plain
-// format, which any number of ranks (or a plain run) restarts from.
+// each rank steps its brick (dem_domain.hpp); frames are gathered, sorted by id, on rank 0
+// alone (which writes them and computes the measures: no other rank holds the whole frame),
+// diagnostics and the health check are reduced over the ranks, and a checkpoint is the whole system
+// gathered on rank 0 in the plain format, which any number of ranks (or a plain run) restarts from.
 #include <mpi.h>
 
 #include <memory>
@@ -30,6 +30,7 @@ class DistributedDemSimulation final : public Simulation {
   void step() override { inner_->step(); }
 
   ParticleFrame particles() const override;
+  bool frame_here() const override { return domain_->rank() == 0; }
   WallFrame walls() const override { return inner_->walls(); }
   std::vector<Quantity> derived_quantities() const override;
   std::vector<Quantity> diagnostics() const override;

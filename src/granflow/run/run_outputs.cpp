@@ -80,7 +80,20 @@ void RunOutputs::output() {
   ParticleFrame frame = sim_.particles();
   frame.time = sim_.time();
   check_health();
-  FrameMeasures m = measures_.at_frame(frame);
+  // Where the frame is not here (an MPI run's ranks other than 0, which write no files), only
+  // the calls that every rank makes together: the diagnostics and the checkpoint.
+  const bool here = sim_.frame_here();
+  FrameMeasures m = here ? measures_.at_frame(frame) : FrameMeasures{};
+  if (here) write_frame_files(frame, m);
+  log_.line(fmt::format("t={:.6g} step={}{}{}", sim_.time(), sim_.step_index(),
+                        quantities_line(sim_.diagnostics()), quantities_line(m.values)));
+  ++frame_index_;
+  if (checkpoint_interval_ <= 0.0 ||
+      sim_.time() - last_checkpoint_time_ >= checkpoint_interval_ - 1e-12)
+    write_checkpoint_now();
+}
+
+void RunOutputs::write_frame_files(const ParticleFrame& frame, const FrameMeasures& m) {
   if (measures_csv_.empty()) {
     std::string header = "time";
     for (const auto& q : m.values) header += "," + q.name;
@@ -97,12 +110,6 @@ void RunOutputs::output() {
   if (frames_) frame_writer_.write(frame, sim_.walls());
   measures_csv_.flush();
   surface_csv_.flush();
-  log_.line(fmt::format("t={:.6g} step={}{}{}", sim_.time(), sim_.step_index(),
-                        quantities_line(sim_.diagnostics()), quantities_line(m.values)));
-  ++frame_index_;
-  if (checkpoint_interval_ <= 0.0 ||
-      sim_.time() - last_checkpoint_time_ >= checkpoint_interval_ - 1e-12)
-    write_checkpoint_now();
 }
 
 bool RunOutputs::output_due(double dt) const {

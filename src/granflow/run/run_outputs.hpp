@@ -44,6 +44,8 @@ class RunOutputs {
   void finish(double dt);
 
  private:
+  /// The rows of measures.csv and surface.csv for this frame, and the frame's files.
+  void write_frame_files(const ParticleFrame& frame, const FrameMeasures& m);
   std::filesystem::path dir_, checkpoint_;
   Simulation& sim_;
   CaseMeasures& measures_;
