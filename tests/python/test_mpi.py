@@ -123,6 +123,16 @@ class Mpi(unittest.TestCase):
     def test_3d_slab_on_2_3_4_ranks_agrees_with_one(self):
         self.check_ranks_agree("column_collapse_dem.toml", SLAB_3D, "slab")
 
+    def test_a_rank_holds_arrays_of_its_share_only(self):
+        # memory_bytes_per_particle: the largest rank's particle and list arrays (capacity,
+        # ghosts included) per owned particle, at the end. Arrays grown by doubling as ghosts
+        # are appended and particles arrive keep up to their size again unused: 1215 B here;
+        # reserved exactly, 1027 B (the ghosts are 2 % of the particles).
+        d = fresh_dir("mpi_share")
+        code, text = mpi_run(2, "column_collapse_dem.toml", SLAB_3D, d)
+        self.assertEqual(code, 0, text)
+        self.assertLess(summary(d)["diagnostics"]["memory_bytes_per_particle"], 1100)
+
     def test_drum_on_2_3_4_ranks_agrees_with_one(self):
         self.check_ranks_agree("drum_dem.toml", DRUM_2D, "drum")
 
