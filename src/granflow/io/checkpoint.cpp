@@ -2,10 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "granflow/core/error.hpp"
 #include "granflow/core/version.hpp"
@@ -30,15 +32,6 @@ static_assert(std::endian::native == std::endian::little,
 constexpr char kMagic[] = "GRANFLOWCKPT";
 constexpr std::size_t kMagicSize = sizeof(kMagic) - 1;
 constexpr std::uint32_t kFormat = kCheckpointFormat;
-
-std::string read_whole_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw RunError("cannot open checkpoint " + path.string());
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  if (in.bad()) throw RunError("cannot read checkpoint " + path.string());
-  return std::move(buf).str();
-}
 
 template <class T>
 bool peek(const std::string& bytes, std::size_t offset, T& v) {
@@ -127,32 +120,53 @@ void write_checkpoint(const std::filesystem::path& path, const Simulation& sim,
 
 namespace {
 
-// The file's bytes without the checksum, refused unless magic, format and checksum are right.
-std::string verified_bytes(const std::filesystem::path& path) {
+// The file opened and placed after its magic, refused unless magic, format and checksum are
+// right. The checksum is taken over the file in chunks and the state is then read from the
+// file itself: a checkpoint of the whole system is never held in memory beside the state it
+// loads.
+std::ifstream verified_file(const std::filesystem::path& path) {
   const std::string name = path.string();
-  std::string bytes = read_whole_file(path);
-
-  if (bytes.size() < kMagicSize || bytes.compare(0, kMagicSize, kMagic) != 0)
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw RunError("cannot open checkpoint " + name);
+  const auto size = static_cast<std::uint64_t>(in.tellg());
+  in.seekg(0);
+  // The magic and the never-changing prefix (a writer's version has fewer than 256 bytes).
+  constexpr std::uint64_t kHead = kMagicSize + sizeof(std::uint32_t) + sizeof(std::uint64_t) + 256;
+  std::string head(std::min(size, kHead), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  if (!in) throw RunError("cannot read checkpoint " + name);
+  if (head.size() < kMagicSize || head.compare(0, kMagicSize, kMagic) != 0)
     throw RunError("checkpoint " + name + " is not a granflow checkpoint (no GRANFLOWCKPT magic)");
-
   // A different format is named as such even if its checksum differs from ours: later formats
   // may check differently. Within our format a bad checksum means damage or truncation.
-  const Prefix prefix = read_prefix(bytes);
+  const Prefix prefix = read_prefix(head);
   if (prefix.format != kFormat)
     throw RunError(fmt::format(
         "checkpoint {} was written by granflow {} with format {}; this is granflow {} with "
         "format {} and cannot read it: rerun from the start with this version",
         name, prefix.version, prefix.format, kVersion, kFormat));
-
   std::uint64_t stored_sum = 0;
-  if (bytes.size() < kMagicSize + sizeof(std::uint32_t) + sizeof stored_sum ||
-      !peek(bytes, bytes.size() - sizeof stored_sum, stored_sum) ||
-      stored_sum != fnv1a64(std::string_view(bytes).substr(0, bytes.size() - sizeof stored_sum)))
+  bool intact = size >= kMagicSize + sizeof(std::uint32_t) + sizeof stored_sum;
+  if (intact) {
+    in.seekg(0);
+    std::uint64_t sum = fnv1a64({});
+    std::vector<char> chunk(std::size_t{1} << 20);
+    for (std::uint64_t left = size - sizeof stored_sum; left > 0;) {
+      const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(left, chunk.size()));
+      in.read(chunk.data(), static_cast<std::streamsize>(n));
+      if (!in) throw RunError("cannot read checkpoint " + name);
+      sum = fnv1a64(std::string_view(chunk.data(), n), sum);
+      left -= n;
+    }
+    in.read(reinterpret_cast<char*>(&stored_sum), sizeof stored_sum);
+    intact = in && stored_sum == sum;
+  }
+  if (!intact)
     throw RunError(fmt::format(
         "checkpoint {} is damaged or truncated ({} bytes, checksum mismatch): it was not loaded",
-        name, bytes.size()));
-  bytes.resize(bytes.size() - sizeof stored_sum);
-  return bytes;
+        name, size));
+  in.seekg(static_cast<std::streamoff>(kMagicSize));
+  return in;
 }
 
 // Reads the header after the magic: format, writer version and the info section.
@@ -176,8 +190,7 @@ CheckpointHeader read_header(BinaryReader& r, const std::string& name) {
 }  // namespace
 
 CheckpointHeader read_checkpoint_header(const std::filesystem::path& path) {
-  std::istringstream in(verified_bytes(path), std::ios::binary);
-  in.seekg(static_cast<std::streamoff>(kMagicSize));
+  std::ifstream in = verified_file(path);
   BinaryReader r(in);
   return read_header(r, path.string());
 }
@@ -185,8 +198,7 @@ CheckpointHeader read_checkpoint_header(const std::filesystem::path& path) {
 CheckpointInfo read_checkpoint(const std::filesystem::path& path, Simulation& sim,
                                const CheckpointInfo& expected, const LoadExtra& load_extra) {
   const std::string name = path.string();
-  std::istringstream in(verified_bytes(path), std::ios::binary);
-  in.seekg(static_cast<std::streamoff>(kMagicSize));
+  std::ifstream in = verified_file(path);
   BinaryReader r(in);
   const CheckpointInfo info = read_header(r, name).info;
 
