@@ -193,6 +193,28 @@ class Mpi(unittest.TestCase):
             self.assertAlmostEqual(s["measures"]["runout_m"], r1, delta=0.015)
         self.assertEqual(summary(moved)["mpi_ranks"], 3)
 
+    def test_a_restart_on_2_and_3_ranks_continues_the_plain_run_to_round_off(self):
+        # Each rank reads only its brick's share of the checkpoint (DemSystem::load_state_share):
+        # the continued run is the straight plain run's to round-off, on any number of ranks.
+        d = fresh_dir("mpi_restart_share")
+        case = dict(SLAB_3D, **{"case.end_time": 0.004, "output.interval": 0.001})
+        straight, half = os.path.join(d, "straight"), os.path.join(d, "half")
+        code, text = plain_run("column_collapse_dem.toml", case, straight)
+        self.assertEqual(code, 0, text)
+        code, text = mpi_run(2, "column_collapse_dem.toml", case, half, "--stop-at", "0.002")
+        self.assertEqual(code, 1, text)  # stopped as asked, with a checkpoint
+        ref = last_positions(straight)
+        for ranks in (2, 3):
+            out = os.path.join(d, "np%d" % ranks)
+            shutil.copytree(half, out)
+            r = subprocess.run([MPIRUN, "--oversubscribe", "-np", str(ranks), BINARY, "run",
+                                "--restart", out, "--quiet", "--threads", "1"],
+                               capture_output=True, text=True, env=ENV, timeout=600)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            x = last_positions(out)
+            self.assertEqual(x.shape, ref.shape)
+            self.assertLess(np.abs(x - ref).max(), POSITION_TOLERANCE_M, "np = %d" % ranks)
+
     def test_a_blow_up_stops_every_rank_with_one_message(self):
         d = fresh_dir("mpi_blow_up")
         out = os.path.join(d, "run")

@@ -1,6 +1,7 @@
 #pragma once
 // Plain binary serialisation for checkpoints: little-endian PODs and vectors, with named
 // section tags so that a damaged or mismatched file fails with a clear message.
+#include <algorithm>
 #include <cstdint>
 #include <istream>
 #include <ostream>
@@ -62,6 +63,24 @@ class BinaryReader {
     v.resize(n);
     in_.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
     if (!in_) throw RunError("checkpoint is truncated or damaged");
+  }
+  /// A vector written by BinaryWriter::put, read in chunks: f(k, v[k]) for each element in
+  /// order, so that the vector is never held whole (a rank taking its share of a checkpoint).
+  /// Returns the element count.
+  template <class T, class F>
+  std::uint64_t get_each(F&& f) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const auto n = get<std::uint64_t>();
+    if (n > (std::uint64_t{1} << 40) / sizeof(T)) throw RunError("checkpoint is damaged");
+    constexpr std::uint64_t kChunk = 1 << 14;
+    std::vector<T> chunk(static_cast<std::size_t>(std::min(n, kChunk)));
+    for (std::uint64_t at = 0; at < n; at += kChunk) {
+      const auto m = static_cast<std::size_t>(std::min(kChunk, n - at));
+      in_.read(reinterpret_cast<char*>(chunk.data()), static_cast<std::streamsize>(m * sizeof(T)));
+      if (!in_) throw RunError("checkpoint is truncated or damaged");
+      for (std::size_t k = 0; k < m; ++k) f(at + k, chunk[k]);
+    }
+    return n;
   }
   void get(std::string& s) {
     const auto n = get<std::uint64_t>();

@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <type_traits>
@@ -378,6 +379,16 @@ class DemSystem {
   std::size_t memory_bytes() const;
   void save_state(BinaryWriter& out) const;
   void load_state(BinaryReader& in);
+  /// One rank's share of a whole system's checkpoint (save_state's or save_gathered_state's
+  /// format), read by streaming: `choose` is given every position and returns which particles
+  /// to keep (1) — the only whole-system array held, with the ids. Sets the clock and ids as
+  /// load_state does and hands back the kept particles, in the file's order, with their wall
+  /// histories and their pair histories with a history (both ways, as owned_pair_histories),
+  /// for adopt_owned (dem_checkpoint_share.cpp).
+  void load_state_share(
+      BinaryReader& in,
+      const std::function<std::vector<std::uint8_t>(const std::vector<Vec<D>>&)>& choose,
+      Particles<D>& p, std::vector<ContactHistory<D>>& wall_hist, PairHistories<D>& pairs);
 
   // --- domain decomposition (parallel/dem_domain.hpp) ----------------------------------------
   /// Hands the list builds to `link` (none: back to this system alone).

@@ -303,6 +303,28 @@ void DemDomain<D>::adopt_brick(dem::DemSystem<D>& s) {
 }
 
 template <int D>
+std::vector<std::uint8_t> DemDomain<D>::choose_share(const std::vector<Vec<D>>& x) {
+  if (balance_)
+    balance_whole([&](const std::function<void(const Vec<D>&, double)>& f) {
+      for (const Vec<D>& xi : x) f(xi, 0.0);
+    });
+  std::vector<std::uint8_t> keep(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) keep[i] = owns(x[i]) ? 1 : 0;
+  return keep;
+}
+
+template <int D>
+void DemDomain<D>::adopt_share(dem::DemSystem<D>& s, dem::Particles<D>&& p,
+                               std::vector<dem::ContactHistory<D>>&& wall_hist,
+                               dem::PairHistories<D>&& pairs) {
+  const double t0 = MPI_Wtime();
+  s.adopt_owned(std::move(p), std::move(wall_hist), std::move(pairs));
+  choose_ghosts(s);
+  update_stats(s);
+  stats_.migration_seconds += MPI_Wtime() - t0;
+}
+
+template <int D>
 void DemDomain<D>::rebuild(dem::DemSystem<D>& s) {
   const double t0 = MPI_Wtime();
   // Even out the work when one rank has 10 % more than the mean, at most every tenth build

@@ -234,11 +234,16 @@ void DistributedDemSimulation<D>::save_state(BinaryWriter& out) const {
 
 template <int D>
 void DistributedDemSimulation<D>::load_state(BinaryReader& in) {
-  // Every rank reads the whole system (the plain format), then keeps its brick's share.
+  // The plain format, of the whole system, read by streaming: each rank keeps only its brick's
+  // particles (DemSimulation's state is its system's alone).
   dem::DemSystem<D>& s = inner_->system();
   s.set_domain_link(nullptr);
-  inner_->load_state(in);
-  domain_->distribute(s);
+  dem::Particles<D> p;
+  std::vector<dem::ContactHistory<D>> walls;
+  dem::PairHistories<D> pairs;
+  s.load_state_share(
+      in, [&](const std::vector<Vec<D>>& x) { return domain_->choose_share(x); }, p, walls, pairs);
+  domain_->adopt_share(s, std::move(p), std::move(walls), std::move(pairs));
   s.set_domain_link(domain_.get());
 }
 
