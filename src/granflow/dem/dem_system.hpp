@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <type_traits>
@@ -249,6 +250,15 @@ class DemSystem {
     invalidate();
     return next_id_++;
   }
+  /// Room for n particles in all, so that adding them does not leave spare capacity (a set-up
+  /// that knows its count).
+  void reserve_particles(std::size_t n) {
+    p_.for_each_field([&](auto& a) { a.reserve(n); });
+    wall_hist_.reserve(n * walls_.count());
+  }
+  /// Uses up the next id without adding a particle: a set-up by bricks (parallel/dem_domain.hpp)
+  /// adds only its brick's particles of a whole system, each with its id there.
+  void skip_id() { ++next_id_; }
   /// Removes the particles with keep[i] == false (trimming a packing). Particle–particle
   /// history is dropped (the list is rebuilt); wall history is kept.
   void remove_if_not(const std::vector<bool>& keep);
@@ -369,6 +379,16 @@ class DemSystem {
   std::size_t memory_bytes() const;
   void save_state(BinaryWriter& out) const;
   void load_state(BinaryReader& in);
+  /// One rank's share of a whole system's checkpoint (save_state's or save_gathered_state's
+  /// format), read by streaming: `choose` is given every position and returns which particles
+  /// to keep (1) — the only whole-system array held, with the ids. Sets the clock and ids as
+  /// load_state does and hands back the kept particles, in the file's order, with their wall
+  /// histories and their pair histories with a history (both ways, as owned_pair_histories),
+  /// for adopt_owned (dem_checkpoint_share.cpp).
+  void load_state_share(
+      BinaryReader& in,
+      const std::function<std::vector<std::uint8_t>(const std::vector<Vec<D>>&)>& choose,
+      Particles<D>& p, std::vector<ContactHistory<D>>& wall_hist, PairHistories<D>& pairs);
 
   // --- domain decomposition (parallel/dem_domain.hpp) ----------------------------------------
   /// Hands the list builds to `link` (none: back to this system alone).
@@ -381,6 +401,16 @@ class DemSystem {
   /// The wall histories of particle i (walls().count() of them).
   const ContactHistory<D>* wall_histories(std::size_t i) const {
     return wall_hist_.data() + i * walls_.count();
+  }
+  /// Moves the particle arrays and wall histories (ghosts included, last) out into `p` and
+  /// `wall_hist`, leaving no particles until adopt_owned: a migration keeps its particles in
+  /// the same arrays rather than in copies.
+  void release_particles(Particles<D>& p, std::vector<ContactHistory<D>>& wall_hist) {
+    p = std::move(p_);
+    p_ = Particles<D>{};
+    wall_hist = std::move(wall_hist_);
+    wall_hist_.clear();
+    ghosts_ = 0;
   }
   /// Replaces the particles by the owned ones `p` (no ghosts yet), with their wall histories
   /// (particle-major) and pair histories, which the next list build carries over; reorders
