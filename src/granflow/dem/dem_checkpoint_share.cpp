@@ -32,14 +32,7 @@ void DemSystem<D>::load_state_share(
     BinaryReader& in,
     const std::function<std::vector<std::uint8_t>(const std::vector<Vec<D>>&)>& choose,
     Particles<D>& p, std::vector<ContactHistory<D>>& wall_hist, PairHistories<D>& pairs) {
-  in.expect_tag("dem_system");
-  if (in.get<std::int32_t>() != D) throw RunError("checkpoint has another dimension");
-  in.get(time_);
-  in.get(step_);
-  in.get(builds_);
-  in.get(next_id_);
-  in.get<std::uint8_t>();  // list_valid: the list is built anew from the carried pairs
-  forces_valid_ = in.get<std::uint8_t>() != 0;
+  load_clock_state(in);  // its list_valid ignored: the list is built anew from the carried pairs
   p = Particles<D>{};
   std::vector<std::uint8_t> keep;
   std::vector<std::uint32_t> id;  // every particle's, for the pairs' partners
@@ -157,16 +150,7 @@ void DemSystem<D>::load_state_share(
   wall_hist.reserve(kept * walls_.count());
   get_kept(in, keep, static_cast<std::size_t>(walls_.count()), wall_hist);
   if (D == 3 && shaped()) skip_vector<Orientation<D>>(in);
-  if (s_.periodic.any()) {
-    in.expect_tag("dem_periodic");
-    for (int k = 0; k < D; ++k) {
-      const bool per = in.get<std::uint8_t>() != 0;
-      const double lo = in.get<double>(), hi = in.get<double>();
-      if (per != s_.periodic.periodic[k] ||
-          (per && (lo != s_.periodic.lo[k] || hi != s_.periodic.hi[k])))
-        throw RunError("checkpoint has other periodic boundaries than the case");
-    }
-  }
+  check_periodic_state(in);
 }
 
 template void DemSystem<2>::load_state_share(

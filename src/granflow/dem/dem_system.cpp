@@ -1018,15 +1018,34 @@ void DemSystem<D>::save_gathered_state(BinaryWriter& out, const Particles<D>& p,
 }
 
 template <int D>
-void DemSystem<D>::load_state(BinaryReader& in) {
+bool DemSystem<D>::load_clock_state(BinaryReader& in) {
   in.expect_tag("dem_system");
   if (in.get<std::int32_t>() != D) throw RunError("checkpoint has another dimension");
   in.get(time_);
   in.get(step_);
   in.get(builds_);
   in.get(next_id_);
-  list_valid_ = in.get<std::uint8_t>() != 0;
+  const bool list_valid = in.get<std::uint8_t>() != 0;
   forces_valid_ = in.get<std::uint8_t>() != 0;
+  return list_valid;
+}
+
+template <int D>
+void DemSystem<D>::check_periodic_state(BinaryReader& in) const {
+  if (!s_.periodic.any()) return;
+  in.expect_tag("dem_periodic");
+  for (int k = 0; k < D; ++k) {
+    const bool per = in.get<std::uint8_t>() != 0;
+    const double lo = in.get<double>(), hi = in.get<double>();
+    if (per != s_.periodic.periodic[k] ||
+        (per && (lo != s_.periodic.lo[k] || hi != s_.periodic.hi[k])))
+      throw RunError("checkpoint has other periodic boundaries than the case");
+  }
+}
+
+template <int D>
+void DemSystem<D>::load_state(BinaryReader& in) {
+  list_valid_ = load_clock_state(in);
   p_.for_each_field([&](auto& a) { in.get(a); });
   ghosts_ = 0;
   turns_valid_ = false;
@@ -1042,16 +1061,7 @@ void DemSystem<D>::load_state(BinaryReader& in) {
   update_wall_mask();  // a function of the build positions: the same as before the save
   update_species();
   chunks_.invalidate();  // remade from the list, as before the save
-  if (s_.periodic.any()) {
-    in.expect_tag("dem_periodic");
-    for (int k = 0; k < D; ++k) {
-      const bool per = in.get<std::uint8_t>() != 0;
-      const double lo = in.get<double>(), hi = in.get<double>();
-      if (per != s_.periodic.periodic[k] ||
-          (per && (lo != s_.periodic.lo[k] || hi != s_.periodic.hi[k])))
-        throw RunError("checkpoint has other periodic boundaries than the case");
-    }
-  }
+  check_periodic_state(in);
 }
 
 template class DemSystem<2>;

@@ -448,6 +448,12 @@ class DemSystem {
   }
 
  private:
+  /// The periodic boundaries a checkpoint records (save_state's last section), against the
+  /// case's: a RunError if they differ.
+  void check_periodic_state(BinaryReader& in) const;
+  /// save_state's first section: the dimension (checked), the clock, the build count, the next
+  /// id and whether the forces were valid; returns whether the list was.
+  bool load_clock_state(BinaryReader& in);
   void invalidate() {
     list_valid_ = false;
     forces_valid_ = false;

@@ -441,7 +441,8 @@ GrainContact superquadric_pair_contact(const PlacedGrain& pi, const PlacedGrain&
   }
   const double k = wi.G;
   if (warm)
-    *warm = next_warm_start({x[0] - mid[0], x[1] - mid[1], x[2] - mid[2], lambda_code(lambda)}, *warm);
+    *warm =
+        next_warm_start({x[0] - mid[0], x[1] - mid[1], x[2] - mid[2], lambda_code(lambda)}, *warm);
   if (!(k < 1.0)) {
     none.iterations = it;
     none.scale_k = k;
