@@ -82,21 +82,10 @@ struct ExitNewton {
   double root() const { return std::max(t, 0.0); }
 };
 
-/// The exit distance from t0: phi(t, slope, curvature) returns φ(t) and sets φ'(t) and φ''(t)
-/// (or leaves curvature 0).
-template <class Phi>
-double exit_newton(double t0, double scale, Phi&& phi) {
-  ExitNewton s(t0, scale);
-  while (!s.done) {
-    double slope = 0.0, curvature = 0.0;
-    const double value = phi(s.t, slope, curvature);
-    s.take(value, slope, curvature);
-  }
-  return s.root();
-}
-
-/// Two exit distances side by side (from ta and tb, replaced by the roots): their evaluations
-/// are independent, so a step of both overlaps in the processor's pipeline.
+/// A contact's two exit distances, solved side by side from ta and tb (replaced by the roots):
+/// phi_a(t, slope, curvature) returns φ(t) and sets φ'(t) and φ''(t) (or leaves curvature 0),
+/// likewise phi_b. Their evaluations are independent, so a step of both overlaps in the
+/// processor's pipeline.
 template <class PhiA, class PhiB>
 void exit_newton_both(double& ta, double& tb, double scale, PhiA&& phi_a, PhiB&& phi_b) {
   ExitNewton a(ta, scale), b(tb, scale);

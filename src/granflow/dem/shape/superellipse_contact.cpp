@@ -34,7 +34,7 @@ struct WorldGauge {
   return w;
 }
 
-/// φ(t) = G(x + t e) − 1 along a line from x (e a unit vector) for exit_newton: convex, nearly
+/// φ(t) = G(x + t e) − 1 along a line from x (e a unit vector) for exit_newton_both: convex, nearly
 /// linear near the boundary (its root refined from 1: whole powers only there).
 struct ExitLine {
   const Superellipse* shape;

@@ -66,7 +66,7 @@ WorldGauge world_gauge(const Frame& f, const Vec3& x) {
   return w;
 }
 
-/// φ(t) = G(x + t e) − 1 along a line from x (e a unit vector) for exit_newton: convex; its
+/// φ(t) = G(x + t e) − 1 along a line from x (e a unit vector) for exit_newton_both: convex; its
 /// curvature is left unknown.
 struct ExitLine {
   const Superquadric* shape;
