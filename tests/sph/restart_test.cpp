@@ -12,11 +12,12 @@ using namespace granflow;
 using namespace granflow::sph;
 
 namespace {
-SphSolver make(bool drum) {
+SphSolver make(bool drum, double stress_diffusion = 0.0) {
   const double deg = std::numbers::pi / 180.0;
   SphParams p;
   p.material = make_drucker_prager(5.84e6, 0.3, 21.9 * deg, 2.0 * deg, 0.0);
   p.threads = 1;
+  p.stress_diffusion = stress_diffusion;
   if (drum) {
     DrumSceneSpec spec;
     spec.spacing = 0.008;
@@ -30,14 +31,14 @@ SphSolver make(bool drum) {
   return SphSolver(build_column_scene(spec), p);
 }
 
-void check(bool drum) {
-  SphSolver a = make(drum);
+void check(bool drum, double stress_diffusion = 0.0) {
+  SphSolver a = make(drum, stress_diffusion);
   for (int k = 0; k < 150; ++k) a.step();
   std::stringstream buf;
   BinaryWriter w(buf);
   a.save_state(w);
   for (int k = 0; k < 250; ++k) a.step();
-  SphSolver b = make(drum);
+  SphSolver b = make(drum, stress_diffusion);
   BinaryReader r(buf);
   b.load_state(r);
   for (int k = 0; k < 250; ++k) b.step();
@@ -58,6 +59,9 @@ TEST(SphRestart, ColumnWithGateRemovalIsBitIdentical) {
 }
 TEST(SphRestart, RotatingDrumIsBitIdentical) {
   check(true);
+}
+TEST(SphRestart, ColumnWithStressDiffusionIsBitIdentical) {
+  check(false, 0.1);
 }
 
 TEST(SphRestart, TotalLagrangianBeamIsBitIdentical) {

@@ -13,7 +13,7 @@ using namespace granflow;
 using namespace granflow::sph;
 
 namespace {
-SphSolver make(bool drum, int threads) {
+SphSolver make(bool drum, int threads, double stress_diffusion = 0.0) {
   const double deg = std::numbers::pi / 180.0;
   SphParams p;
   p.material = make_drucker_prager(5.84e6, 0.3, 21.9 * deg, 5.0 * deg, 0.0, false,
@@ -22,6 +22,7 @@ SphSolver make(bool drum, int threads) {
   p.wall_slip = WallSlip::friction;
   p.wall_viscosity_normal = true;
   p.density_filter_interval = 20;
+  p.stress_diffusion = stress_diffusion;
   if (drum) {
     DrumSceneSpec spec;
     spec.spacing = 0.008;
@@ -47,8 +48,9 @@ void expect_same(const SphSolver& a, const SphSolver& b) {
   EXPECT_EQ(a.plastic_strain(), b.plastic_strain());
 }
 
-void check_threads(bool drum) {
-  SphSolver one = make(drum, 1), two = make(drum, 2), three = make(drum, 3);
+void check_threads(bool drum, double stress_diffusion = 0.0) {
+  SphSolver one = make(drum, 1, stress_diffusion), two = make(drum, 2, stress_diffusion),
+            three = make(drum, 3, stress_diffusion);
   for (int k = 0; k < 1200; ++k) {
     one.step();
     two.step();
@@ -66,6 +68,9 @@ TEST(SphThreads, ColumnIsBitIdenticalOnOneTwoAndThreeThreads) {
 }
 TEST(SphThreads, DrumIsBitIdenticalOnOneTwoAndThreeThreads) {
   check_threads(true);
+}
+TEST(SphThreads, ColumnWithStressDiffusionIsBitIdenticalOnOneTwoAndThreeThreads) {
+  check_threads(false, 0.1);
 }
 
 TEST(SphThreads, CheckpointOfTwoThreadsContinuesOnThree) {

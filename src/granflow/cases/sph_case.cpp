@@ -68,6 +68,10 @@ ParameterTable sph_parameters() {
                  "Dilatancy cut-off: ψ fades linearly to 0 as the volumetric dilation ρ0/ρ − 1 "
                  "reaches this critical-state value (0: constant ψ, which dilates without bound "
                  "under sustained shear; docs/sph.md)"),
+      real_param("sph.stress_diffusion", 0.0, "-", 0, 1,
+                 "Stress diffusion ζ (Feng et al. 2021): dσ/dt gains 2ζhc × the SPH Laplacian "
+                 "of σ less its geostatic part, which smooths the particle-to-particle stress "
+                 "noise of a flowing granular material (0: off; docs/sph.md)"),
       string_param("sph.dilatancy_potential", "matched", {"matched", "paper"},
                    "Plastic potential g = √J2 + α_ψ I1: paper α_ψ = 3 sin ψ (PHYSICS.md §2); "
                    "matched α_ψ = tan ψ/√(9 + 12 tan²ψ) (docs/sph.md)"),
@@ -298,6 +302,8 @@ std::unique_ptr<Simulation> make_sph_simulation(const Config& cfg) {
   p.gravity = {{0.0, -g}};
   // PHYSICS.md §2 Initial stress: K0 = ν/(1−ν) or 1 − sin φ.
   const double k0 = cfg.string("sph.k0") == "jaky" ? 1.0 - std::sin(phi * kDeg) : nu / (1.0 - nu);
+  p.stress_diffusion = cfg.real("sph.stress_diffusion");
+  p.stress_diffusion_k0 = k0;
 
   const std::string type = cfg.string("case.type");
   if (type == "drum") {

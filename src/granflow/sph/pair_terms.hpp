@@ -32,4 +32,15 @@ inline Vec2 stress_term(const VelocityGradient& m_i, const VelocityGradient& m_j
            (m_i.yx + m_j.yx) * g[0] + (m_i.yy + m_j.yy - visc) * g[1]}};
 }
 
+/// Stress diffusion (docs/sph.md Stress diffusion): the pair's stress difference σ_i − σ_j less
+/// its geostatic part σ^g_ij, whose σ_yy is geo_yy = −ρ0 g·x_ij and whose σ_xx, σ_zz are
+/// k0 geo_yy. Times V_j (∂W/∂r)/r and summed it is the SPH Laplacian of σ up to the factor
+/// −2 ζ h c (exact zero for a geostatic field); for j the difference changes sign.
+inline PlaneStress stress_diffusion_difference(const PlaneStress& s_i, const PlaneStress& s_j,
+                                               double geo_yy, double k0) {
+  const double geo_xx = k0 * geo_yy;
+  return {s_i.xx - s_j.xx - geo_xx, s_i.yy - s_j.yy - geo_yy, s_i.zz - s_j.zz - geo_xx,
+          s_i.xy - s_j.xy};
+}
+
 }  // namespace granflow::sph

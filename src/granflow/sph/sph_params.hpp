@@ -50,7 +50,12 @@ struct SphParams {
   bool crack_closure = true;
   // Dilatancy cut-off (docs/sph.md): α_ψ × max(0, 1 − (ρ0/ρ − 1)/max_dilation); 0: constant ψ.
   double max_dilation = 0.0;
-  double skin_ratio = 0.15;  // neighbour-list skin as a fraction of h
+  // Stress diffusion (Feng et al. 2021, docs/sph.md Stress diffusion): dσ_i/dt gains
+  // 2 ζ h c Σ_j V_j (σ_i − σ_j − σ^g_ij) (∂W/∂r)/r over the material neighbours, with σ^g_ij
+  // the geostatic difference (σ_yy: −ρ0 g·x_ij; σ_xx, σ_zz: K0 of that). 0: off.
+  double stress_diffusion = 0.0;     // ζ
+  double stress_diffusion_k0 = 0.5;  // K0 of the geostatic difference
+  double skin_ratio = 0.15;          // neighbour-list skin as a fraction of h
   double gate_removal_time = std::numeric_limits<double>::infinity();
   double angular_velocity = 0.0;       // Ω of rotating boundaries [rad/s]
   double spin_up_time = 0.0;           // linear ramp of Ω from t = 0 [s]

@@ -22,7 +22,10 @@ constexpr double kMinDet = 0.2;  // below: no renormalisation of the velocity gr
 // Total-Lagrangian: B⁰ of the initial lattice, which a corner particle (det B⁰ = 0.14 at
 // h = 1.2Δx) still inverts well; only a particle without a neighbouring quadrant falls below.
 constexpr double kMinDetReference = 0.05;
-constexpr int kFields = 9;  // kinematic pass: drho, Lxx, Lxy, Lyx, Lyy, Bxx, Bxy, Byx, Byy
+// Kinematic pass accumulators: drho, Lxx, Lxy, Lyx, Lyy, then Bxx, Bxy, Byx, Byy with the
+// renormalisation, then the stress diffusion's xx, yy, zz, xy with it.
+constexpr int kFields = 13;
+constexpr int kBaseFields = 5, kTensorFields = 4;
 // Rows per chunk of the pair loops at least (update_chunks): small enough for two or three
 // threads to split the chunks evenly at N ≈ 10³, where a halo (the rows within the cut-off
 // beyond the chunk, about three layers) is about one chunk.
@@ -69,6 +72,11 @@ SphSolver::SphSolver(SphScene scene, const SphParams& params)
           "SPH: artificial stress {} with the total-Lagrangian formulation; allowed: 0 (a "
           "Lagrangian kernel has no tensile instability)",
           params_.artificial_stress));
+    if (params_.stress_diffusion != 0.0)
+      throw InputError(fmt::format(
+          "SPH: stress diffusion {} with the total-Lagrangian formulation; allowed: 0 (its "
+          "kernel sums are over the reference configuration)",
+          params_.stress_diffusion));
     // Consistency in the reference configuration needs B⁰ in both the gradient and momentum.
     params_.gradient_correction = params_.momentum_correction = true;
   }
@@ -119,6 +127,7 @@ SphSolver::SphSolver(SphScene scene, const SphParams& params)
   for (std::size_t i = 0; i < n_; ++i) id_[i] = static_cast<std::uint32_t>(i);
   clamped_ = scene_.clamped;
   rate_rho_.assign(n_, 0.0);
+  diffusion_rate_.assign(n_, PlaneStress{});
   ax_.assign(n_, 0.0);
   ay_.assign(n_, 0.0);
   vel_grad_.assign(n_, VelocityGradient{});
@@ -601,16 +610,23 @@ void SphSolver::prepare_particle(std::size_t i, const SphState& u, bool with_str
   has_r_[i] = r.active();
 }
 
-void SphSolver::kinematic_chunk(int c) {
-  if (params_.gradient_correction)
-    kinematic_chunk_impl<true>(c);
-  else
-    kinematic_chunk_impl<false>(c);
+int SphSolver::kinematic_fields() const {
+  return kBaseFields + (params_.gradient_correction ? kTensorFields : 0) +
+         (params_.stress_diffusion > 0.0 ? kTensorFields : 0);
 }
 
-template <bool kWithB>
+void SphSolver::kinematic_chunk(int c) {
+  const bool with_d = params_.stress_diffusion > 0.0;
+  if (params_.gradient_correction)
+    with_d ? kinematic_chunk_impl<true, true>(c) : kinematic_chunk_impl<true, false>(c);
+  else
+    with_d ? kinematic_chunk_impl<false, true>(c) : kinematic_chunk_impl<false, false>(c);
+}
+
+template <bool kWithB, bool kWithD>
 void SphSolver::kinematic_chunk_impl(int c) {
-  constexpr int nf = kWithB ? kFields : 5;
+  constexpr int fd = kBaseFields + (kWithB ? kTensorFields : 0);  // first diffusion field
+  constexpr int nf = fd + (kWithD ? kTensorFields : 0);
   const std::size_t lo = chunk_begin(c), hi = chunk_begin(c + 1);
   const auto hn = static_cast<std::size_t>(halos_.size());
   const auto h0 = static_cast<std::size_t>(halos_.at[c]);
@@ -632,6 +648,12 @@ void SphSolver::kinematic_chunk_impl(int c) {
   const double *x = px_.data(), *y = py_.data(), *vx = pvx_.data(), *vy = pvy_.data();
   const double *cx = cvx_.data(), *cy = cvy_.data();
   const double* vol = pvol_.data();
+  // Stress diffusion: σⁿ (the state's, which the predictor carries unchanged) and the
+  // geostatic difference's constants.
+  const double *sxx = u_.sxx.data(), *syy = u_.syy.data(), *szz = u_.szz.data();
+  const double* sxy = u_.sxy.data();
+  const double rho0 = params_.density, k0 = params_.stress_diffusion_k0;
+  const Vec2 grav = params_.gravity;
   for (std::size_t i = lo; i < hi; ++i) {
     // Row i's sums in registers, from what the earlier rows of the chunk added to it.
     double si[kFields];
@@ -663,6 +685,18 @@ void SphSolver::kinematic_chunk_impl(int c) {
         si[8] += bi.yy;
       }
       if (j >= n_) continue;  // a boundary particle's sums are not used
+      PlaneStress diff;
+      if constexpr (kWithD) {
+        // Material neighbours only: the boundary particles' stress is itself a kernel average.
+        diff = stress_diffusion_difference({sxx[i], syy[i], szz[i], sxy[i]},
+                                           {sxx[j], syy[j], szz[j], sxy[j]},
+                                           -rho0 * (grav[0] * dx + grav[1] * dy), k0);
+        const double fj = vol[j] * f;
+        si[fd] += diff.xx * fj;
+        si[fd + 1] += diff.yy * fj;
+        si[fd + 2] += diff.zz * fj;
+        si[fd + 3] += diff.xy * fj;
+      }
       double* const* dst = own;
       std::size_t k = j;
       if (j >= hi) {
@@ -682,6 +716,13 @@ void SphSolver::kinematic_chunk_impl(int c) {
         dst[6][k] += bj.xy;
         dst[7][k] += bj.yx;
         dst[8][k] += bj.yy;
+      }
+      if constexpr (kWithD) {
+        const double fi = vol[i] * f;
+        dst[fd][k] -= diff.xx * fi;
+        dst[fd + 1][k] -= diff.yy * fi;
+        dst[fd + 2][k] -= diff.zz * fi;
+        dst[fd + 3][k] -= diff.xy * fi;
       }
     }
     for (int f = 0; f < nf; ++f) own[f][i] = si[f];
@@ -765,7 +806,7 @@ void SphSolver::add_halos(int c, int fields) {
 
 void SphSolver::kinematics(const SphState& u, double t) {
   update_boundary_positions(t);
-  const int nf = params_.gradient_correction ? kFields : 5;
+  const int nf = kinematic_fields();
 #pragma omp parallel num_threads(threads_) if (threads_ > 1)
   {
     int c0, c1;
@@ -786,9 +827,15 @@ void SphSolver::reduce_kinematics(std::size_t i) {
   const bool correct = params_.gradient_correction;
   const double min_det = params_.total_lagrangian ? kMinDetReference : kMinDet;
   double s[kFields] = {};
-  const int nf = correct ? kFields : 5;
+  const int nf = kinematic_fields();
   for (int f = 0; f < nf; ++f) s[f] = acc_[f * n_ + i];
   rate_rho_[i] = s[0];
+  if (params_.stress_diffusion > 0.0) {
+    // dσ/dt = 2 ζ h c Σ_j V_j (σ_i − σ_j − σ^g_ij)(∂W/∂r)/r (∂W/∂r < 0: towards the neighbours).
+    const double* d = s + kBaseFields + (correct ? kTensorFields : 0);
+    const double k = 2.0 * params_.stress_diffusion * kernel_.h * sound_speed_;
+    diffusion_rate_[i] = {k * d[0], k * d[1], k * d[2], k * d[3]};
+  }
   VelocityGradient l{s[1], s[2], s[3], s[4]};
   VelocityGradient c{1.0, 0.0, 0.0, 1.0};
   if (correct) {
@@ -836,7 +883,7 @@ void SphSolver::step() {
   maybe_rebuild(dt);
   update_boundary_positions(time_ + half);
   const std::uint8_t* clamped = clamped_.data();
-  const int nf = params_.gradient_correction ? kFields : 5;
+  const int nf = kinematic_fields();
   bool rebuilt = false;
   const std::uint64_t kinematic_pass = ++pass_, momentum_pass = ++pass_;
   // Kick–drift–kick leapfrog (PHYSICS.md §2 Time integration; docs/sph.md): predictor
@@ -1004,12 +1051,13 @@ void SphSolver::advance_particle(std::size_t i, double dt) {
   if (max_dil > 0.0 && u_.rho[i] < rho0)
     mat_i.alpha_psi *= dilatancy_scale(rho0 / u_.rho[i] - 1.0, max_dil);
   const PlaneStress s0{u_.sxx[i], u_.syy[i], u_.szz[i], u_.sxy[i]};
+  const PlaneStress& d = diffusion_rate_[i];  // zero without stress diffusion
   const StressRateResult r0 = stress_rate(mat_i, s0, l);
-  PlaneStress sh{s0.xx + half * r0.rate.xx, s0.yy + half * r0.rate.yy, s0.zz + half * r0.rate.zz,
-                 s0.xy + half * r0.rate.xy};
+  PlaneStress sh{s0.xx + half * (r0.rate.xx + d.xx), s0.yy + half * (r0.rate.yy + d.yy),
+                 s0.zz + half * (r0.rate.zz + d.zz), s0.xy + half * (r0.rate.xy + d.xy)};
   const StressRateResult r1 = stress_rate(mat_i, sh, l);
-  PlaneStress s1{s0.xx + dt * r1.rate.xx, s0.yy + dt * r1.rate.yy, s0.zz + dt * r1.rate.zz,
-                 s0.xy + dt * r1.rate.xy};
+  PlaneStress s1{s0.xx + dt * (r1.rate.xx + d.xx), s0.yy + dt * (r1.rate.yy + d.yy),
+                 s0.zz + dt * (r1.rate.zz + d.zz), s0.xy + dt * (r1.rate.xy + d.xy)};
   const ReturnResult ret = return_to_yield(mat, s1);
   u_.sxx[i] = s1.xx;
   u_.syy[i] = s1.yy;

@@ -182,8 +182,11 @@ class SphSolver {
                         const Vec2& v_wall, double slip);
   /// The pairs of chunk c's rows: the rates on its rows, its reactions on later ones in its halo.
   void kinematic_chunk(int c);
-  template <bool kWithB>
+  template <bool kWithB, bool kWithD>
   void kinematic_chunk_impl(int c);
+  /// Accumulators of the kinematic pass: ρ̇ and L, B with the renormalisation, the stress
+  /// diffusion's sums with it.
+  int kinematic_fields() const;
   void momentum_chunk(int c);
   /// Adds to chunk c's rows the halos of the earlier chunks that reach them, in chunk order
   /// (the first `fields` accumulators).
@@ -277,6 +280,7 @@ class SphSolver {
   std::vector<double> acc_, halo_;
   // Rates of the material.
   std::vector<double> rate_rho_;
+  std::vector<PlaneStress> diffusion_rate_;      // stress diffusion's dσ/dt of the kinematic pass
   std::vector<double> filter_num_, filter_den_;  // Shepard filter sums
   std::vector<double> ax_, ay_;                  // aⁿ for the first kick (part of the state)
   std::vector<VelocityGradient> vel_grad_;
