@@ -35,6 +35,30 @@ inline double power_of(double s, double e) {
   return std::pow(s, e);
 }
 
+/// x^e and y^e (x, y >= 0) as power_of, the two by one loop: the gauges need both coordinates'
+/// powers, whose products then interleave rather than wait on each other.
+inline void powers_of(double x, double y, double e, double& px, double& py) {
+  if (e >= 0.0 && e <= 64.0) {
+    const auto k = static_cast<unsigned>(e);
+    if (static_cast<double>(k) == e) {
+      double rx = 1.0, ry = 1.0, bx = x, by = y;
+      for (unsigned m = k; m != 0; m >>= 1) {
+        if (m & 1u) {
+          rx *= bx;
+          ry *= by;
+        }
+        bx *= bx;
+        by *= by;
+      }
+      px = rx;
+      py = ry;
+      return;
+    }
+  }
+  px = std::pow(x, e);
+  py = std::pow(y, e);
+}
+
 /// u^(1/n) for u >= 0: the square root for n = 2 (some four times quicker than std::pow),
 /// else std::pow (exp(log(u)/n) measured slower in the contact solve).
 inline double root_of(double u, double n) {
@@ -42,19 +66,33 @@ inline double root_of(double u, double n) {
   return std::pow(u, 1.0 / n);
 }
 
-/// u^(1/n) for u >= 0 from an estimate r > 0 of it, for whole n: with ε = u / r^n − 1,
-/// r (1 + ε)^(1/n) by the binomial series to ε³, whose remainder is about ε⁴/(4n) (some 1e-18
-/// for |ε| <= 1e-4; r^n by repeated squaring costs a fifth of a pow). From an estimate off by
-/// up to |ε| = 0.05 the series is applied twice (the first leaves some 1e-7, the second round
-/// off); root_of where ε is larger or n not whole.
-inline double root_near(double u, double n, double r) {
-  if (!(n >= 0.0 && n <= 64.0) || static_cast<double>(static_cast<unsigned>(n)) != n)
-    return root_of(u, n);
-  const double c1 = 1.0 / n, c2 = 0.5 * c1 * (c1 - 1.0), c3 = c2 * (c1 - 2.0) / 3.0;
+/// The binomial coefficients of (1 + ε)^(1/n) to ε³ for root_near (a solve uses them a few
+/// dozen times; computed once per shape).
+struct RootSeries {
+  bool whole = false;  // n a whole number in [0, 64] (else root_near takes root_of)
+  double c1 = 0.0, c2 = 0.0, c3 = 0.0;
+  static RootSeries of(double n) {
+    RootSeries r;
+    r.whole = n >= 0.0 && n <= 64.0 && static_cast<double>(static_cast<unsigned>(n)) == n;
+    r.c1 = 1.0 / n;
+    r.c2 = 0.5 * r.c1 * (r.c1 - 1.0);
+    r.c3 = r.c2 * (r.c1 - 2.0) / 3.0;
+    return r;
+  }
+};
+
+/// u^(1/n) for u >= 0 from an estimate r > 0 of it, for whole n (series: RootSeries::of(n)):
+/// with ε = u / r^n − 1, r (1 + ε)^(1/n) by the binomial series to ε³, whose remainder is about
+/// ε⁴/(4n) (some 1e-18 for |ε| <= 1e-4; r^n by repeated squaring costs a fifth of a pow). From
+/// an estimate off by up to |ε| = 0.05 the series is applied twice (the first leaves some 1e-7,
+/// the second round off); root_of where ε is larger or n not whole. An estimate of exactly 1
+/// (the exit solves') needs neither the power nor the division.
+inline double root_near(double u, double n, double r, const RootSeries& series) {
+  if (!series.whole) return root_of(u, n);
   for (int pass = 0; pass < 2; ++pass) {
-    const double e = u / power_of(r, n) - 1.0;
+    const double e = (r == 1.0 ? u : u / power_of(r, n)) - 1.0;
     if (!(std::abs(e) <= 0.05)) return root_of(u, n);
-    r *= 1.0 + e * (c1 + e * (c2 + e * c3));
+    r *= 1.0 + e * (series.c1 + e * (series.c2 + e * series.c3));
     if (std::abs(e) <= 1e-4) break;
   }
   return r;
@@ -65,17 +103,18 @@ struct Superellipse {
   double n = 2.0;             // blockiness (2: ellipse; large: a rounded rectangle)
   double rb = 1.0;            // bounding radius (see bounding_radius_of)
   double ia = 1.0, ib = 1.0;  // 1/a and 1/b (the gauges multiply by them a few times a solve)
+  RootSeries series = RootSeries::of(2.0);  // root_near's coefficients for n
 
   /// The section with half-axes a, b and blockiness n, its bounding radius computed.
   static Superellipse make(double a, double b, double n) {
-    Superellipse s{a, b, n, 1.0, 1.0 / a, 1.0 / b};
+    Superellipse s{a, b, n, 1.0, 1.0 / a, 1.0 / b, RootSeries::of(n)};
     s.rb = s.bounding_radius_of();
     return s;
   }
   /// The same section scaled by k (half-axes and bounding radius).
   Superellipse scaled(double k) const {
     const double ka = k * a, kb = k * b;
-    return Superellipse{ka, kb, n, k * rb, 1.0 / ka, 1.0 / kb};
+    return Superellipse{ka, kb, n, k * rb, 1.0 / ka, 1.0 / kb, series};
   }
 
   /// G(p), its gradient g and Hessian H in the body frame (p != 0):
@@ -86,10 +125,11 @@ struct Superellipse {
   /// refined from it (root_near) instead of taken by a pow.
   void gauge(const Vec2& p, double& G, Vec2& g, Sym2& H, double guess = 0.0) const {
     const double sx = std::abs(p[0]) * ia, sy = std::abs(p[1]) * ib;
-    const double px2 = power_of(sx, n - 2.0), py2 = power_of(sy, n - 2.0);
+    double px2, py2;
+    powers_of(sx, sy, n - 2.0, px2, py2);
     const double px1 = px2 * sx, py1 = py2 * sy;
     const double u = px1 * sx + py1 * sy, iu = 1.0 / u;
-    G = guess > 0.0 ? root_near(u, n, guess) : root_of(u, n);
+    G = guess > 0.0 ? root_near(u, n, guess, series) : root_of(u, n);
     const double wx = std::copysign(px1 * ia, p[0]), wy = std::copysign(py1 * ib, p[1]);
     const double gu = G * iu;
     g = Vec2{{gu * wx, gu * wy}};
@@ -108,7 +148,8 @@ struct Superellipse {
   /// ∇u·e = n Σ sgn(p_k) s_k^{n−1} e_k/a_k, eᵀ∇∇u e = n (n − 1) Σ s_k^{n−2} (e_k/a_k)².
   double power_sum_along(const Vec2& p, const Vec2& e, double& slope, double& curvature) const {
     const double sx = std::abs(p[0]) * ia, sy = std::abs(p[1]) * ib;
-    const double px2 = power_of(sx, n - 2.0), py2 = power_of(sy, n - 2.0);
+    double px2, py2;
+    powers_of(sx, sy, n - 2.0, px2, py2);
     const double px1 = px2 * sx, py1 = py2 * sy;
     const double ex = e[0] * ia, ey = e[1] * ib;
     slope = n * (std::copysign(px1, p[0]) * ex + std::copysign(py1, p[1]) * ey);
@@ -120,9 +161,9 @@ struct Superellipse {
   double gauge_along(const Vec2& p, const Vec2& e, double& slope, double& curvature) const {
     double du, ddu;
     const double u = power_sum_along(p, e, du, ddu);
-    const double G = root_near(u, n, 1.0), iu = 1.0 / u, c = G * iu / n;
+    const double G = root_near(u, n, 1.0, series), iu = 1.0 / u, c = G * iu / n;
     slope = c * du;
-    curvature = c * (ddu + (1.0 / n - 1.0) * du * du * iu);
+    curvature = c * (ddu + (series.c1 - 1.0) * du * du * iu);
     return G;
   }
 
