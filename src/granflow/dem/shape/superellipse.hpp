@@ -17,46 +17,47 @@ struct Sym2 {
   double xx = 0.0, xy = 0.0, yy = 0.0;
 };
 
-/// s^e for s >= 0: repeated squaring when e is a small whole number (the usual blockiness
-/// 2, 4, 8, 20: a few multiplications instead of a pow; the test by conversion, not std::round,
-/// which is a library call on the baseline x86-64), else std::pow.
+/// Whether e is a whole number in [0, 64], k = e: then powers are taken by repeated squaring
+/// (the usual blockiness 2, 4, 8, 20: a few multiplications instead of a pow). The test is by
+/// conversion, not std::round, which is a library call on the baseline x86-64.
+inline bool small_whole(double e, unsigned& k) {
+  if (!(e >= 0.0 && e <= 64.0)) return false;
+  k = static_cast<unsigned>(e);
+  return static_cast<double>(k) == e;
+}
+
+/// s^e for s >= 0: repeated squaring when e is small_whole, else std::pow.
 inline double power_of(double s, double e) {
-  if (e >= 0.0 && e <= 64.0) {
-    const auto k = static_cast<unsigned>(e);
-    if (static_cast<double>(k) == e) {
-      double r = 1.0, b = s;
-      for (unsigned m = k; m != 0; m >>= 1) {
-        if (m & 1u) r *= b;
-        b *= b;
-      }
-      return r;
-    }
+  unsigned k;
+  if (!small_whole(e, k)) return std::pow(s, e);
+  double r = 1.0, b = s;
+  for (unsigned m = k; m != 0; m >>= 1) {
+    if (m & 1u) r *= b;
+    b *= b;
   }
-  return std::pow(s, e);
+  return r;
 }
 
 /// x^e and y^e (x, y >= 0) as power_of, the two by one loop: the gauges need both coordinates'
 /// powers, whose products then interleave rather than wait on each other.
 inline void powers_of(double x, double y, double e, double& px, double& py) {
-  if (e >= 0.0 && e <= 64.0) {
-    const auto k = static_cast<unsigned>(e);
-    if (static_cast<double>(k) == e) {
-      double rx = 1.0, ry = 1.0, bx = x, by = y;
-      for (unsigned m = k; m != 0; m >>= 1) {
-        if (m & 1u) {
-          rx *= bx;
-          ry *= by;
-        }
-        bx *= bx;
-        by *= by;
-      }
-      px = rx;
-      py = ry;
-      return;
-    }
+  unsigned k;
+  if (!small_whole(e, k)) {
+    px = std::pow(x, e);
+    py = std::pow(y, e);
+    return;
   }
-  px = std::pow(x, e);
-  py = std::pow(y, e);
+  double rx = 1.0, ry = 1.0, bx = x, by = y;
+  for (unsigned m = k; m != 0; m >>= 1) {
+    if (m & 1u) {
+      rx *= bx;
+      ry *= by;
+    }
+    bx *= bx;
+    by *= by;
+  }
+  px = rx;
+  py = ry;
 }
 
 /// u^(1/n) for u >= 0: the square root for n = 2 (some four times quicker than std::pow),
@@ -73,7 +74,8 @@ struct RootSeries {
   double c1 = 0.0, c2 = 0.0, c3 = 0.0;
   static RootSeries of(double n) {
     RootSeries r;
-    r.whole = n >= 0.0 && n <= 64.0 && static_cast<double>(static_cast<unsigned>(n)) == n;
+    unsigned k;
+    r.whole = small_whole(n, k);
     r.c1 = 1.0 / n;
     r.c2 = 0.5 * r.c1 * (r.c1 - 1.0);
     r.c3 = r.c2 * (r.c1 - 2.0) / 3.0;
