@@ -26,6 +26,10 @@ constexpr double kMinDetReference = 0.05;
 // renormalisation, then the stress diffusion's xx, yy, zz, xy with it.
 constexpr int kFields = 13;
 constexpr int kBaseFields = 5, kTensorFields = 4;
+// The stress diffusion's first accumulator: after B's where the pass renormalises.
+constexpr int first_diffusion_field(bool with_b) {
+  return kBaseFields + (with_b ? kTensorFields : 0);
+}
 // Rows per chunk of the pair loops at least (update_chunks): small enough for two or three
 // threads to split the chunks evenly at N ≈ 10³, where a halo (the rows within the cut-off
 // beyond the chunk, about three layers) is about one chunk.
@@ -611,7 +615,7 @@ void SphSolver::prepare_particle(std::size_t i, const SphState& u, bool with_str
 }
 
 int SphSolver::kinematic_fields() const {
-  return kBaseFields + (params_.gradient_correction ? kTensorFields : 0) +
+  return first_diffusion_field(params_.gradient_correction) +
          (params_.stress_diffusion > 0.0 ? kTensorFields : 0);
 }
 
@@ -625,7 +629,7 @@ void SphSolver::kinematic_chunk(int c) {
 
 template <bool kWithB, bool kWithD>
 void SphSolver::kinematic_chunk_impl(int c) {
-  constexpr int fd = kBaseFields + (kWithB ? kTensorFields : 0);  // first diffusion field
+  constexpr int fd = first_diffusion_field(kWithB);
   constexpr int nf = fd + (kWithD ? kTensorFields : 0);
   const std::size_t lo = chunk_begin(c), hi = chunk_begin(c + 1);
   const auto hn = static_cast<std::size_t>(halos_.size());
@@ -832,7 +836,7 @@ void SphSolver::reduce_kinematics(std::size_t i) {
   rate_rho_[i] = s[0];
   if (params_.stress_diffusion > 0.0) {
     // dσ/dt = 2 ζ h c Σ_j V_j (σ_i − σ_j − σ^g_ij)(∂W/∂r)/r (∂W/∂r < 0: towards the neighbours).
-    const double* d = s + kBaseFields + (correct ? kTensorFields : 0);
+    const double* d = s + first_diffusion_field(correct);
     const double k = 2.0 * params_.stress_diffusion * kernel_.h * sound_speed_;
     diffusion_rate_[i] = {k * d[0], k * d[1], k * d[2], k * d[3]};
   }
