@@ -136,6 +136,25 @@ void check_particle_frame(const ParticleFrame& frame) {
   }
 }
 
+/// The PointData attributes a particle frame declares (ParaView's default vectors and tensors):
+/// " Vectors=\"velocity\"" and " Tensors=\"stress\"" where the frame has them, as a .vtp and
+/// its .pvtp both need.
+std::string point_data_attributes(const ParticleFrame& frame) {
+  const Field* velocity = frame.find("velocity");
+  const Field* stress = frame.find("stress");
+  std::string s;
+  if (velocity != nullptr && velocity->components == 3) s += " Vectors=\"velocity\"";
+  if (stress != nullptr && stress->components == 6) s += " Tensors=\"stress\"";
+  return s;
+}
+
+/// Whether the frame's half-extents are written as the array "extent" (ParaView's Glyph filter
+/// scales by it): where it has them and no field of that name, and in an empty frame, so that
+/// every piece of a .pvtp holds the arrays it declares.
+bool writes_extent(const ParticleFrame& frame) {
+  return (!frame.extents.empty() || frame.size() == 0) && frame.find("extent") == nullptr;
+}
+
 }  // namespace
 
 std::string vtp_particles(const ParticleFrame& frame) {
@@ -155,20 +174,14 @@ std::string vtp_particles(const ParticleFrame& frame) {
       "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n",
       n);
 
-  const Field* velocity = frame.find("velocity");
-  const Field* stress = frame.find("stress");
-  out += "      <PointData";
-  if (velocity != nullptr && velocity->components == 3) out += " Vectors=\"velocity\"";
-  if (stress != nullptr && stress->components == 6) out += " Tensors=\"stress\"";
-  out += ">\n";
+  out += "      <PointData" + point_data_attributes(frame) + ">\n";
   for (const auto& f : frame.fields) {
     const bool tensor = f.components == 6;
     append_doubles(out, "        ", f.name, f.components, f.values.data(), f.values.size(),
                    tensor ? tensor_component_names() : std::string{});
   }
-  // The half-extent under one name for both methods: ParaView's Glyph filter scales by it. An
-  // empty frame has it too, so that every piece of a .pvtp holds the arrays it declares.
-  if ((!frame.extents.empty() || frame.size() == 0) && frame.find("extent") == nullptr)
+  // The half-extent under one name for both methods.
+  if (writes_extent(frame))
     append_doubles(out, "        ", "extent", 1, frame.extents.data(), frame.extents.size());
   out += "      </PointData>\n";
 
@@ -196,12 +209,7 @@ std::string pvtp_particles(const ParticleFrame& layout, const std::vector<std::s
       "header_type=\"UInt64\">\n"
       "  <PPolyData GhostLevel=\"0\">\n";
   // The arrays as vtp_particles writes them, in its order.
-  const Field* velocity = layout.find("velocity");
-  const Field* stress = layout.find("stress");
-  out += "    <PPointData";
-  if (velocity != nullptr && velocity->components == 3) out += " Vectors=\"velocity\"";
-  if (stress != nullptr && stress->components == 6) out += " Tensors=\"stress\"";
-  out += ">\n";
+  out += "    <PPointData" + point_data_attributes(layout) + ">\n";
   const auto array = [&out](const std::string& name, int components, const std::string& extra) {
     out += fmt::format(
         "      <PDataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"{}\"{}/>\n",
@@ -209,8 +217,7 @@ std::string pvtp_particles(const ParticleFrame& layout, const std::vector<std::s
   };
   for (const auto& f : layout.fields)
     array(f.name, f.components, f.components == 6 ? tensor_component_names() : std::string{});
-  if ((!layout.extents.empty() || layout.size() == 0) && layout.find("extent") == nullptr)
-    array("extent", 1, {});
+  if (writes_extent(layout)) array("extent", 1, {});
   out += "    </PPointData>\n    <PPoints>\n";
   out += "      <PDataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\"/>\n";
   out += "    </PPoints>\n";

@@ -34,10 +34,15 @@ inline double monaghan_viscosity(const MonaghanViscosity& p, double vr, double r
 /// f = |∇·v| / (|∇·v| + |∇×v| + 1e-4 c/h), from L = ∇v (L.xy = ∂v_x/∂y). Π_ij times
 /// (f_i + f_j)/2 keeps the viscosity in shocks and impacts (f → 1) and removes it from shear
 /// flow (f → 0 for simple shear), where its α_Π h c dissipation is numerical only.
-/// `floor` = 1e-4 c/h.
+/// `floor` = balsara_floor(c, h).
 inline double balsara_switch(double l_xx, double l_xy, double l_yx, double l_yy, double floor) {
   const double div = std::abs(l_xx + l_yy), curl = std::abs(l_yx - l_xy);
   return div / (div + curl + floor);
+}
+
+/// The switch's floor 1e-4 c/h (Balsara's 1e-4 c_s/h): f → 0 where the flow is at rest.
+inline double balsara_floor(double sound_speed, double h) {
+  return 1e-4 * sound_speed / h;
 }
 
 }  // namespace granflow::sph

@@ -94,6 +94,7 @@ SphSolver::SphSolver(SphScene scene, const SphParams& params)
   threads_ = params_.threads > 0 ? params_.threads : omp_get_max_threads();
   viscosity_ =
       MonaghanViscosity(kernel_.h, params_.viscosity_alpha, params_.viscosity_beta, sound_speed_);
+  switch_floor_ = balsara_floor(sound_speed_, kernel_.h);
   wall_rule_ = {params_.wall_slip, params_.wall_friction,
                 1.0 / std::max(params_.wall_slip_speed, 1e-12)};
 
@@ -616,7 +617,7 @@ void SphSolver::prepare_particle(std::size_t i, const SphState& u, bool with_str
   if (params_.viscosity_switch) {
     // From the velocity gradient of this step's kinematic pass (zero before the first step).
     const VelocityGradient& l = vel_grad_[i];
-    visc_switch_[i] = balsara_switch(l.xx, l.xy, l.yx, l.yy, 1e-4 * sound_speed_ / kernel_.h);
+    visc_switch_[i] = balsara_switch(l.xx, l.xy, l.yx, l.yy, switch_floor_);
   }
 }
 

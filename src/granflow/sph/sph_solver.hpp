@@ -275,6 +275,7 @@ class SphSolver {
       myy_, rxx_, ryy_, rxy_;
   std::vector<std::uint8_t> has_r_;
   std::vector<double> visc_switch_;  // Balsara's f of each material particle (viscosity_switch)
+  double switch_floor_ = 0.0;        // its floor, balsara_floor(c, h)
   std::vector<double> bnx_, bny_;    // current boundary normals
   // Accumulators of the pair loops, 9 fields × n (kinematic pass: drho, L, B; momentum: ax,
   // ay), and of the halos, 9 fields × halos_.size().
