@@ -963,11 +963,7 @@ void DemSystem<D>::save_state(BinaryWriter& out) const {
 }
 
 template <int D>
-void DemSystem<D>::write_state(BinaryWriter& out, bool list_valid, bool forces_valid,
-                               const Particles<D>& p, const ContactList<D>& list,
-                               const std::vector<Vec<D>>& x_build,
-                               const std::vector<Orientation<D>>& q_build,
-                               const std::vector<ContactHistory<D>>& wall_hist) const {
+void DemSystem<D>::write_state_head(BinaryWriter& out, bool list_valid, bool forces_valid) const {
   out.tag("dem_system");
   out.put<std::int32_t>(D);
   out.put(time_);
@@ -976,12 +972,10 @@ void DemSystem<D>::write_state(BinaryWriter& out, bool list_valid, bool forces_v
   out.put(next_id_);
   out.put<std::uint8_t>(list_valid);
   out.put<std::uint8_t>(forces_valid);
-  p.for_each_field([&](const auto& a) { out.put(a); });
-  out.tag("dem_lists");
-  list.save(out);
-  out.put(x_build);
-  out.put(wall_hist);
-  if (D == 3 && shaped()) out.put(q_build);  // absent otherwise: their format stays as it was
+}
+
+template <int D>
+void DemSystem<D>::write_state_tail(BinaryWriter& out) const {
   if (!s_.periodic.any()) return;  // absent without periodic axes: the format stays as it was
   out.tag("dem_periodic");
   for (int k = 0; k < D; ++k) {
@@ -992,29 +986,20 @@ void DemSystem<D>::write_state(BinaryWriter& out, bool list_valid, bool forces_v
 }
 
 template <int D>
-void DemSystem<D>::save_gathered_state(BinaryWriter& out, const Particles<D>& p,
-                                       const std::vector<ContactHistory<D>>& wall_hist,
-                                       const PairHistories<D>& pairs) const {
-  // Each pair once, in the row of its lower id (p is sorted by id: a partner's index is found
-  // by bisection): a half list by index.
-  ContactList<D> list;
-  list.keep_warm_starts(shaped());
-  list.offsets.assign(p.size() + 1, 0);
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
-      if (pairs.partner[k] <= p.id[i]) continue;
-      const auto j = std::lower_bound(p.id.begin(), p.id.end(), pairs.partner[k]) - p.id.begin();
-      if (static_cast<std::size_t>(j) == p.size() || p.id[j] != pairs.partner[k]) continue;
-      list.nbr.push_back(static_cast<std::uint32_t>(j));
-      list.nbr_id.push_back(pairs.partner[k]);
-      list.hist.push_back(pairs.hist[k]);
-      if (shaped()) list.warm.push_back(pairs.warm[k]);
-    }
-    list.offsets[i + 1] = static_cast<std::uint32_t>(list.nbr.size());
-  }
-  // Not valid: rebuilt at the first step (the build positions and orientations are any); the
-  // forces are the owners'.
-  write_state(out, false, true, p, list, p.x, p.q, wall_hist);
+void DemSystem<D>::write_state(BinaryWriter& out, bool list_valid, bool forces_valid,
+                               const Particles<D>& p, const ContactList<D>& list,
+                               const std::vector<Vec<D>>& x_build,
+                               const std::vector<Orientation<D>>& q_build,
+                               const std::vector<ContactHistory<D>>& wall_hist) const {
+  // The layout a distributed run writes too (DistributedDemSimulation::save_state).
+  write_state_head(out, list_valid, forces_valid);
+  p.for_each_field([&](const auto& a) { out.put(a); });
+  out.tag("dem_lists");
+  list.save(out);
+  out.put(x_build);
+  out.put(wall_hist);
+  if (D == 3 && shaped()) out.put(q_build);  // absent otherwise: their format stays as it was
+  write_state_tail(out);
 }
 
 template <int D>

@@ -383,10 +383,10 @@ class DemSystem {
   std::size_t memory_bytes() const;
   void save_state(BinaryWriter& out) const;
   void load_state(BinaryReader& in);
-  /// One rank's share of a whole system's checkpoint (save_state's or save_gathered_state's
-  /// format), read by streaming: `choose` is given every position and returns which particles
-  /// to keep (1) — the only whole-system array held, with the ids. Sets the clock and ids as
-  /// load_state does and hands back the kept particles, in the file's order, with their wall
+  /// One rank's share of a whole system's checkpoint (save_state's format, or a distributed
+  /// run's, the same), read by streaming: `choose` is given every position and returns which
+  /// particles to keep (1) — the only whole-system array held, with the ids. Sets the clock and ids
+  /// as load_state does and hands back the kept particles, in the file's order, with their wall
   /// histories and their pair histories with a history (both ways, as owned_pair_histories),
   /// for adopt_owned (dem_checkpoint_share.cpp).
   void load_state_share(
@@ -429,12 +429,11 @@ class DemSystem {
   /// Appends the ghosts `g` after the owned particles and builds the list: rows of owned
   /// particles only, with their pairs among themselves and with ghosts.
   void adopt_ghosts(const Particles<D>& g);
-  /// Writes the state of the whole system `p` gathered from all ranks (sorted by id, with its
-  /// wall and pair histories) in save_state's format: a checkpoint any number of ranks, or a
-  /// plain run, restarts from. The list is stored by id, each pair once, to be rebuilt.
-  void save_gathered_state(BinaryWriter& out, const Particles<D>& p,
-                           const std::vector<ContactHistory<D>>& wall_hist,
-                           const PairHistories<D>& pairs) const;
+  /// The state's first section (the clock and the flags of save_state's format) and its last
+  /// (the periodic axes, if any): a distributed run writes the arrays between them, gathered
+  /// (DistributedDemSimulation::save_state).
+  void write_state_head(BinaryWriter& out, bool list_valid, bool forces_valid) const;
+  void write_state_tail(BinaryWriter& out) const;
 
   /// Gives back the capacity of the particle and list arrays beyond their sizes (after a domain
   /// decomposition leaves this rank a share of a whole system).

@@ -16,7 +16,9 @@ std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> si
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <numeric>
+#include <type_traits>
 
 #include "granflow/core/error.hpp"
 #include "granflow/parallel/distributed_dem.hpp"
@@ -27,41 +29,35 @@ namespace granflow::parallel {
 
 namespace {
 
-/// Every rank's `local` values, concatenated in rank order, on rank 0 (empty elsewhere).
-std::vector<double> gather_values_to_root(MPI_Comm comm, const std::vector<double>& local) {
+/// Every rank's n values from `local`, concatenated in rank order, on rank 0 (empty elsewhere),
+/// received straight into the result (bytes: MPI_Gatherv counts in bytes, each rank's below
+/// 2 GiB).
+template <class T>
+std::vector<T> gather_to_root(MPI_Comm comm, const T* local, std::size_t n) {
+  static_assert(std::is_trivially_copyable_v<T>);
   int size = 1, rank = 0;
   MPI_Comm_size(comm, &size);
   MPI_Comm_rank(comm, &rank);
-  int n = static_cast<int>(local.size());
+  const std::size_t bytes = n * sizeof(T);
+  if (bytes > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw RunError(fmt::format("a rank's share of a gather is {} bytes, above MPI's 2 GiB", bytes));
+  int mine = static_cast<int>(bytes);
   std::vector<int> counts(size), disp(size);
-  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
-  int total = 0;
-  for (int r = 0; r < size; ++r) {
-    disp[r] = total;
-    total += counts[r];
+  MPI_Gather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
+  std::size_t total = 0;
+  for (int r = 0; r < size && rank == 0; ++r) {
+    if (total > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw RunError(fmt::format("a gather of {}+ bytes on rank 0, above MPI's 2 GiB", total));
+    disp[r] = static_cast<int>(total);
+    total += static_cast<std::size_t>(counts[r]);
   }
-  std::vector<double> all(rank == 0 ? static_cast<std::size_t>(total) : 0);
-  MPI_Gatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), disp.data(), MPI_DOUBLE, 0,
-              comm);
+  std::vector<T> all(rank == 0 ? total / sizeof(T) : 0);
+  MPI_Gatherv(local, mine, MPI_BYTE, all.data(), counts.data(), disp.data(), MPI_BYTE, 0, comm);
   return all;
 }
-
-/// Every rank's bytes, concatenated in rank order, on rank 0 (empty elsewhere).
-std::vector<char> gather_to_root(MPI_Comm comm, const std::vector<char>& local) {
-  int size = 1, rank = 0;
-  MPI_Comm_size(comm, &size);
-  MPI_Comm_rank(comm, &rank);
-  int n = static_cast<int>(local.size());
-  std::vector<int> counts(size), disp(size);
-  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
-  int total = 0;
-  for (int r = 0; r < size; ++r) {
-    disp[r] = total;
-    total += counts[r];
-  }
-  std::vector<char> all(rank == 0 ? static_cast<std::size_t>(total) : 0);
-  MPI_Gatherv(local.data(), n, MPI_BYTE, all.data(), counts.data(), disp.data(), MPI_BYTE, 0, comm);
-  return all;
+template <class T>
+std::vector<T> gather_to_root(MPI_Comm comm, const std::vector<T>& local) {
+  return gather_to_root(comm, local.data(), local.size());
 }
 
 /// The order that sorts `ids`.
@@ -148,9 +144,9 @@ ParticleFrame DistributedDemSimulation<D>::particles() const {
   const MPI_Comm comm = domain_->comm();
   ParticleFrame local = inner_->particles();
   const Field* id = local.find("id");
-  const std::vector<std::size_t> o = order_by(gather_values_to_root(comm, id->values));
+  const std::vector<std::size_t> o = order_by(gather_to_root(comm, id->values));
   const auto gathered = [&](std::vector<double>& v, int width) {
-    std::vector<double> all = gather_values_to_root(comm, v);
+    std::vector<double> all = gather_to_root(comm, v);
     v.clear();
     v.shrink_to_fit();
     return permuted(all, o, width);
@@ -248,42 +244,92 @@ std::optional<std::string> DistributedDemSimulation<D>::health_problem() const {
 
 template <int D>
 void DistributedDemSimulation<D>::save_state(BinaryWriter& out) const {
+  // The plain format of the whole system, sorted by id (DemSystem::write_state's layout, its
+  // list a half list by index, not valid: rebuilt at the first step), gathered on rank 0 one
+  // array at a time and written as it arrives: rank 0 holds the ids' order and one gathered
+  // array beside its own share, not the whole system (the file itself is streamed).
+  const MPI_Comm comm = domain_->comm();
+  const bool root = domain_->rank() == 0;
+  const dem::DemSystem<D>& s = inner_->system();
+  const dem::Particles<D>& p = s.particles();
+  const std::size_t no = s.owned();
+  const std::vector<std::uint32_t> ids = gather_to_root(comm, p.id.data(), no);
+  std::vector<std::uint32_t> o(ids.size());  // o[k]: the gathered row of the k-th id
+  std::iota(o.begin(), o.end(), 0u);
+  std::sort(o.begin(), o.end(), [&](std::uint32_t a, std::uint32_t b) { return ids[a] < ids[b]; });
+  // A gathered array of `width` entries per particle, in the order of the ids.
+  const auto by_id = [&o](const auto& all, std::size_t width) {
+    std::remove_cvref_t<decltype(all)> r(all.size());
+    for (std::size_t k = 0; k < o.size(); ++k)
+      std::copy_n(all.begin() + o[k] * width, width, r.begin() + k * width);
+    return r;
+  };
+  const auto write_by_id = [&](const auto* local, std::size_t n, std::size_t width) {
+    const auto all = gather_to_root(comm, local, n);
+    if (root) out.put(by_id(all, width));
+  };
+  if (root) s.write_state_head(out, false, true);
+  p.for_each_field([&](const auto& a) { write_by_id(a.data(), no, 1); });
+  if (root) out.tag("dem_lists");
+  write_pairs_by_id(out, ids, o);
+  write_by_id(p.x.data(), no, 1);  // the build positions: any (the list is not valid)
+  const int nw = s.walls().count();
+  write_by_id(s.wall_histories(0), no * nw, nw);
+  if (D == 3 && s.shaped()) write_by_id(p.q.data(), no, 1);  // the build orientations: any
+  if (root) s.write_state_tail(out);
+}
+
+template <int D>
+void DistributedDemSimulation<D>::write_pairs_by_id(BinaryWriter& out,
+                                                    const std::vector<std::uint32_t>& ids,
+                                                    const std::vector<std::uint32_t>& o) const {
+  // ContactList::save of the half list by index: each pair once, in the row of its lower id,
+  // a partner's index found by bisection among the sorted ids (a partner not among them
+  // dropped), each row's pairs in the order its owner keeps them.
+  const MPI_Comm comm = domain_->comm();
+  const bool root = domain_->rank() == 0;
   const dem::DemSystem<D>& s = inner_->system();
   const std::size_t no = s.owned();
-  const int nw = s.walls().count();
-  const bool warm = s.shaped();
   const dem::PairHistories<D> pairs = s.owned_pair_histories();
-  // One record per owned particle (particle_records.hpp), gathered on rank 0.
-  std::vector<char> mine;
-  for (std::size_t i = 0; i < no; ++i) put_particle(mine, s, pairs, i);
-  std::vector<char> all = gather_to_root(domain_->comm(), mine);
-  std::vector<char>().swap(mine);
-  if (domain_->rank() != 0) return;
-  // Each stage's input is given back as soon as the next holds it: rank 0 holds the whole
-  // system about twice at most, not once per stage (the checkpoint file itself is streamed).
-  dem::Particles<D> q;
-  std::vector<dem::ContactHistory<D>> walls;
-  dem::PairHistories<D> qp;
-  for (const char* at = all.data(); at < all.data() + all.size();)
-    take_particle(at, nw, warm, q, walls, qp);
-  std::vector<char>().swap(all);
-  // Sorted by id: the plain format's order.
-  std::vector<std::uint32_t> o(q.size());
-  std::iota(o.begin(), o.end(), 0u);
-  std::sort(o.begin(), o.end(),
-            [&](std::uint32_t a, std::uint32_t b) { return q.id[a] < q.id[b]; });
-  dem::Particles<D> sorted;
-  std::vector<dem::ContactHistory<D>> sorted_walls;
-  dem::PairHistories<D> sorted_pairs;
-  append_fields(q, o, sorted);
-  q = dem::Particles<D>{};
-  append_pairs(qp, o, sorted_pairs);
-  qp = dem::PairHistories<D>{};
-  sorted_walls.reserve(walls.size());
-  for (std::uint32_t i : o)
-    sorted_walls.insert(sorted_walls.end(), walls.begin() + i * nw, walls.begin() + (i + 1) * nw);
-  std::vector<dem::ContactHistory<D>>().swap(walls);
-  s.save_gathered_state(out, sorted, sorted_walls, sorted_pairs);
+  std::vector<std::uint32_t> counts(no);
+  for (std::size_t i = 0; i < no; ++i) counts[i] = pairs.offsets[i + 1] - pairs.offsets[i];
+  const std::vector<std::uint32_t> all_counts = gather_to_root(comm, counts);
+  const std::vector<std::uint32_t> partner = gather_to_root(comm, pairs.partner);
+  std::vector<std::uint64_t> start(all_counts.size() + 1, 0);  // gathered row g's first entry
+  for (std::size_t g = 0; g < all_counts.size(); ++g) start[g + 1] = start[g] + all_counts[g];
+  std::vector<std::uint32_t> sorted_ids(ids.size());
+  for (std::size_t k = 0; k < o.size(); ++k) sorted_ids[k] = ids[o[k]];
+  std::vector<std::uint8_t> keep(partner.size(), 0);
+  std::vector<std::uint32_t> offsets(o.size() + 1, 0), nbr, nbr_id;
+  for (std::size_t k = 0; k < o.size(); ++k) {
+    const std::uint32_t g = o[k];
+    for (std::uint64_t e = start[g]; e < start[g + 1]; ++e) {
+      if (partner[e] <= ids[g]) continue;
+      const auto j = std::lower_bound(sorted_ids.begin(), sorted_ids.end(), partner[e]);
+      if (j == sorted_ids.end() || *j != partner[e]) continue;
+      keep[e] = 1;
+      nbr.push_back(static_cast<std::uint32_t>(j - sorted_ids.begin()));
+      nbr_id.push_back(partner[e]);
+    }
+    offsets[k + 1] = static_cast<std::uint32_t>(nbr.size());
+  }
+  if (root) {
+    out.put(offsets);
+    out.put(nbr);
+    out.put(nbr_id);
+  }
+  // The kept entries of a gathered per-pair array, row by row in the order of the ids.
+  const auto write_kept = [&](const auto& local) {
+    const auto all = gather_to_root(comm, local);
+    std::remove_cvref_t<decltype(all)> r;
+    r.reserve(nbr.size());
+    for (std::uint32_t g : o)
+      for (std::uint64_t e = start[g]; e < start[g + 1]; ++e)
+        if (keep[e]) r.push_back(all[e]);
+    if (root) out.put(r);
+  };
+  write_kept(pairs.hist);
+  if (s.shaped()) write_kept(pairs.warm);
 }
 
 template <int D>

@@ -50,6 +50,10 @@ class DistributedDemSimulation final : public Simulation {
   dem::DemSystem<D>& system() { return inner_->system(); }
 
  private:
+  /// The checkpoint's list arrays (ContactList::save's) on rank 0, from every rank's pair
+  /// histories: `ids` the gathered ids, o[k] the gathered row of the k-th smallest.
+  void write_pairs_by_id(BinaryWriter& out, const std::vector<std::uint32_t>& ids,
+                         const std::vector<std::uint32_t>& o) const;
   std::unique_ptr<dem::DemSimulation<D>> inner_;
   std::unique_ptr<DemDomain<D>> domain_;
   std::uint64_t setup_particles_ = 0;  // the particles this rank held whole at set-up
