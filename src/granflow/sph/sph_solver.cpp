@@ -92,6 +92,7 @@ SphSolver::SphSolver(SphScene scene, const SphParams& params)
   skin_ = params_.skin_ratio * kernel_.h;
   cutoff_ = kernel_.support + skin_;
   threads_ = params_.threads > 0 ? params_.threads : omp_get_max_threads();
+  extrema_.resize(static_cast<std::size_t>(std::max(1, threads_)));
   viscosity_ =
       MonaghanViscosity(kernel_.h, params_.viscosity_alpha, params_.viscosity_beta, sound_speed_);
   switch_floor_ = balsara_floor(sound_speed_, kernel_.h);
@@ -267,9 +268,17 @@ void SphSolver::build_from_reference() {
   for (std::size_t i = 0; i < n_; ++i)
     for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p)
       if (pair_j_[p] >= n_) bitems_[cursor_[pair_j_[p] - n_]++] = static_cast<std::uint32_t>(i);
+  // The listed boundary particles by their first material neighbour (bitems_ lists each one's
+  // neighbours by increasing row): a thread takes those of its own rows (boundary_ghosts).
   ghost_list_.clear();
   for (std::size_t b = 0; b < nb_; ++b)
     if (bstart_[b + 1] > bstart_[b]) ghost_list_.push_back(static_cast<std::uint32_t>(b));
+  std::stable_sort(ghost_list_.begin(), ghost_list_.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return bitems_[bstart_[a]] < bitems_[bstart_[b]];
+  });
+  ghost_row_.resize(ghost_list_.size());
+  for (std::size_t q = 0; q < ghost_list_.size(); ++q)
+    ghost_row_[q] = bitems_[bstart_[ghost_list_[q]]];
   update_chunks();
   ++rebuilds_;
 }
@@ -459,14 +468,26 @@ void SphSolver::kicked_values(std::size_t i, Io&& io) {
   for (auto* v : {&ax_, &ay_, &u_.vx, &u_.vy}) io((*v)[i]);
 }
 
+SphSolver::RowExtrema SphSolver::row_extrema() const {
+  RowExtrema e;
+  if (extrema_valid_ && extrema_step_ == step_) {
+    // The threads' maxima over their own rows, taken as the last step ended: the loop below
+    // would pull every row's cache lines to this core, from which its thread must take them
+    // back (docs/performance.md Threads).
+    for (int t = 0; t < extrema_threads_; ++t) {
+      e.d2 = std::max(e.d2, extrema_[t].d2);
+      e.v2 = std::max(e.v2, extrema_[t].v2);
+    }
+    return e;
+  }
+  for (std::size_t i = 0; i < n_; ++i) add_row_extrema(i, e);
+  return e;
+}
+
 void SphSolver::maybe_rebuild(double dt) {
   if (params_.total_lagrangian) return;  // the pairs of the initial configuration, for good
-  double d2 = 0.0, v2 = 0.0;
-  for (std::size_t i = 0; i < n_; ++i) {
-    const double dx = u_.x[i] - x_build_[i], dy = u_.y[i] - y_build_[i];
-    d2 = std::max(d2, dx * dx + dy * dy);
-    v2 = std::max(v2, u_.vx[i] * u_.vx[i] + u_.vy[i] * u_.vy[i]);
-  }
+  const RowExtrema e = row_extrema();
+  double d2 = e.d2, v2 = e.v2;
   if (params_.angular_velocity != 0.0) {
     const double w = std::max(std::abs(drum_rate(time_)), std::abs(drum_rate(time_ + dt)));
     for (std::size_t b = 0; b < nb_; ++b) {
@@ -483,7 +504,7 @@ void SphSolver::maybe_rebuild(double dt) {
 double SphSolver::next_time_step() const {
   if (params_.fixed_time_step > 0.0) return params_.fixed_time_step;
   // PHYSICS.md §2 Time integration: Δt = C_CFL h / (c + |v|max).
-  return params_.cfl * kernel_.h / (sound_speed_ + max_speed());
+  return params_.cfl * kernel_.h / (sound_speed_ + std::sqrt(row_extrema().v2));
 }
 
 SphSolver::GhostSums SphSolver::ghost_sums(std::size_t b, const SphState& u) const {
@@ -516,10 +537,17 @@ void SphSolver::boundary_ghosts(const SphState& u, double t) {
                           : 0.0;
   const double gx = params_.gravity[0], gy = params_.gravity[1];
   const bool visc_normal = params_.wall_viscosity_normal;
-  // Only boundary particles with listed material neighbours enter a pair.
-  const auto ng = static_cast<std::int64_t>(ghost_list_.size());
-#pragma omp for schedule(static)
-  for (std::int64_t q = 0; q < ng; ++q) {
+  // Only boundary particles with listed material neighbours enter a pair. Each thread takes
+  // those whose first material neighbour is one of its rows: their sums read mostly its own
+  // rows, and its rows' pairs read them, so few cache lines cross between the cores (each
+  // crossing costs a core-to-core latency, docs/performance.md Threads).
+  int c0, c1;
+  std::tie(c0, c1) = thread_all_chunks(omp_get_thread_num(), omp_get_num_threads());
+  const auto first = [&](std::size_t row) {
+    return std::lower_bound(ghost_row_.begin(), ghost_row_.end(), row) - ghost_row_.begin();
+  };
+  const std::int64_t q0 = first(chunk_begin(c0)), q1 = first(chunk_begin(c1));
+  for (std::int64_t q = q0; q < q1; ++q) {
     const std::size_t b = ghost_list_[q];
     const std::size_t k = n_ + b;
     const double xb = px_[k], yb = py_[k];
@@ -554,6 +582,7 @@ void SphSolver::boundary_ghosts(const SphState& u, double t) {
     }
     prepare_boundary(b, rho, sigma, v, {{vwx, vwy}}, avt);
   }
+#pragma omp barrier
 }
 
 void SphSolver::prepare_boundary(std::size_t b, double rho, const GhostStress& sigma, const Vec2& v,
@@ -989,16 +1018,25 @@ void SphSolver::step() {
       mark_done(c, momentum_pass);
     }
     if (shared && tid == 0) share_halos(momentum_pass, 2);
+    RowExtrema e;  // of this thread's rows, for the next step's Δt and list-build test
     finish_chunks(c0, c1, momentum_pass, [&](int c) {
       add_halos(c, 2);
       for (std::size_t i = chunk_begin(c); i < chunk_begin(c + 1); ++i) {
         reduce_accelerations(i);
-        if (clamped[i]) continue;
-        u_.vx[i] += half * ax_[i];
-        u_.vy[i] += half * ay_[i];
+        if (!clamped[i]) {
+          u_.vx[i] += half * ax_[i];
+          u_.vy[i] += half * ay_[i];
+        }
+        add_row_extrema(i, e);
       }
     });
+    static_cast<RowExtrema&>(extrema_[tid]) = e;
+#pragma omp master
+    extrema_threads_ = nth;
   }
+  // With ranks a thread's rows are not all the rows: the next step takes the loop.
+  extrema_valid_ = !shared;
+  extrema_step_ = step_;
   if (shared) share_rows(kKickedValues, [&](std::size_t i, auto&& io) { kicked_values(i, io); });
 }
 
@@ -1212,6 +1250,7 @@ const SphSolver::ByIdView& SphSolver::by_id() const {
 }
 
 void SphSolver::load_state(BinaryReader& in) {
+  extrema_valid_ = false;
   in.expect_tag("sph-solver-v4");
   const auto n = in.get<std::uint64_t>(), nb = in.get<std::uint64_t>();
   if (n != n_ || nb != nb_)

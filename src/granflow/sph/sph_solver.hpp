@@ -242,6 +242,24 @@ class SphSolver {
   std::vector<std::uint32_t> bstart_, bitems_;  // boundary -> material neighbours (CSR)
   std::vector<std::uint32_t> cursor_;
   std::vector<std::uint32_t> ghost_list_;  // boundary particles in a pair (listed neighbours)
+  std::vector<std::uint32_t> ghost_row_;   // each one's first material neighbour (increasing)
+  // The largest |x − x_build|² and |v|² over rows, for the Δt and the list-build test.
+  struct RowExtrema {
+    double d2 = 0.0, v2 = 0.0;
+  };
+  void add_row_extrema(std::size_t i, RowExtrema& e) const {
+    const double dx = u_.x[i] - x_build_[i], dy = u_.y[i] - y_build_[i];
+    e.d2 = std::max(e.d2, dx * dx + dy * dy);
+    e.v2 = std::max(e.v2, u_.vx[i] * u_.vx[i] + u_.vy[i] * u_.vy[i]);
+  }
+  RowExtrema row_extrema() const;
+  // Each thread's extrema of its rows at the end of step extrema_step_ (valid without ranks),
+  // a cache line each.
+  struct alignas(64) PaddedExtrema : RowExtrema {};
+  std::vector<PaddedExtrema> extrema_;
+  int extrema_threads_ = 0;
+  bool extrema_valid_ = false;
+  std::int64_t extrema_step_ = 0;
   // Chunks of rows (a function of the list, not of the threads): chunk c is rows
   // [chunk_row_[c], chunk_row_[c + 1]); its reactions on later rows go to its halo. A thread
   // takes a contiguous run of chunks (thread_chunks, by chunk_cost_, the running cost) and the
