@@ -189,6 +189,28 @@ TEST(Superellipse, NewtonAgreesWithSearchAndIsSymmetric) {
 // The circle limit of the whole contact: two disks and a disk on the floor, with sliding,
 // spin and rolling resistance, as shaped grains of blockiness 2 and as disks: forces and torques
 // to 1e-9 relative after each of 200 steps from the same state.
+TEST(Superellipse, ASolveFromAnExactWarmStartIsASolveNotARejection) {
+  // The statistics count every solve but the bounding-circle and box rejections; a pair whose
+  // warm start already solves it takes no Newton iteration and is still a solve.
+  const Superellipse a = Superellipse::make(1e-3, 1e-3, 20.0);
+  PlacedSection i{&a, Vec2{{0.0, 0.0}}, 0.1};
+  PlacedSection j{&a, Vec2{{1.9e-3, 0.3e-3}}, -0.2};
+  WarmStart warm{};
+  const SectionContact first = section_pair_contact(i, j, &warm);
+  ASSERT_TRUE(first.touching);
+  EXPECT_FALSE(first.rejected);
+  EXPECT_GT(first.iterations, 0);
+  const SectionContact again = section_pair_contact(i, j, &warm);  // the grains have not moved
+  ASSERT_TRUE(again.touching);
+  EXPECT_EQ(again.iterations, 0);
+  EXPECT_FALSE(again.rejected);
+  EXPECT_NEAR(again.overlap, first.overlap, 1e-12 * 1e-3);
+  PlacedSection far{&a, Vec2{{5e-3, 0.0}}, 0.0};
+  EXPECT_TRUE(section_pair_contact(i, far, &warm).rejected);  // beyond the bounding circles
+  PlacedSection corner{&a, Vec2{{2.3e-3, 0.0}}, 0.0};         // within them, the boxes apart
+  EXPECT_TRUE(section_pair_contact(PlacedSection{&a, Vec2{{0.0, 0.0}}, 0.0}, corner).rejected);
+}
+
 TEST(Superellipse, CircleLimitMatchesDiskKernel) {
   const ContactSettings c = frictional_contacts(0.4, 0.1, 0.5);
   auto disks = section_system(false, 2.0, 1.0, c, 2e-6);

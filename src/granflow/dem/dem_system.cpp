@@ -398,7 +398,7 @@ void DemSystem<D>::update_wall_mask() {
 template <int D>
 void DemSystem<D>::count_solve(const ShapeContact<D>& c, bool drum) const {
   if constexpr (D == 2) {
-    if (!drum && c.iterations == 0 && !c.fallback) return;  // rejected by the bounding boxes
+    if (!drum && c.rejected) return;  // rejected by the bounding circles or boxes
   } else {
     if (!drum && c.scale_k == 0.0 && !c.fallback) return;  // rejected by the bounding spheres/boxes
   }

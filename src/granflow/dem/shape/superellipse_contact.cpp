@@ -132,15 +132,17 @@ SectionContact section_pair_contact(const PlacedSection& i, const PlacedSection&
   auto forget = [&] {
     if (warm) *warm = WarmStart{};
   };
+  SectionContact apart;
+  apart.rejected = true;
   if (dist >= i.shape->rb + j.shape->rb) {
     forget();
-    return none;
+    return apart;
   }
   const Turn2& ri = i.turn;
   const Turn2& rj = j.turn;
   if (boxes_apart(i, ri, j, rj)) {
     forget();
-    return none;
+    return apart;
   }
   const double scale = std::min({i.shape->a, i.shape->b, j.shape->a, j.shape->b});
   const Vec2 mid = 0.5 * (i.centre + j.centre);

@@ -42,7 +42,8 @@ struct SectionContact {
   Vec2 normal{};          // unit, from the partner (j or the wall) into grain i
   double overlap = 0.0;   // δ > 0 when touching
   Vec2 arm_i{}, arm_j{};  // contact point on each grain minus its centre (arm_j: pairs only)
-  int iterations = 0;     // Newton iterations (0: quick rejection)
+  int iterations = 0;     // Newton iterations (0 also where the start already solves it)
+  bool rejected = false;  // pairs: apart by the bounding circles or boxes, no solve made
   bool fallback = false;  // Newton did not converge; the search was used
   bool resolved = true;   // false: neither solve converged (the contact is skipped)
 };
