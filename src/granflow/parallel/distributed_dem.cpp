@@ -61,7 +61,8 @@ std::vector<T> gather_to_root(MPI_Comm comm, const std::vector<T>& local) {
 }
 
 /// The order that sorts `ids`.
-std::vector<std::size_t> order_by(const std::vector<double>& ids) {
+template <class T>
+std::vector<std::size_t> order_by(const std::vector<T>& ids) {
   std::vector<std::size_t> o(ids.size());
   std::iota(o.begin(), o.end(), 0);
   std::sort(o.begin(), o.end(), [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
@@ -69,11 +70,12 @@ std::vector<std::size_t> order_by(const std::vector<double>& ids) {
 }
 
 /// values (`width` per particle) in the order o.
-std::vector<double> permuted(const std::vector<double>& v, const std::vector<std::size_t>& o,
-                             int width) {
-  std::vector<double> out(v.size());
+template <class T>
+std::vector<T> permuted(const std::vector<T>& v, const std::vector<std::size_t>& o,
+                        std::size_t width) {
+  std::vector<T> out(v.size());
   for (std::size_t k = 0; k < o.size(); ++k)
-    for (int c = 0; c < width; ++c) out[k * width + c] = v[o[k] * width + c];
+    std::copy_n(v.begin() + o[k] * width, width, out.begin() + k * width);
   return out;
 }
 
@@ -254,19 +256,11 @@ void DistributedDemSimulation<D>::save_state(BinaryWriter& out) const {
   const dem::Particles<D>& p = s.particles();
   const std::size_t no = s.owned();
   const std::vector<std::uint32_t> ids = gather_to_root(comm, p.id.data(), no);
-  std::vector<std::uint32_t> o(ids.size());  // o[k]: the gathered row of the k-th id
-  std::iota(o.begin(), o.end(), 0u);
-  std::sort(o.begin(), o.end(), [&](std::uint32_t a, std::uint32_t b) { return ids[a] < ids[b]; });
-  // A gathered array of `width` entries per particle, in the order of the ids.
-  const auto by_id = [&o](const auto& all, std::size_t width) {
-    std::remove_cvref_t<decltype(all)> r(all.size());
-    for (std::size_t k = 0; k < o.size(); ++k)
-      std::copy_n(all.begin() + o[k] * width, width, r.begin() + k * width);
-    return r;
-  };
+  const std::vector<std::size_t> o = order_by(ids);  // o[k]: the gathered row of the k-th id
+  // A gathered array of `width` entries per particle, written in the order of the ids.
   const auto write_by_id = [&](const auto* local, std::size_t n, std::size_t width) {
     const auto all = gather_to_root(comm, local, n);
-    if (root) out.put(by_id(all, width));
+    if (root) out.put(permuted(all, o, width));
   };
   if (root) s.write_state_head(out, false, true);
   p.for_each_field([&](const auto& a) { write_by_id(a.data(), no, 1); });
@@ -282,7 +276,7 @@ void DistributedDemSimulation<D>::save_state(BinaryWriter& out) const {
 template <int D>
 void DistributedDemSimulation<D>::write_pairs_by_id(BinaryWriter& out,
                                                     const std::vector<std::uint32_t>& ids,
-                                                    const std::vector<std::uint32_t>& o) const {
+                                                    const std::vector<std::size_t>& o) const {
   // ContactList::save of the half list by index: each pair once, in the row of its lower id,
   // a partner's index found by bisection among the sorted ids (a partner not among them
   // dropped), each row's pairs in the order its owner keeps them.
@@ -297,12 +291,11 @@ void DistributedDemSimulation<D>::write_pairs_by_id(BinaryWriter& out,
   const std::vector<std::uint32_t> partner = gather_to_root(comm, pairs.partner);
   std::vector<std::uint64_t> start(all_counts.size() + 1, 0);  // gathered row g's first entry
   for (std::size_t g = 0; g < all_counts.size(); ++g) start[g + 1] = start[g] + all_counts[g];
-  std::vector<std::uint32_t> sorted_ids(ids.size());
-  for (std::size_t k = 0; k < o.size(); ++k) sorted_ids[k] = ids[o[k]];
+  const std::vector<std::uint32_t> sorted_ids = permuted(ids, o, 1);
   std::vector<std::uint8_t> keep(partner.size(), 0);
   std::vector<std::uint32_t> offsets(o.size() + 1, 0), nbr, nbr_id;
   for (std::size_t k = 0; k < o.size(); ++k) {
-    const std::uint32_t g = o[k];
+    const std::size_t g = o[k];
     for (std::uint64_t e = start[g]; e < start[g + 1]; ++e) {
       if (partner[e] <= ids[g]) continue;
       const auto j = std::lower_bound(sorted_ids.begin(), sorted_ids.end(), partner[e]);
@@ -323,7 +316,7 @@ void DistributedDemSimulation<D>::write_pairs_by_id(BinaryWriter& out,
     const auto all = gather_to_root(comm, local);
     std::remove_cvref_t<decltype(all)> r;
     r.reserve(nbr.size());
-    for (std::uint32_t g : o)
+    for (std::size_t g : o)
       for (std::uint64_t e = start[g]; e < start[g + 1]; ++e)
         if (keep[e]) r.push_back(all[e]);
     if (root) out.put(r);

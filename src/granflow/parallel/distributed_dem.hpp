@@ -53,7 +53,7 @@ class DistributedDemSimulation final : public Simulation {
   /// The checkpoint's list arrays (ContactList::save's) on rank 0, from every rank's pair
   /// histories: `ids` the gathered ids, o[k] the gathered row of the k-th smallest.
   void write_pairs_by_id(BinaryWriter& out, const std::vector<std::uint32_t>& ids,
-                         const std::vector<std::uint32_t>& o) const;
+                         const std::vector<std::size_t>& o) const;
   std::unique_ptr<dem::DemSimulation<D>> inner_;
   std::unique_ptr<DemDomain<D>> domain_;
   std::uint64_t setup_particles_ = 0;  // the particles this rank held whole at set-up

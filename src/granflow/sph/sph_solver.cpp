@@ -273,12 +273,7 @@ void SphSolver::build_from_reference() {
   ghost_list_.clear();
   for (std::size_t b = 0; b < nb_; ++b)
     if (bstart_[b + 1] > bstart_[b]) ghost_list_.push_back(static_cast<std::uint32_t>(b));
-  std::stable_sort(ghost_list_.begin(), ghost_list_.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return bitems_[bstart_[a]] < bitems_[bstart_[b]];
-  });
-  ghost_row_.resize(ghost_list_.size());
-  for (std::size_t q = 0; q < ghost_list_.size(); ++q)
-    ghost_row_[q] = bitems_[bstart_[ghost_list_[q]]];
+  std::ranges::stable_sort(ghost_list_, {}, [&](std::uint32_t b) { return first_neighbour(b); });
   update_chunks();
   ++rebuilds_;
 }
@@ -470,7 +465,7 @@ void SphSolver::kicked_values(std::size_t i, Io&& io) {
 
 SphSolver::RowExtrema SphSolver::row_extrema() const {
   RowExtrema e;
-  if (extrema_valid_ && extrema_step_ == step_) {
+  if (extrema_step_ == step_) {
     // The threads' maxima over their own rows, taken as the last step ended: the loop below
     // would pull every row's cache lines to this core, from which its thread must take them
     // back (docs/performance.md Threads).
@@ -504,7 +499,7 @@ void SphSolver::maybe_rebuild(double dt) {
 double SphSolver::next_time_step() const {
   if (params_.fixed_time_step > 0.0) return params_.fixed_time_step;
   // PHYSICS.md §2 Time integration: Δt = C_CFL h / (c + |v|max).
-  return params_.cfl * kernel_.h / (sound_speed_ + std::sqrt(row_extrema().v2));
+  return params_.cfl * kernel_.h / (sound_speed_ + max_speed());
 }
 
 SphSolver::GhostSums SphSolver::ghost_sums(std::size_t b, const SphState& u) const {
@@ -544,7 +539,8 @@ void SphSolver::boundary_ghosts(const SphState& u, double t) {
   int c0, c1;
   std::tie(c0, c1) = thread_all_chunks(omp_get_thread_num(), omp_get_num_threads());
   const auto first = [&](std::size_t row) {
-    return std::lower_bound(ghost_row_.begin(), ghost_row_.end(), row) - ghost_row_.begin();
+    const auto by_row = [&](std::uint32_t b) { return std::size_t{first_neighbour(b)}; };
+    return std::ranges::lower_bound(ghost_list_, row, {}, by_row) - ghost_list_.begin();
   };
   const std::int64_t q0 = first(chunk_begin(c0)), q1 = first(chunk_begin(c1));
   for (std::int64_t q = q0; q < q1; ++q) {
@@ -1035,8 +1031,7 @@ void SphSolver::step() {
     extrema_threads_ = nth;
   }
   // With ranks a thread's rows are not all the rows: the next step takes the loop.
-  extrema_valid_ = !shared;
-  extrema_step_ = step_;
+  extrema_step_ = shared ? kNoExtrema : step_;
   if (shared) share_rows(kKickedValues, [&](std::size_t i, auto&& io) { kicked_values(i, io); });
 }
 
@@ -1135,9 +1130,7 @@ double SphSolver::kinetic_energy() const {
 }
 
 double SphSolver::max_speed() const {
-  double v2 = 0.0;
-  for (std::size_t i = 0; i < n_; ++i) v2 = std::max(v2, u_.vx[i] * u_.vx[i] + u_.vy[i] * u_.vy[i]);
-  return std::sqrt(v2);
+  return std::sqrt(row_extrema().v2);
 }
 
 double SphSolver::max_density_deviation() const {
@@ -1250,7 +1243,7 @@ const SphSolver::ByIdView& SphSolver::by_id() const {
 }
 
 void SphSolver::load_state(BinaryReader& in) {
-  extrema_valid_ = false;
+  extrema_step_ = kNoExtrema;
   in.expect_tag("sph-solver-v4");
   const auto n = in.get<std::uint64_t>(), nb = in.get<std::uint64_t>();
   if (n != n_ || nb != nb_)

@@ -242,7 +242,9 @@ class SphSolver {
   std::vector<std::uint32_t> bstart_, bitems_;  // boundary -> material neighbours (CSR)
   std::vector<std::uint32_t> cursor_;
   std::vector<std::uint32_t> ghost_list_;  // boundary particles in a pair (listed neighbours)
-  std::vector<std::uint32_t> ghost_row_;   // each one's first material neighbour (increasing)
+  /// Boundary particle b's first material neighbour (bitems_ lists them by increasing row):
+  /// ghost_list_ is sorted by it, and a thread takes the ghosts of its own rows.
+  std::uint32_t first_neighbour(std::uint32_t b) const { return bitems_[bstart_[b]]; }
   // The largest |x − x_build|² and |v|² over rows, for the Δt and the list-build test.
   struct RowExtrema {
     double d2 = 0.0, v2 = 0.0;
@@ -258,8 +260,8 @@ class SphSolver {
   struct alignas(64) PaddedExtrema : RowExtrema {};
   std::vector<PaddedExtrema> extrema_;
   int extrema_threads_ = 0;
-  bool extrema_valid_ = false;
-  std::int64_t extrema_step_ = 0;
+  static constexpr std::int64_t kNoExtrema = -1;  // extrema_step_ when they hold for no step
+  std::int64_t extrema_step_ = kNoExtrema;
   // Chunks of rows (a function of the list, not of the threads): chunk c is rows
   // [chunk_row_[c], chunk_row_[c + 1]); its reactions on later rows go to its halo. A thread
   // takes a contiguous run of chunks (thread_chunks, by chunk_cost_, the running cost) and the
