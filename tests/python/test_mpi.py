@@ -190,7 +190,8 @@ class Mpi(unittest.TestCase):
 
     def test_frames_by_pieces_hold_the_gathered_frames(self):
         # output.pieces: each rank writes its own particles of a frame and rank 0 the .pvtp that
-        # lists the pieces, which particles.pvd names; the measures are the gathered frames'.
+        # lists the pieces, which particles.pvd names; the column's measures, which combine the
+        # ranks' pieces by reductions (no rank gathers the frame), are the gathered frames'.
         # Without ranks (a plain run) the key changes nothing: the one .vtp.
         d = fresh_dir("mpi_pieces")
         case = dict(SLAB_3D, **{"output.interval": 0.001})
@@ -202,8 +203,13 @@ class Mpi(unittest.TestCase):
                                "output.pieces=true")
         self.assertEqual(code, 0, text)
         self.assertTrue(os.path.exists(os.path.join(plain, "frames", "particles_000002.vtp")))
-        self.assertEqual(read_bytes(os.path.join(whole, "measures.csv")),
-                         read_bytes(os.path.join(pieces, "measures.csv")))
+        # The reductions add the grid's volume fractions and the speeds in another order:
+        # round-off, which the 9 digits written can show in their last one (below 1e-8).
+        for table in ("measures.csv", "surface.csv"):
+            a, b = (np.loadtxt(os.path.join(o, table), delimiter=",", skiprows=1)
+                    for o in (whole, pieces))
+            self.assertEqual(a.shape, b.shape, table)
+            self.assertTrue(np.allclose(a, b, rtol=1e-8, atol=1e-12), table)
         self.assertEqual(glob.glob(os.path.join(pieces, "frames", "particles_*.vtp")), [])
         root = ET.parse(os.path.join(pieces, "particles.pvd")).getroot()
         listed = [ds.get("file") for ds in root.iter("DataSet") if ds.get("part") == "0"]

@@ -16,20 +16,27 @@ namespace {
 constexpr double kCut = 3.0;  // the kernel's support, in widths (Weinhart et al. 2012)
 
 /// Solid area (2D) or volume per unit depth (3D) of each particle, the V_p of φ.
-std::vector<double> particle_volumes(const ParticleFrame& frame) {
+std::vector<double> particle_volumes(const ParticleFrame& frame, const RankReduction& ranks) {
   const std::size_t n = frame.size();
-  if (frame.volumes.size() == n) return frame.volumes;
-  std::vector<double> v(n, 0.0);
   auto radius = [&](std::size_t p) {
     return p < frame.extents.size() ? std::max(0.0, frame.extents[p]) : 0.0;
   };
+  // The depth the particles span in 3D, over every process's part (each takes part in the
+  // reduction, whether its own part needs the depth or not).
+  double z_range[2] = {-std::numeric_limits<double>::infinity(),
+                       -std::numeric_limits<double>::infinity()};  // −z_lo, z_hi
+  if (frame.dimension == 3) {
+    for (std::size_t p = 0; p < n; ++p) {
+      z_range[0] = std::max(z_range[0], radius(p) - frame.positions[p][2]);
+      z_range[1] = std::max(z_range[1], frame.positions[p][2] + radius(p));
+    }
+    ranks.max(z_range);
+  }
+  if (frame.volumes.size() == n) return frame.volumes;
+  std::vector<double> v(n, 0.0);
   if (frame.dimension == 3) {
     // Spheres in a slab: their volume over the depth the particles span.
-    double z_lo = std::numeric_limits<double>::infinity(), z_hi = -z_lo;
-    for (std::size_t p = 0; p < n; ++p) {
-      z_lo = std::min(z_lo, frame.positions[p][2] - radius(p));
-      z_hi = std::max(z_hi, frame.positions[p][2] + radius(p));
-    }
+    const double z_lo = -z_range[0], z_hi = z_range[1];
     const double depth = z_hi > z_lo ? z_hi - z_lo : 1.0;
     for (std::size_t p = 0; p < n; ++p)
       v[p] = 4.0 / 3.0 * std::numbers::pi * std::pow(radius(p), 3) / depth;
@@ -88,7 +95,8 @@ std::vector<std::ptrdiff_t> top_nodes(const VolumeFractionField& f, double level
 
 }  // namespace
 
-VolumeFractionField volume_fraction(const ParticleFrame& frame, const CoarseGrainingSettings& s) {
+VolumeFractionField volume_fraction(const ParticleFrame& frame, const CoarseGrainingSettings& s,
+                                    const RankReduction& ranks) {
   if (!(s.width > 0.0) || !std::isfinite(s.width))
     throw InputError(fmt::format(
         "analysis.coarse_graining_width = {}: the kernel width must be a positive length in m",
@@ -106,13 +114,14 @@ VolumeFractionField volume_fraction(const ParticleFrame& frame, const CoarseGrai
   double y_top = s.floor_y;
   for (const auto& r : frame.positions)
     if (std::isfinite(r[1])) y_top = std::max(y_top, r[1]);
+  y_top = ranks.max(y_top);
   f.ny = static_cast<std::size_t>(std::ceil((y_top + reach - s.floor_y) / h)) + 2;
   f.phi.assign(f.nx * f.ny, 0.0);
 
   // The 1D cut Gaussian's normalisation: ∫_{−3w}^{3w} g = 1.
   const double norm =
       1.0 / (std::sqrt(2.0 * std::numbers::pi) * s.width * std::erf(kCut / std::numbers::sqrt2));
-  const std::vector<double> vol = particle_volumes(frame);
+  const std::vector<double> vol = particle_volumes(frame, ranks);
   std::vector<double> gx(f.nx, 0.0), gy(f.ny, 0.0);
   for (std::size_t p = 0; p < frame.size(); ++p) {
     const double x = frame.positions[p][0], y = frame.positions[p][1];
@@ -130,6 +139,7 @@ VolumeFractionField volume_fraction(const ParticleFrame& frame, const CoarseGrai
     std::fill(gy.begin() + static_cast<std::ptrdiff_t>(sy.lo),
               gy.begin() + static_cast<std::ptrdiff_t>(std::max(sy.lo, sy.hi)), 0.0);
   }
+  ranks.sum(f.phi);
   return f;
 }
 
@@ -160,8 +170,9 @@ double bulk_volume_fraction(const VolumeFractionField& f, double width) {
 }
 
 CoarseGrainedSurface coarse_grained_surface(const ParticleFrame& frame,
-                                            const CoarseGrainingSettings& s) {
-  const VolumeFractionField f = volume_fraction(frame, s);
+                                            const CoarseGrainingSettings& s,
+                                            const RankReduction& ranks) {
+  const VolumeFractionField f = volume_fraction(frame, s, ranks);
   CoarseGrainedSurface out;
   out.node_spacing = f.dx;
   out.bulk_fraction = bulk_volume_fraction(f, s.width);

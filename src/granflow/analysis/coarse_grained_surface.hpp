@@ -8,6 +8,7 @@
 
 #include "granflow/analysis/profile.hpp"
 #include "granflow/core/frame.hpp"
+#include "granflow/core/rank_reduction.hpp"
 
 namespace granflow {
 
@@ -34,8 +35,10 @@ struct VolumeFractionField {
 /// the back wall and the floor (so no solid is lost through them). V_p: `frame.volumes` where
 /// given (SPH: m/ρ), else the disk π R² (2D) or the sphere (4/3)π R³ over the frame's z depth
 /// (3D). The grid spans [x_min, x_max] and the floor up to the highest particle + 3w.
-/// Throws InputError for w <= 0 or x_max <= x_min.
-VolumeFractionField volume_fraction(const ParticleFrame& frame, const CoarseGrainingSettings& s);
+/// `ranks` combines the frame's parts on the processes of a distributed run (the grid's sums,
+/// the highest particle, the depth). Throws InputError for w <= 0 or x_max <= x_min.
+VolumeFractionField volume_fraction(const ParticleFrame& frame, const CoarseGrainingSettings& s,
+                                    const RankReduction& ranks = whole_system());
 
 /// The bulk value φ_b: the median of φ over the deposit's interior, the nodes at least 3w below
 /// a provisional surface (where φ falls to half its maximum) everywhere within 3w in x, i.e.
@@ -53,6 +56,7 @@ struct CoarseGrainedSurface {
 /// interpolating linearly between the two nodes around the crossing; the floor (0 height) if
 /// φ < φ_b / 2 all the way down.
 CoarseGrainedSurface coarse_grained_surface(const ParticleFrame& frame,
-                                            const CoarseGrainingSettings& s);
+                                            const CoarseGrainingSettings& s,
+                                            const RankReduction& ranks = whole_system());
 
 }  // namespace granflow

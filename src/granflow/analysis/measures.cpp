@@ -25,21 +25,25 @@ struct Speeds {
   double max = nan;
 };
 
-/// Mean and largest in-plane particle speed, from the "velocity" field.
-Speeds speeds(const ParticleFrame& frame) {
+/// Mean and largest in-plane particle speed, from the "velocity" field, over every process's
+/// part of the frame.
+Speeds speeds(const ParticleFrame& frame, const RankReduction& ranks) {
   const Field* v = frame.find("velocity");
-  Speeds s;
-  if (v == nullptr || v->components < 2 || frame.size() == 0) return s;
-  const auto stride = static_cast<std::size_t>(v->components);
-  const std::size_t n = std::min(frame.size(), v->values.size() / stride);
-  if (n == 0) return s;
-  double sum = 0.0, mx = 0.0;
+  const auto stride = v != nullptr ? static_cast<std::size_t>(v->components) : 0;
+  const std::size_t n = stride >= 2 ? std::min(frame.size(), v->values.size() / stride) : 0;
+  double sums[2] = {0.0, 0.0};  // Σ speed, count
+  double mx = 0.0;
   for (std::size_t p = 0; p < n; ++p) {
     const double sp = std::hypot(v->values[p * stride], v->values[p * stride + 1]);
-    sum += sp;
+    sums[0] += sp;
     mx = std::max(mx, sp);
   }
-  s.mean = sum / static_cast<double>(n);
+  sums[1] = static_cast<double>(n);
+  ranks.sum(sums);
+  mx = ranks.max(mx);
+  Speeds s;
+  if (sums[1] == 0.0) return s;
+  s.mean = sums[0] / sums[1];
   s.max = mx;
   return s;
 }
@@ -90,19 +94,22 @@ class ColumnMeasures final : public CaseMeasures {
                                    s_.coarse_graining_width));
   }
 
-  FrameMeasures at_frame(const ParticleFrame& frame) override {
+  bool reduces() const override { return true; }
+
+  FrameMeasures at_frame(const ParticleFrame& frame, const RankReduction& ranks) override {
     if (!(bin_width_ > 0.0)) {
-      bin_width_ = s_.bin_width > 0.0 ? s_.bin_width : default_bin_width(frame);
-      double largest = 0.0;
-      for (double e : frame.extents) largest = std::max(largest, 2.0 * e);
-      gap_ = s_.runout_gap > 0.0 ? s_.runout_gap : std::max(2.0 * largest, bin_width_);
-      for (double e : frame.half_widths) largest = std::max(largest, 2.0 * e);
-      largest_ = largest;
+      bin_width_ = s_.bin_width > 0.0 ? s_.bin_width : default_bin_width(frame, ranks);
+      double largest[2] = {0.0, 0.0};  // largest height, largest width
+      for (double e : frame.extents) largest[0] = std::max(largest[0], 2.0 * e);
+      for (double e : frame.half_widths) largest[1] = std::max(largest[1], 2.0 * e);
+      ranks.max(largest);
+      gap_ = s_.runout_gap > 0.0 ? s_.runout_gap : std::max(2.0 * largest[0], bin_width_);
+      largest_ = std::max(largest[0], largest[1]);
     }
     FrameMeasures m;
     // The bin tops are the surface of the "bins" definition, and in either definition they
     // place the farthest particle (PHYSICS.md §4: reported separately).
-    const Profile bins = free_surface(frame, bin_width_, s_.wall_x, s_.x_max);
+    const Profile bins = free_surface(frame, bin_width_, s_.wall_x, s_.x_max, ranks);
     const bool cg = s_.surface == SurfaceDefinition::coarse_grained;
     double bulk = nan;
     if (cg) {
@@ -110,13 +117,13 @@ class ColumnMeasures final : public CaseMeasures {
       c.width = s_.coarse_graining_width;
       c.x_min = s_.wall_x;
       c.x_max = s_.x_max;
-      const CoarseGrainedSurface g = coarse_grained_surface(frame, c);
+      const CoarseGrainedSurface g = coarse_grained_surface(frame, c, ranks);
       m.surface = g.surface;
       bulk = g.bulk_fraction;
     } else {
       m.surface = bins;
     }
-    const Speeds sp = speeds(frame);
+    const Speeds sp = speeds(frame, ranks);
     double hmax = 0.0;
     for (double y : m.surface.y) hmax = std::max(hmax, y);
     // PHYSICS.md §4: run-out, height at the wall, area. The coarse-grained surface does not see
@@ -235,7 +242,9 @@ class DrumMeasures final : public CaseMeasures {
     grid_template_ = VelocityGrid(-s_.radius, s_.radius, -s_.radius, s_.radius, cell);
   }
 
-  FrameMeasures at_frame(const ParticleFrame& frame) override {
+  // The free-flight test needs each particle's neighbours, which a process's part of the frame
+  // does not hold at its edges: the drum's measures take the whole frame (reduces() is false).
+  FrameMeasures at_frame(const ParticleFrame& frame, const RankReduction& /*whole*/) override {
     if (!(bin_width_ > 0.0)) {
       bin_width_ = s_.bin_width > 0.0 ? s_.bin_width : default_bin_width(frame);
       bins_ = static_cast<std::size_t>(std::ceil(2.0 * s_.radius / bin_width_ - 1e-9));
@@ -250,7 +259,7 @@ class DrumMeasures final : public CaseMeasures {
     double angle = dynamic_angle_deg(m.surface, s_.angular_velocity, s_.fit_fraction);
     double a = drum_area(m.surface, s_.radius, bin_width_);
     if (is_ring(ind)) tilt = angle = a = nan;  // a ring on the wall has no free surface
-    const Speeds sp = speeds(frame);
+    const Speeds sp = speeds(frame, whole_system());
     m.values = {
         {"dynamic_angle_deg", angle, "deg", "surface slope, + rising toward the carried-up side"},
         {"surface_tilt_deg", tilt, "deg", "atan(dS/dx) in the lab, + rising toward +x"},

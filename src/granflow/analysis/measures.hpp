@@ -9,6 +9,7 @@
 #include "granflow/analysis/profile.hpp"
 #include "granflow/core/binary_io.hpp"
 #include "granflow/core/frame.hpp"
+#include "granflow/core/rank_reduction.hpp"
 #include "granflow/core/simulation.hpp"
 
 namespace granflow {
@@ -35,8 +36,14 @@ class CaseMeasures {
  public:
   virtual ~CaseMeasures() = default;
   /// Measures at this frame (one CSV row); also accumulates what the summary needs. Every call
-  /// returns the same keys in the same order (NaN where a value cannot be computed).
-  virtual FrameMeasures at_frame(const ParticleFrame& frame) = 0;
+  /// returns the same keys in the same order (NaN where a value cannot be computed). `part` is
+  /// the whole frame, or, where reduces() holds, this process's part of it, which `ranks`
+  /// combines with the others' (every process calls it at once and gets the same measures).
+  virtual FrameMeasures at_frame(const ParticleFrame& part, const RankReduction& ranks) = 0;
+  FrameMeasures at_frame(const ParticleFrame& frame) { return at_frame(frame, whole_system()); }
+  /// Whether at_frame can take the parts of a frame spread over processes. Default: no, it
+  /// needs the whole frame.
+  virtual bool reduces() const { return false; }
   /// The final measures for summary.json, under the documented stable keys.
   virtual std::vector<Quantity> summary() const = 0;
   /// Words the summary gives beside its numbers (the drum's regime and why), written into

@@ -11,8 +11,9 @@
 
 namespace granflow {
 
-Profile free_surface(const ParticleFrame& frame, double bin_width, double x_min, double x_max) {
-  const SurfaceBins bins = surface_bins(frame, bin_width, x_min, x_max);
+Profile free_surface(const ParticleFrame& frame, double bin_width, double x_min, double x_max,
+                     const RankReduction& ranks) {
+  const SurfaceBins bins = surface_bins(frame, bin_width, x_min, x_max, ranks);
   const std::size_t n = bins.top.size();
   Profile p;
   p.x.reserve(n + 2);
@@ -231,12 +232,13 @@ Profile read_profile_csv(const std::string& path) {
   return p;
 }
 
-double default_bin_width(const ParticleFrame& frame) {
+double default_bin_width(const ParticleFrame& frame, const RankReduction& ranks) {
   // The particle's width in x (SPH: Δx), which may differ from its height (Δy).
   const std::vector<double>& w = frame.half_widths.empty() ? frame.extents : frame.half_widths;
-  if (w.empty())
+  constexpr double none = std::numeric_limits<double>::infinity();
+  const double r = ranks.min(w.empty() ? none : *std::min_element(w.begin(), w.end()));
+  if (r == none)
     throw InputError("analysis.bin_width = 0 needs particles to take the smallest diameter from");
-  const double r = *std::min_element(w.begin(), w.end());
   if (!(r > 0.0)) throw InputError("analysis.bin_width = 0 but the smallest particle extent is 0");
   return 2.0 * r;
 }

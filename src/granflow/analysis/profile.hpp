@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "granflow/core/frame.hpp"
+#include "granflow/core/rank_reduction.hpp"
 
 namespace granflow {
 
@@ -19,8 +20,10 @@ struct Profile {
 /// the toe is the last grain's edge). The profile holds the bin centres plus the two ends x_min
 /// and x_max, which carry the first and last bin's value, so that ∫ S dx spans [x_min, x_max]
 /// (a deposit against a wall at x_min keeps its full height at the wall). A last partial bin is
-/// kept. Throws InputError if bin_width <= 0 or x_max <= x_min.
-Profile free_surface(const ParticleFrame& frame, double bin_width, double x_min, double x_max);
+/// kept. `ranks` combines the frame's parts on the processes of a distributed run. Throws
+/// InputError if bin_width <= 0 or x_max <= x_min.
+Profile free_surface(const ParticleFrame& frame, double bin_width, double x_min, double x_max,
+                     const RankReduction& ranks = whole_system());
 /// Largest x where S(x) > threshold (linear interpolation to the crossing); x_min if none.
 double runout(const Profile& p, double threshold);
 /// The toe of the deposit that holds together from the first point: walking in +x, the last
@@ -44,7 +47,8 @@ double discrepancy(const Profile& a, const Profile& b);
 Profile read_profile_csv(const std::string& path);
 /// The smallest particle width in x (2 × smallest half-width, `frame.half_widths` where given,
 /// else the extents: DEM's smallest diameter, SPH's Δx): the default bin width (PHYSICS.md §4).
-/// Throws InputError for an empty frame.
-double default_bin_width(const ParticleFrame& frame);
+/// `ranks` combines the frame's parts on the processes of a distributed run. Throws
+/// InputError for an empty frame.
+double default_bin_width(const ParticleFrame& frame, const RankReduction& ranks = whole_system());
 
 }  // namespace granflow

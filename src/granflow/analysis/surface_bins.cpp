@@ -15,7 +15,8 @@ double SurfaceBins::centre(std::size_t i) const {
   return 0.5 * (lo + hi);
 }
 
-SurfaceBins surface_bins(const ParticleFrame& frame, double width, double x_min, double x_max) {
+SurfaceBins surface_bins(const ParticleFrame& frame, double width, double x_min, double x_max,
+                         const RankReduction& ranks) {
   if (!(width > 0.0) || !std::isfinite(width))
     throw InputError("analysis.bin_width = " + std::to_string(width) +
                      ": the free-surface bin width must be a positive length in m");
@@ -57,6 +58,8 @@ SurfaceBins surface_bins(const ParticleFrame& frame, double width, double x_min,
       ++b.count[k];
     }
   }
+  ranks.max(b.top);
+  ranks.sum(b.count);
   return b;
 }
 

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "granflow/core/frame.hpp"
+#include "granflow/core/rank_reduction.hpp"
 
 namespace granflow {
 
@@ -24,7 +25,9 @@ struct SurfaceBins {
 /// |x_b − x| <= half-width (PHYSICS.md §4 "in the bin", made robust to bins narrower than
 /// grains); its top is y + extent. The half-width is `frame.half_widths` where given, else the
 /// extent.
+/// `ranks` combines the bins of the frame's parts on the processes of a distributed run.
 /// Throws InputError for width <= 0 or x_max <= x_min.
-SurfaceBins surface_bins(const ParticleFrame& frame, double width, double x_min, double x_max);
+SurfaceBins surface_bins(const ParticleFrame& frame, double width, double x_min, double x_max,
+                         const RankReduction& ranks = whole_system());
 
 }  // namespace granflow

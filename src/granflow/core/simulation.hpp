@@ -9,6 +9,7 @@
 
 #include "granflow/core/binary_io.hpp"
 #include "granflow/core/frame.hpp"
+#include "granflow/core/rank_reduction.hpp"
 
 namespace granflow {
 
@@ -42,6 +43,9 @@ class Simulation {
   /// This process's own particles of a frame, where a distributed run writes its frames by
   /// pieces (a DEM run over bricks, output.pieces); none elsewhere.
   virtual std::optional<ParticleFrame> piece() const { return std::nullopt; }
+  /// Combines what each process computes from its piece into the whole system's (the measures
+  /// of a run by pieces); the plain run's leaves the values as they are.
+  virtual const RankReduction& ranks() const { return whole_system(); }
   virtual WallFrame walls() const = 0;
 
   /// Derived quantities for `granflow check` (masses, time step vs stability limits, ...).

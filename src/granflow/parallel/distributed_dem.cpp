@@ -88,7 +88,8 @@ DistributedDemSimulation<D>::DistributedDemSimulation(std::unique_ptr<dem::DemSi
     : inner_(std::move(inner)),
       domain_(std::make_unique<DemDomain<D>>(comm, inner_->system(), dims,
                                              balance ? nullptr : &inner_->limits())),
-      setup_particles_(inner_->system().particles().size()) {
+      setup_particles_(inner_->system().particles().size()),
+      ranks_(domain_->comm()) {
   domain_->distribute(inner_->system());
   inner_->system().set_domain_link(domain_.get());
 }
@@ -104,6 +105,7 @@ DistributedDemSimulation<D>::DistributedDemSimulation(std::unique_ptr<dem::DemSi
   };
   domain_ =
       std::make_unique<DemDomain<D>>(comm, s, sweep, dims, balance ? nullptr : &inner_->limits());
+  ranks_ = MpiReduction(domain_->comm());
   const std::uint64_t total = whole.x.size();
   whole.x = {};
   whole.r = {};
@@ -165,8 +167,11 @@ ParticleFrame DistributedDemSimulation<D>::particles() const {
   for (std::size_t k = 0; k < o.size(); ++k)
     f.positions[k] = {all[3 * k], all[3 * k + 1], all[3 * k + 2]};
   f.extents = gathered(local.extents, 1);
-  if (!local.half_widths.empty()) f.half_widths = gathered(local.half_widths, 1);
-  if (!local.volumes.empty()) f.volumes = gathered(local.volumes, 1);
+  // Every rank takes part in each gather, whether its own share is empty or not.
+  if (inner_->system().shaped()) {
+    f.half_widths = gathered(local.half_widths, 1);
+    f.volumes = gathered(local.volumes, 1);
+  }
   for (Field& field : local.fields)
     f.fields.push_back({field.name, field.components, gathered(field.values, field.components)});
   return f;

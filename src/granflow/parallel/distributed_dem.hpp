@@ -10,6 +10,7 @@
 
 #include "granflow/dem/dem_simulation.hpp"
 #include "granflow/parallel/dem_domain.hpp"
+#include "granflow/parallel/mpi_reduction.hpp"
 
 namespace granflow::parallel {
 
@@ -39,6 +40,7 @@ class DistributedDemSimulation final : public Simulation {
   bool frame_here() const override { return domain_->rank() == 0; }
   /// This rank's owned particles, in its own order.
   std::optional<ParticleFrame> piece() const override { return inner_->particles(); }
+  const RankReduction& ranks() const override { return ranks_; }
   WallFrame walls() const override { return inner_->walls(); }
   std::vector<Quantity> derived_quantities() const override;
   std::vector<Quantity> diagnostics() const override;
@@ -57,6 +59,7 @@ class DistributedDemSimulation final : public Simulation {
   std::unique_ptr<dem::DemSimulation<D>> inner_;
   std::unique_ptr<DemDomain<D>> domain_;
   std::uint64_t setup_particles_ = 0;  // the particles this rank held whole at set-up
+  MpiReduction ranks_{MPI_COMM_NULL};  // over domain_'s communicator, once it is made
 };
 
 extern template class DistributedDemSimulation<2>;

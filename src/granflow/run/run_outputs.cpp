@@ -80,21 +80,28 @@ void RunOutputs::write_checkpoint_to(const fs::path& path) const {
 }
 
 void RunOutputs::output() {
-  ParticleFrame frame = sim_.particles();
+  // An MPI run's own particles, wherever no rank needs the whole frame for the one .vtp: the
+  // frames are written by pieces, or not at all. Where the measures combine the ranks' parts by
+  // reductions, no rank then gathers the frame; otherwise rank 0 gathers it for them.
+  std::optional<ParticleFrame> piece = frames_ && !pieces_ ? std::nullopt : sim_.piece();
+  if (piece) piece->time = sim_.time();
+  const bool by_pieces = piece && frames_;
+  const bool by_reductions = piece && measures_.reduces();
+  ParticleFrame frame = by_reductions ? ParticleFrame{} : sim_.particles();
   frame.time = sim_.time();
   check_health();
   // Where the frame is not here (an MPI run's ranks other than 0, which write no files), only
-  // the calls that every rank makes together: the diagnostics and the checkpoint.
+  // the calls that every rank makes together: the reductions, the diagnostics and the
+  // checkpoint.
   const bool here = sim_.frame_here();
-  FrameMeasures m = here ? measures_.at_frame(frame) : FrameMeasures{};
-  // By pieces: every rank writes its own particles; the measures still take the whole frame.
-  std::optional<ParticleFrame> piece = frames_ && pieces_ ? sim_.piece() : std::nullopt;
-  if (here) write_frame_files(frame, m, !piece);
-  if (piece) {
-    piece->time = sim_.time();
-    frame_writer_.write_piece(*piece, frame, parallel::mpi_rank(), parallel::mpi_size(),
-                              sim_.walls());
-  }
+  FrameMeasures m = by_reductions ? measures_.at_frame(*piece, sim_.ranks())
+                    : here        ? measures_.at_frame(frame)
+                                  : FrameMeasures{};
+  if (here) write_frame_files(frame, m, !by_pieces);
+  // The .pvtp lists the arrays of rank 0's piece, which every piece has (an empty one too).
+  if (by_pieces)
+    frame_writer_.write_piece(*piece, by_reductions ? *piece : frame, parallel::mpi_rank(),
+                              parallel::mpi_size(), sim_.walls());
   log_.line(fmt::format("t={:.6g} step={}{}{}", sim_.time(), sim_.step_index(),
                         quantities_line(sim_.diagnostics()), quantities_line(m.values)));
   ++frame_index_;

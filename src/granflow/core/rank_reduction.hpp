@@ -1,0 +1,49 @@
+#pragma once
+// Combines what each process of a distributed run computed from its own particles (a bin's
+// highest top, a grid's summed volume fractions, a count) into the whole system's value, element
+// by element, on every process. The measures of a run written by pieces take the frame so, and
+// no process holds the whole frame (docs/parallel.md Output).
+#include <algorithm>
+#include <span>
+#include <vector>
+
+namespace granflow {
+
+class RankReduction {
+ public:
+  virtual ~RankReduction() = default;
+  /// Every process of the run calls each of these at the same point with spans of the same size.
+  /// The plain run's (this base) leaves the values as they are.
+  virtual void sum(std::span<double> values) const { (void)values; }
+  virtual void max(std::span<double> values) const { (void)values; }
+
+  void min(std::span<double> values) const {
+    for (double& v : values) v = -v;
+    max(values);
+    for (double& v : values) v = -v;
+  }
+  double sum(double v) const {
+    sum(std::span<double>(&v, 1));
+    return v;
+  }
+  double max(double v) const {
+    max(std::span<double>(&v, 1));
+    return v;
+  }
+  double min(double v) const { return -max(-v); }
+  /// Integer counts, summed exactly (as doubles: below 2^53).
+  void sum(std::vector<int>& counts) const {
+    std::vector<double> d(counts.begin(), counts.end());
+    sum(std::span<double>(d));
+    std::transform(d.begin(), d.end(), counts.begin(),
+                   [](double x) { return static_cast<int>(x); });
+  }
+};
+
+/// The reduction of a process that holds the whole system.
+inline const RankReduction& whole_system() {
+  static const RankReduction none;
+  return none;
+}
+
+}  // namespace granflow
