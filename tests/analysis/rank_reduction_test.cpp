@@ -1,5 +1,6 @@
-// The column measures of a frame split into parts, each measured on its own thread with the
-// parts combined by reductions (as the ranks of an MPI run do), against the whole frame's.
+// The column's and the drum's measures of a frame split into parts, each measured on its own
+// thread with the parts combined by reductions (as the ranks of an MPI run do), against the
+// whole frame's.
 #include <gtest/gtest.h>
 
 #include <barrier>
@@ -31,6 +32,17 @@ class ThreadReduction final : public RankReduction {
   }
   void max(std::span<double> v) const override {
     combine(v, [](double a, double b) { return std::max(a, b); });
+  }
+  Gathered gather(std::span<const double> v) const override {
+    t_.posted[part_].assign(v.begin(), v.end());
+    t_.sync.arrive_and_wait();
+    Gathered g;
+    for (std::size_t p = 0; p < t_.posted.size(); ++p) {
+      if (p == part_) g.own_first = g.values.size();
+      g.values.insert(g.values.end(), t_.posted[p].begin(), t_.posted[p].end());
+    }
+    t_.sync.arrive_and_wait();
+    return g;
   }
 
  private:
@@ -93,6 +105,10 @@ void expect_same_measures(const std::vector<Quantity>& whole, const std::vector<
   ASSERT_EQ(whole.size(), part.size()) << label;
   for (std::size_t k = 0; k < whole.size(); ++k) {
     EXPECT_EQ(whole[k].name, part[k].name) << label;
+    if (std::isnan(whole[k].value)) {
+      EXPECT_TRUE(std::isnan(part[k].value)) << label << ": " << whole[k].name;
+      continue;
+    }
     // The sums run in another order: round-off, nothing more.
     EXPECT_NEAR(part[k].value, whole[k].value, 1e-12 * (1.0 + std::abs(whole[k].value)))
         << label << ": " << whole[k].name;
@@ -150,8 +166,70 @@ TEST(RankReduction, ColumnMeasuresOfPartsEqualTheWholeFramesIn3D) {
   check_parts_agree(3, SurfaceDefinition::bins);
 }
 
-TEST(RankReduction, TheDrumMeasuresAskForTheWholeFrame) {
-  EXPECT_FALSE(make_drum_measures(DrumMeasureSettings{})->reduces());
+/// A drum's bed in its lower left quarter; a grain at (0.004, top + 4 mm) that has only bed
+/// grains of x < 0 near it (not in flight, though alone among the particles of x >= 0); and
+/// one grain in flight on either side of x = 0. `k` moves the grains in flight between frames.
+ParticleFrame drum_frame(int k) {
+  ParticleFrame f;
+  const double d = 0.004, radius = 0.125, top = -0.06;
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j < 40; ++j) {
+      const double x = -(i + 0.5) * d, y = top - (j + 0.5) * d;
+      if (std::hypot(x, y) + 0.5 * d < radius) f.positions.push_back({x, y, 0.0});
+    }
+  f.positions.push_back({0.004, top - 0.5 * d + 0.004, 0.0});
+  f.positions.push_back({0.03, 0.01 * k, 0.0});
+  f.positions.push_back({-0.03, 0.02 - 0.01 * k, 0.0});
+  f.extents.assign(f.size(), 0.5 * d);
+  f.time = 0.1 * k;
+  std::vector<double> v(3 * f.size());
+  for (std::size_t p = 0; p < f.size(); ++p) {
+    v[3 * p] = -2.0 * f.positions[p][1] + 0.01 * std::sin(static_cast<double>(p + k));
+    v[3 * p + 1] = 2.0 * f.positions[p][0];
+  }
+  f.fields.push_back({"velocity", 3, v});
+  return f;
+}
+
+TEST(RankReduction, DrumMeasuresOfPartsEqualTheWholeFrames) {
+  DrumMeasureSettings s;
+  s.angular_velocity = 2.0;
+  s.equilibrium_window = 0.1;
+  auto reference = make_drum_measures(s);
+  ASSERT_TRUE(reference->reduces());
+  std::vector<FrameMeasures> expected;
+  for (int k = 0; k < 6; ++k) expected.push_back(reference->at_frame(drum_frame(k)));
+  // Two grains in flight, the one beside the bed not: the case the parts must agree on.
+  const double w = 0.002 * 0.002;
+  const double total = w * static_cast<double>(drum_frame(0).size());
+  for (const auto& m : expected)
+    for (const auto& q : m.values)
+      if (q.name == "airborne_fraction") EXPECT_NEAR(q.value, 2.0 * w / total, 1e-15);
+  const double cuts[] = {-1.0, 0.0, 1.0, 2.0};
+  constexpr int parts = 3;
+  Table table(parts);
+  std::vector<std::vector<FrameMeasures>> got(parts);
+  std::vector<std::vector<Quantity>> summaries(parts);
+  std::vector<std::thread> threads;
+  for (int k = 0; k < parts; ++k)
+    threads.emplace_back([&, k] {
+      ThreadReduction ranks(table, k);
+      auto m = make_drum_measures(s);
+      for (int f = 0; f < 6; ++f)
+        got[k].push_back(m->at_frame(part_of(drum_frame(f), 0, cuts[k], cuts[k + 1]), ranks));
+      summaries[k] = m->summary();
+    });
+  for (auto& t : threads) t.join();
+  for (int k = 0; k < parts; ++k) {
+    for (int f = 0; f < 6; ++f) {
+      const std::string label = "drum part " + std::to_string(k) + " frame " + std::to_string(f);
+      expect_same_measures(expected[f].values, got[k][f].values, label);
+      ASSERT_EQ(got[k][f].surface.x.size(), expected[f].surface.x.size()) << label;
+      for (std::size_t i = 0; i < expected[f].surface.x.size(); ++i)
+        EXPECT_NEAR(got[k][f].surface.y[i], expected[f].surface.y[i], 1e-12) << label;
+    }
+    expect_same_measures(reference->summary(), summaries[k], "drum summary");
+  }
 }
 
 }  // namespace

@@ -68,6 +68,13 @@ def plain_run(case, overrides, out, *extra, cache=None):
     return r.returncode, r.stdout + r.stderr
 
 
+def read_table(path):
+    """A CSV table's numbers, without its # lines and its header."""
+    with open(path) as f:
+        rows = [line for line in f if not line.startswith("#")][1:]
+    return np.array([[float(v) for v in row.split(",")] for row in rows])
+
+
 def derived_note(out, name):
     """The note of a derived quantity in summary.json (e.g. whether the bed was packed now)."""
     return next(q["note"] for q in summary(out)["derived_quantities"] if q["name"] == name)
@@ -190,9 +197,9 @@ class Mpi(unittest.TestCase):
 
     def test_frames_by_pieces_hold_the_gathered_frames(self):
         # output.pieces: each rank writes its own particles of a frame and rank 0 the .pvtp that
-        # lists the pieces, which particles.pvd names; the column's measures, which combine the
-        # ranks' pieces by reductions (no rank gathers the frame), are the gathered frames'.
-        # Without ranks (a plain run) the key changes nothing: the one .vtp.
+        # lists the pieces, which particles.pvd names; the measures, which combine the ranks'
+        # pieces by reductions (no rank gathers the frame), are the gathered frames'. Without
+        # ranks (a plain run) the key changes nothing: the one .vtp.
         d = fresh_dir("mpi_pieces")
         case = dict(SLAB_3D, **{"output.interval": 0.001})
         whole, pieces, plain = (os.path.join(d, n) for n in ("whole", "pieces", "plain"))
@@ -203,13 +210,7 @@ class Mpi(unittest.TestCase):
                                "output.pieces=true")
         self.assertEqual(code, 0, text)
         self.assertTrue(os.path.exists(os.path.join(plain, "frames", "particles_000002.vtp")))
-        # The reductions add the grid's volume fractions and the speeds in another order:
-        # round-off, which the 9 digits written can show in their last one (below 1e-8).
-        for table in ("measures.csv", "surface.csv"):
-            a, b = (np.loadtxt(os.path.join(o, table), delimiter=",", skiprows=1)
-                    for o in (whole, pieces))
-            self.assertEqual(a.shape, b.shape, table)
-            self.assertTrue(np.allclose(a, b, rtol=1e-8, atol=1e-12), table)
+        self.assert_same_measures(whole, pieces)
         self.assertEqual(glob.glob(os.path.join(pieces, "frames", "particles_*.vtp")), [])
         root = ET.parse(os.path.join(pieces, "particles.pvd")).getroot()
         listed = [ds.get("file") for ds in root.iter("DataSet") if ds.get("part") == "0"]
@@ -231,10 +232,12 @@ class Mpi(unittest.TestCase):
                 self.assertTrue(np.array_equal(a["fields"][f][oa], b["fields"][f][ob]), f)
         # The drum cut in four even slabs, whose upper ones hold no particle: their pieces are
         # empty files, and the .pvtp (rank 0's) declares every array of the frame.
-        drum = os.path.join(d, "drum")
-        code, text = mpi_run(4, "drum_dem.toml", DRUM_2D, drum, "--bricks", "1x4", "--no-balance",
-                             "--set", "output.pieces=true")
-        self.assertEqual(code, 0, text)
+        drum, drum_whole = os.path.join(d, "drum"), os.path.join(d, "drum_whole")
+        for out, extra in ((drum_whole, ()), (drum, ("--set", "output.pieces=true"))):
+            code, text = mpi_run(4, "drum_dem.toml", DRUM_2D, out, "--bricks", "1x4",
+                                 "--no-balance", *extra)
+            self.assertEqual(code, 0, text)
+        self.assert_same_measures(drum_whole, drum)
         path = os.path.join(drum, "frames", "particles_000001.pvtp")
         sizes = [len(read_vtp(os.path.join(drum, "frames", "particles_000001",
                                            "piece_%d.vtp" % r))["points"]) for r in range(4)]
@@ -249,6 +252,24 @@ class Mpi(unittest.TestCase):
         empty = os.path.join(drum, "frames", "particles_000001", "piece_%d.vtp" % sizes.index(0))
         held = [a.get("Name") for a in ET.parse(empty).getroot().iter("DataArray")]
         self.assertEqual([n for n in held if n in declared], declared, empty)
+
+    def assert_same_measures(self, whole, pieces):
+        # The reductions add the grid's volume fractions, the speeds and the drum's sums in
+        # another order: round-off, which the 9 digits written can show in their last one.
+        tables = ["measures.csv", "surface.csv"]
+        tables += [t for t in ("drum_surface_mean.csv", "drum_velocity_grid.csv")
+                   if os.path.exists(os.path.join(whole, t))]
+        for table in tables:
+            a, b = (read_table(os.path.join(o, table)) for o in (whole, pieces))
+            self.assertEqual(a.shape, b.shape, table)
+            self.assertTrue(np.allclose(a, b, rtol=1e-8, atol=1e-12, equal_nan=True), table)
+        a, b = summary(whole)["measures"], summary(pieces)["measures"]
+        self.assertEqual(sorted(a), sorted(b))
+        for k in a:
+            if isinstance(a[k], str) or a[k] is None:
+                self.assertEqual(a[k], b[k], k)
+            else:
+                self.assertTrue(np.isclose(a[k], b[k], rtol=1e-9, atol=1e-15), k)
 
     def test_drum_on_2_3_4_ranks_agrees_with_one(self):
         self.check_ranks_agree("drum_dem.toml", DRUM_2D, "drum")
@@ -272,6 +293,12 @@ class Mpi(unittest.TestCase):
         # particle (the bed lies in the lower half).
         s = self.check_ranks_agree("drum_dem.toml", DRUM_2D, "empty",
                                    ranks_and_args=((1,), (4, "--bricks", "1x4", "--no-balance")))
+        self.assertEqual(s["diagnostics"]["mpi_fewest_particles"], 0)
+        # Shaped grains too: an empty rank takes part in the gathers of their half-widths and
+        # areas.
+        s = self.check_ranks_agree("drum_dem_rods_2d.toml", RODS_2D, "empty_rods",
+                                   SHAPED_POSITION_TOLERANCE_M,
+                                   ((1,), (4, "--bricks", "1x4", "--no-balance")))
         self.assertEqual(s["diagnostics"]["mpi_fewest_particles"], 0)
 
     def test_rod_column_on_2_3_4_ranks_agrees_with_one(self):

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "granflow/core/frame.hpp"
+#include "granflow/core/rank_reduction.hpp"
 
 namespace granflow {
 
@@ -41,7 +42,9 @@ struct RegimeIndicators {
 /// overlap; SPH particles keep about a third of theirs from the boundary particles). wall_slip is 0
 /// where that material turns with the wall, 1 where it stands still; NaN where none touches or ω =
 /// 0.
-RegimeIndicators regime_indicators(const ParticleFrame& frame, const RegimeGeometry& g);
+/// `ranks` combines the frame's parts on the processes of a distributed run.
+RegimeIndicators regime_indicators(const ParticleFrame& frame, const RegimeGeometry& g,
+                                   const RankReduction& ranks = whole_system());
 
 /// True if the frame is a ring covering the wall (wall_coverage and wall_band_fraction both
 /// >= kRingFraction): no free surface to measure.

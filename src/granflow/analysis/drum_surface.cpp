@@ -9,8 +9,9 @@
 
 namespace granflow {
 
-Profile drum_surface(const ParticleFrame& frame, double bin_width, double radius) {
-  const SurfaceBins bins = surface_bins(frame, bin_width, -radius, radius);
+Profile drum_surface(const ParticleFrame& frame, double bin_width, double radius,
+                     const RankReduction& ranks) {
+  const SurfaceBins bins = surface_bins(frame, bin_width, -radius, radius, ranks);
   Profile p;
   for (std::size_t i = 0; i < bins.size(); ++i) {
     if (bins.count[i] == 0) continue;

@@ -11,8 +11,10 @@
 namespace granflow {
 
 /// Highest particle top in each x bin over [−radius, radius), occupied bins only (an empty bin
-/// is outside the material, not a zero height).
-Profile drum_surface(const ParticleFrame& frame, double bin_width, double radius);
+/// is outside the material, not a zero height). `ranks` combines the frame's parts on the
+/// processes of a distributed run.
+Profile drum_surface(const ParticleFrame& frame, double bin_width, double radius,
+                     const RankReduction& ranks = whole_system());
 
 struct LineFit {
   double slope = 0.0;

@@ -242,24 +242,26 @@ class DrumMeasures final : public CaseMeasures {
     grid_template_ = VelocityGrid(-s_.radius, s_.radius, -s_.radius, s_.radius, cell);
   }
 
-  // The free-flight test needs each particle's neighbours, which a process's part of the frame
-  // does not hold at its edges: the drum's measures take the whole frame (reduces() is false).
-  FrameMeasures at_frame(const ParticleFrame& frame, const RankReduction& /*whole*/) override {
+  bool reduces() const override { return true; }
+
+  FrameMeasures at_frame(const ParticleFrame& frame, const RankReduction& ranks) override {
     if (!(bin_width_ > 0.0)) {
-      bin_width_ = s_.bin_width > 0.0 ? s_.bin_width : default_bin_width(frame);
+      bin_width_ = s_.bin_width > 0.0 ? s_.bin_width : default_bin_width(frame, ranks);
       bins_ = static_cast<std::size_t>(std::ceil(2.0 * s_.radius / bin_width_ - 1e-9));
     }
-    for (double e : frame.extents) largest_ = std::max(largest_, 2.0 * e);
-    const RegimeIndicators ind = regime_indicators(frame, geometry());
+    double largest = 0.0;
+    for (double e : frame.extents) largest = std::max(largest, 2.0 * e);
+    largest_ = std::max(largest_, ranks.max(largest));
+    const RegimeIndicators ind = regime_indicators(frame, geometry(), ranks);
     FrameMeasures m;
     // The bed's surface: grains in free flight are above it, not part of it.
-    m.surface = drum_surface(without_airborne(frame, ind.airborne), bin_width_, s_.radius);
+    m.surface = drum_surface(without_airborne(frame, ind.airborne), bin_width_, s_.radius, ranks);
     const LineFit fit = fit_surface_middle(m.surface, s_.fit_fraction);
     double tilt = fit.points >= 2 ? std::atan(fit.slope) * 180.0 / std::numbers::pi : nan;
     double angle = dynamic_angle_deg(m.surface, s_.angular_velocity, s_.fit_fraction);
     double a = drum_area(m.surface, s_.radius, bin_width_);
     if (is_ring(ind)) tilt = angle = a = nan;  // a ring on the wall has no free surface
-    const Speeds sp = speeds(frame, whole_system());
+    const Speeds sp = speeds(frame, ranks);
     m.values = {
         {"dynamic_angle_deg", angle, "deg", "surface slope, + rising toward the carried-up side"},
         {"surface_tilt_deg", tilt, "deg", "atan(dS/dx) in the lab, + rising toward +x"},
@@ -289,7 +291,7 @@ class DrumMeasures final : public CaseMeasures {
       smp.surface[b] = m.surface.y[i];
     }
     smp.grid = grid_template_;
-    smp.grid.add(frame);
+    smp.grid.add(frame, ranks);
     samples_.push_back(std::move(smp));
     return m;
   }

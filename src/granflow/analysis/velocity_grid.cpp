@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -24,22 +25,40 @@ VelocityGrid::VelocityGrid(double x_min_, double x_max, double y_min_, double y_
   count.assign(cells, 0);
 }
 
-void VelocityGrid::add(const ParticleFrame& frame) {
+void VelocityGrid::add(const ParticleFrame& frame, const RankReduction& ranks) {
+  // The frame's particles on an empty grid of this layout, the processes' grids added, then
+  // added to this one.
+  VelocityGrid part;
+  part.x_min = x_min;
+  part.y_min = y_min;
+  part.cell = cell;
+  part.nx = nx;
+  part.ny = ny;
+  part.sum_vx.assign(count.size(), 0.0);
+  part.sum_vy.assign(count.size(), 0.0);
+  part.sum_speed.assign(count.size(), 0.0);
+  std::vector<double> counts(count.size(), 0.0);
   const Field* v = frame.find("velocity");
-  if (v == nullptr || v->components < 2) return;
-  const auto stride = static_cast<std::size_t>(v->components);
-  for (std::size_t p = 0; p < frame.size() && (p + 1) * stride <= v->values.size(); ++p) {
+  const auto stride =
+      v != nullptr && v->components >= 2 ? static_cast<std::size_t>(v->components) : 0;
+  for (std::size_t p = 0; stride > 0 && p < frame.size() && (p + 1) * stride <= v->values.size();
+       ++p) {
     const double fx = (frame.positions[p][0] - x_min) / cell;
     const double fy = (frame.positions[p][1] - y_min) / cell;
     if (!(fx >= 0.0) || !(fy >= 0.0) || fx >= nx || fy >= ny) continue;
     const auto i =
         static_cast<std::size_t>(fx) + static_cast<std::size_t>(nx) * static_cast<std::size_t>(fy);
     const double vx = v->values[p * stride], vy = v->values[p * stride + 1];
-    sum_vx[i] += vx;
-    sum_vy[i] += vy;
-    sum_speed[i] += std::hypot(vx, vy);
-    ++count[i];
+    part.sum_vx[i] += vx;
+    part.sum_vy[i] += vy;
+    part.sum_speed[i] += std::hypot(vx, vy);
+    counts[i] += 1.0;
   }
+  for (auto* a : {&part.sum_vx, &part.sum_vy, &part.sum_speed, &counts}) ranks.sum(*a);
+  part.count.resize(counts.size());
+  std::transform(counts.begin(), counts.end(), part.count.begin(),
+                 [](double c) { return static_cast<long>(c); });
+  add(part);
 }
 
 void VelocityGrid::add(const VelocityGrid& o) {

@@ -5,6 +5,7 @@
 
 #include "granflow/core/binary_io.hpp"
 #include "granflow/core/frame.hpp"
+#include "granflow/core/rank_reduction.hpp"
 
 namespace granflow {
 
@@ -19,8 +20,9 @@ struct VelocityGrid {
   VelocityGrid() = default;
   /// Throws InputError for cell <= 0 or an empty box.
   VelocityGrid(double x_min, double x_max, double y_min, double y_max, double cell);
-  /// Adds the frame's particles (needs the "velocity" field; a frame without it adds nothing).
-  void add(const ParticleFrame& frame);
+  /// Adds the frame's particles (needs the "velocity" field; a frame without it adds nothing),
+  /// those of every process's part of it combined by `ranks`.
+  void add(const ParticleFrame& frame, const RankReduction& ranks = whole_system());
   void add(const VelocityGrid& other);  // same layout required
   /// Layout and sums, for the run's checkpoint; load throws RunError on inconsistent sizes.
   void save_state(BinaryWriter& out) const;

@@ -47,8 +47,8 @@ ParameterTable common_parameters() {
       bool_param("output.pieces", false,
                  "DEM on several MPI ranks: each rank writes its own particles of a frame "
                  "(frames/particles_NNNNNN/piece_R.vtp) and rank 0 frames/particles_NNNNNN.pvtp, "
-                 "which lists them and which particles.pvd names; the column's measures then "
-                 "combine the ranks' pieces by reductions and no rank gathers the frame "
+                 "which lists them and which particles.pvd names; the measures then combine the "
+                 "ranks' pieces by reductions and no rank gathers the frame "
                  "(docs/parallel.md Output). Elsewhere the one .vtp"),
       real_param("output.checkpoint_interval", 0.0, "s", 0, inf,
                  "Physical time between checkpoints (0: at every output time), also written at the "

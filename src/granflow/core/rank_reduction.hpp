@@ -17,6 +17,16 @@ class RankReduction {
   virtual void sum(std::span<double> values) const { (void)values; }
   virtual void max(std::span<double> values) const { (void)values; }
 
+  /// Every process's values, concatenated in process order, on every process, and where this
+  /// process's own begin among them. The plain run's: its own, from 0.
+  struct Gathered {
+    std::vector<double> values;
+    std::size_t own_first = 0;
+  };
+  virtual Gathered gather(std::span<const double> values) const {
+    return {{values.begin(), values.end()}, 0};
+  }
+
   void min(std::span<double> values) const {
     for (double& v : values) v = -v;
     max(values);
