@@ -143,6 +143,7 @@ class Mpi(unittest.TestCase):
             self.assertEqual(x.shape, ref.shape, "np = %d lost or gained particles" % ranks)
             self.assertLess(np.abs(x - ref).max(), tolerance, "np = %d" % ranks)
             self.assertGreater(s["diagnostics"]["mpi_ghosts"], 0)
+            self.assertGreaterEqual(s["diagnostics"]["mpi_force_imbalance"], 1.0 - 1e-12)
         return s
 
     def test_2d_column_on_2_3_4_ranks_agrees_with_one(self):

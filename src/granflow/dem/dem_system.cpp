@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <bit>
+#include <chrono>
 #include <cstddef>
 #include <numeric>
 #include <tuple>
@@ -692,7 +693,9 @@ bool DemSystem<D>::compute_forces(bool kick) {
     return species ? compute_forces_with<Law, false, true, false>(kick)
                    : compute_forces_with<Law, false, false, false>(kick);
   };
+  const auto start = std::chrono::steady_clock::now();
   const bool kicked = with_normal_law(s_.normal, with_law);
+  force_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   forces_valid_ = true;
   return kicked;
 }

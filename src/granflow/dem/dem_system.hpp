@@ -305,6 +305,9 @@ class DemSystem {
     return wall_hist_[i * walls_.count() + w];
   }
   ContactStats contact_stats() const;
+  /// Wall seconds spent in the force loops (pairs and walls) by this process so far (timing,
+  /// not state: a restart starts it from zero). An MPI run compares it between the ranks.
+  double force_seconds() const { return force_seconds_; }
   /// Whether the grains are shaped (DemSettings::shaped).
   bool shaped() const { return s_.shaped; }
   /// The contact solves of shaped grains so far (zero without shapes).
@@ -652,6 +655,7 @@ class DemSystem {
   std::int64_t step_ = 0;
   std::int64_t builds_ = 0;
   bool list_valid_ = false, forces_valid_ = false, force_reorder_ = false;
+  double force_seconds_ = 0.0;
   std::size_t ghosts_ = 0;         // the last ghosts_ particles are ghosts (owned())
   DomainLink<D>* link_ = nullptr;  // a domain decomposition, if any
 

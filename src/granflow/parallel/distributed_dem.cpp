@@ -226,6 +226,13 @@ std::vector<Quantity> DistributedDemSimulation<D>::diagnostics() const {
                "the most particles a rank held whole at set-up (by bricks: its brick's share)"});
   d.push_back({"memory_bytes_per_particle", bytes, "B",
                "particle and list arrays (ghosts included) per owned particle, the largest rank"});
+  // The force loops' seconds, the slowest rank's over the mean: the imbalance as measured,
+  // beside mpi_imbalance's model of it (docs/parallel.md Load balance).
+  double force[2] = {s.force_seconds(), s.force_seconds()};
+  MPI_Allreduce(MPI_IN_PLACE, &force[0], 1, MPI_DOUBLE, MPI_MAX, comm);
+  MPI_Allreduce(MPI_IN_PLACE, &force[1], 1, MPI_DOUBLE, MPI_SUM, comm);
+  d.push_back({"mpi_force_imbalance", force[1] > 0.0 ? force[0] * domain_->size() / force[1] : 1.0,
+               "-", "the slowest rank's seconds in the force loops / the mean over the ranks"});
   d.push_back({"mpi_exchange_seconds", times[0], "s",
                "ghost refreshes and list-build votes (the slowest rank)"});
   d.push_back({"mpi_migration_seconds", times[1], "s",
