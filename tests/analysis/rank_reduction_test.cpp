@@ -204,7 +204,9 @@ TEST(RankReduction, DrumMeasuresOfPartsEqualTheWholeFrames) {
   const double total = w * static_cast<double>(drum_frame(0).size());
   for (const auto& m : expected)
     for (const auto& q : m.values)
-      if (q.name == "airborne_fraction") EXPECT_NEAR(q.value, 2.0 * w / total, 1e-15);
+      if (q.name == "airborne_fraction") {
+        EXPECT_NEAR(q.value, 2.0 * w / total, 1e-15);
+      }
   const double cuts[] = {-1.0, 0.0, 1.0, 2.0};
   constexpr int parts = 3;
   Table table(parts);

@@ -323,15 +323,19 @@ void DistributedDemSimulation<D>::write_pairs_by_id(BinaryWriter& out,
     out.put(nbr);
     out.put(nbr_id);
   }
-  // The kept entries of a gathered per-pair array, row by row in the order of the ids.
+  // The kept entries of a gathered per-pair array, row by row in the order of the ids, written
+  // as they are picked (no copy of them beside the gathered array).
   const auto write_kept = [&](const auto& local) {
     const auto all = gather_to_root(comm, local);
-    std::remove_cvref_t<decltype(all)> r;
-    r.reserve(nbr.size());
-    for (std::size_t g : o)
-      for (std::uint64_t e = start[g]; e < start[g + 1]; ++e)
-        if (keep[e]) r.push_back(all[e]);
-    if (root) out.put(r);
+    if (!root) return;
+    std::size_t k = 0;  // the row o[k] being picked from, at entry e
+    std::uint64_t e = o.empty() ? 0 : start[o[0]];
+    out.put_each<typename std::remove_cvref_t<decltype(all)>::value_type>(nbr.size(), [&] {
+      for (;; ++e) {
+        while (e == start[o[k] + 1]) e = start[o[++k]];
+        if (keep[e]) return all[e++];
+      }
+    });
   };
   write_kept(pairs.hist);
   if (s.shaped()) write_kept(pairs.warm);
