@@ -338,6 +338,31 @@ class Mpi(unittest.TestCase):
             self.assertAlmostEqual(s["measures"]["runout_m"], r1, delta=0.015)
         self.assertEqual(summary(moved)["mpi_ranks"], 3)
 
+    def test_drum_time_averages_by_reductions_continue_across_a_restart_on_other_ranks(self):
+        # By pieces, every rank keeps the drum's per-frame samples (from the reductions) and
+        # loads them from the checkpoint: 0.2 s straight on 2 ranks, and stopped at 0.1 s on 2
+        # and continued on 3, average the same frames to the same angle (±0.5°: the flow after
+        # the restart differs by round-off).
+        d = fresh_dir("mpi_restart_drum")
+        case = dict(DRUM_2D, **{"case.end_time": 0.2, "output.interval": 0.01,
+                                "output.pieces": True})
+        straight, moved = os.path.join(d, "straight"), os.path.join(d, "moved")
+        code, text = mpi_run(2, "drum_dem.toml", case, straight)
+        self.assertEqual(code, 0, text)
+        code, text = mpi_run(2, "drum_dem.toml", case, moved, "--stop-at", "0.1")
+        self.assertEqual(code, 1, text)  # stopped as asked, with a checkpoint
+        r = subprocess.run([MPIRUN, "--oversubscribe", "-np", "3", BINARY, "run", "--restart", moved,
+                            "--quiet", "--threads", "1"],
+                           capture_output=True, text=True, env=ENV, timeout=600)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        a, b = summary(straight)["measures"], summary(moved)["measures"]
+        self.assertGreater(a["averaged_frames"], 5)
+        self.assertEqual(a["averaged_frames"], b["averaged_frames"])
+        self.assertEqual(a["regime"], b["regime"])
+        self.assertAlmostEqual(a["dynamic_angle_deg"], b["dynamic_angle_deg"], delta=0.5)
+        self.assertEqual(read_table(os.path.join(straight, "measures.csv")).shape,
+                         read_table(os.path.join(moved, "measures.csv")).shape)
+
     def test_a_restart_on_2_and_3_ranks_continues_the_plain_run_to_round_off(self):
         # Each rank reads only its brick's share of the checkpoint (DemSystem::load_state_share):
         # the continued run is the straight plain run's to round-off, on any number of ranks.
