@@ -60,6 +60,20 @@ class ThreadReduction final : public RankReduction {
   std::size_t part_;
 };
 
+/// Runs f(k, ranks) for the parts k = 0 … parts − 1 at once, each on its own thread with the
+/// reduction over all of them.
+template <class F>
+void on_parts(int parts, F&& f) {
+  Table table(parts);
+  std::vector<std::thread> threads;
+  for (int k = 0; k < parts; ++k)
+    threads.emplace_back([&, k] {
+      const ThreadReduction ranks(table, k);
+      f(k, ranks);
+    });
+  for (auto& t : threads) t.join();
+}
+
 /// A settled-looking column with a slope, a loose grain ahead of it and varied sizes and speeds.
 ParticleFrame column(int dimension) {
   ParticleFrame f;
@@ -115,6 +129,12 @@ void expect_same_measures(const std::vector<Quantity>& whole, const std::vector<
   }
 }
 
+void expect_same_surface(const Profile& whole, const Profile& part, const std::string& label) {
+  ASSERT_EQ(part.x.size(), whole.x.size()) << label;
+  for (std::size_t i = 0; i < whole.x.size(); ++i)
+    EXPECT_NEAR(part.y[i], whole.y[i], 1e-12) << label << " x " << whole.x[i];
+}
+
 std::string fmt_label(int dimension, const std::string& surface) {
   return std::to_string(dimension) + "D " + surface;
 }
@@ -134,25 +154,17 @@ void check_parts_agree(int dimension, SurfaceDefinition surface) {
   const int axis = dimension == 3 ? 2 : 0;
   const double cuts[] = {0.0, dimension == 3 ? 0.005 : 0.07, 1.0, 2.0};
   constexpr int parts = 3;
-  Table table(parts);
   std::vector<FrameMeasures> got(parts);
   std::vector<std::vector<Quantity>> summaries(parts);
-  std::vector<std::thread> threads;
-  for (int k = 0; k < parts; ++k)
-    threads.emplace_back([&, k] {
-      ThreadReduction ranks(table, k);
-      auto m = make_column_measures(s);
-      got[k] = m->at_frame(part_of(whole, axis, cuts[k], cuts[k + 1]), ranks);
-      summaries[k] = m->summary();
-    });
-  for (auto& t : threads) t.join();
+  on_parts(parts, [&](int k, const RankReduction& ranks) {
+    auto m = make_column_measures(s);
+    got[k] = m->at_frame(part_of(whole, axis, cuts[k], cuts[k + 1]), ranks);
+    summaries[k] = m->summary();
+  });
   for (int k = 0; k < parts; ++k) {
     expect_same_measures(expected.values, got[k].values, label);
     expect_same_measures(reference->summary(), summaries[k], label + " summary");
-    ASSERT_EQ(got[k].surface.x.size(), expected.surface.x.size()) << label;
-    for (std::size_t i = 0; i < expected.surface.x.size(); ++i)
-      EXPECT_NEAR(got[k].surface.y[i], expected.surface.y[i], 1e-12)
-          << label << " x " << expected.surface.x[i];
+    expect_same_surface(expected.surface, got[k].surface, label);
   }
 }
 
@@ -209,26 +221,19 @@ TEST(RankReduction, DrumMeasuresOfPartsEqualTheWholeFrames) {
       }
   const double cuts[] = {-1.0, 0.0, 1.0, 2.0};
   constexpr int parts = 3;
-  Table table(parts);
   std::vector<std::vector<FrameMeasures>> got(parts);
   std::vector<std::vector<Quantity>> summaries(parts);
-  std::vector<std::thread> threads;
-  for (int k = 0; k < parts; ++k)
-    threads.emplace_back([&, k] {
-      ThreadReduction ranks(table, k);
-      auto m = make_drum_measures(s);
-      for (int f = 0; f < 6; ++f)
-        got[k].push_back(m->at_frame(part_of(drum_frame(f), 0, cuts[k], cuts[k + 1]), ranks));
-      summaries[k] = m->summary();
-    });
-  for (auto& t : threads) t.join();
+  on_parts(parts, [&](int k, const RankReduction& ranks) {
+    auto m = make_drum_measures(s);
+    for (int f = 0; f < 6; ++f)
+      got[k].push_back(m->at_frame(part_of(drum_frame(f), 0, cuts[k], cuts[k + 1]), ranks));
+    summaries[k] = m->summary();
+  });
   for (int k = 0; k < parts; ++k) {
     for (int f = 0; f < 6; ++f) {
       const std::string label = "drum part " + std::to_string(k) + " frame " + std::to_string(f);
       expect_same_measures(expected[f].values, got[k][f].values, label);
-      ASSERT_EQ(got[k][f].surface.x.size(), expected[f].surface.x.size()) << label;
-      for (std::size_t i = 0; i < expected[f].surface.x.size(); ++i)
-        EXPECT_NEAR(got[k][f].surface.y[i], expected[f].surface.y[i], 1e-12) << label;
+      expect_same_surface(expected[f].surface, got[k][f].surface, label);
     }
     expect_same_measures(reference->summary(), summaries[k], "drum summary");
   }

@@ -111,6 +111,7 @@ RegimeIndicators regime_indicators(const ParticleFrame& frame, const RegimeGeome
   double e_max = 0.0;
   for (double e : frame.extents) e_max = std::max(e_max, e);
   e_max = ranks.max(e_max);
+  ind.largest_extent = e_max;
   ind.band_width = std::max(2.0 * ring_thickness(g), 4.0 * e_max);
   ind.airborne = free_flight(frame, g.radius, e_max, ranks);
   // Sectors at least two largest diameters long at the wall, so that a ring one grain thick

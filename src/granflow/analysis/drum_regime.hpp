@@ -30,8 +30,9 @@ struct RegimeIndicators {
   double corotation = 0.0;             // bed's angular momentum / that of solid-body rotation at ω
   double relative_speed = 0.0;  // mean |v − ω ẑ × r| (m/s): speed in the drum's turning frame
   double wall_slip = 0.0;  // 1 − ⟨v_θ⟩ / ⟨ω r⟩ over the material touching the wall (see below)
-  double band_width = 0.0;     // the wall band used (m)
-  std::vector<char> airborne;  // per particle: 1 if in free flight
+  double band_width = 0.0;      // the wall band used (m)
+  double largest_extent = 0.0;  // the largest particle extent (m), over every process's part
+  std::vector<char> airborne;   // per particle: 1 if in free flight
 };
 
 /// Wall band: max(2 × ring thickness, 2 × the largest particle diameter) — a centrifuged ring,

@@ -249,10 +249,8 @@ class DrumMeasures final : public CaseMeasures {
       bin_width_ = s_.bin_width > 0.0 ? s_.bin_width : default_bin_width(frame, ranks);
       bins_ = static_cast<std::size_t>(std::ceil(2.0 * s_.radius / bin_width_ - 1e-9));
     }
-    double largest = 0.0;
-    for (double e : frame.extents) largest = std::max(largest, 2.0 * e);
-    largest_ = std::max(largest_, ranks.max(largest));
     const RegimeIndicators ind = regime_indicators(frame, geometry(), ranks);
+    largest_ = std::max(largest_, 2.0 * ind.largest_extent);
     FrameMeasures m;
     // The bed's surface: grains in free flight are above it, not part of it.
     m.surface = drum_surface(without_airborne(frame, ind.airborne), bin_width_, s_.radius, ranks);

@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -37,7 +36,7 @@ void VelocityGrid::add(const ParticleFrame& frame, const RankReduction& ranks) {
   part.sum_vx.assign(count.size(), 0.0);
   part.sum_vy.assign(count.size(), 0.0);
   part.sum_speed.assign(count.size(), 0.0);
-  std::vector<double> counts(count.size(), 0.0);
+  part.count.assign(count.size(), 0);
   const Field* v = frame.find("velocity");
   const auto stride =
       v != nullptr && v->components >= 2 ? static_cast<std::size_t>(v->components) : 0;
@@ -52,12 +51,10 @@ void VelocityGrid::add(const ParticleFrame& frame, const RankReduction& ranks) {
     part.sum_vx[i] += vx;
     part.sum_vy[i] += vy;
     part.sum_speed[i] += std::hypot(vx, vy);
-    counts[i] += 1.0;
+    ++part.count[i];
   }
-  for (auto* a : {&part.sum_vx, &part.sum_vy, &part.sum_speed, &counts}) ranks.sum(*a);
-  part.count.resize(counts.size());
-  std::transform(counts.begin(), counts.end(), part.count.begin(),
-                 [](double c) { return static_cast<long>(c); });
+  for (auto* a : {&part.sum_vx, &part.sum_vy, &part.sum_speed}) ranks.sum(*a);
+  ranks.sum(part.count);
   add(part);
 }
 

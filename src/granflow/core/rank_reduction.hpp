@@ -5,6 +5,7 @@
 // no process holds the whole frame (docs/parallel.md Output).
 #include <algorithm>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 namespace granflow {
@@ -42,11 +43,13 @@ class RankReduction {
   }
   double min(double v) const { return -max(-v); }
   /// Integer counts, summed exactly (as doubles: below 2^53).
-  void sum(std::vector<int>& counts) const {
+  template <class Int>
+  requires std::is_integral_v<Int>
+  void sum(std::vector<Int>& counts) const {
     std::vector<double> d(counts.begin(), counts.end());
     sum(std::span<double>(d));
     std::transform(d.begin(), d.end(), counts.begin(),
-                   [](double x) { return static_cast<int>(x); });
+                   [](double x) { return static_cast<Int>(x); });
   }
 };
 

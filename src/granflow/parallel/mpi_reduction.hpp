@@ -23,9 +23,7 @@ class MpiReduction final : public RankReduction {
     int size = 1, rank = 0;
     MPI_Comm_size(comm_, &size);
     MPI_Comm_rank(comm_, &rank);
-    if (values.size() > static_cast<std::size_t>(INT_MAX))
-      throw RunError("a measure's gather over the ranks exceeds MPI's count limit");
-    const int n = static_cast<int>(values.size());
+    const int n = count_of(values.size());
     std::vector<int> counts(static_cast<std::size_t>(size)), first(static_cast<std::size_t>(size));
     MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
     long long total = 0;
@@ -43,11 +41,14 @@ class MpiReduction final : public RankReduction {
   }
 
  private:
-  void reduce(std::span<double> values, MPI_Op op) const {
-    if (values.size() > static_cast<std::size_t>(INT_MAX))
+  /// MPI's int count of n values.
+  static int count_of(std::size_t n) {
+    if (n > static_cast<std::size_t>(INT_MAX))
       throw RunError("a measure's reduction over the ranks exceeds MPI's count limit");
-    MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_DOUBLE, op,
-                  comm_);
+    return static_cast<int>(n);
+  }
+  void reduce(std::span<double> values, MPI_Op op) const {
+    MPI_Allreduce(MPI_IN_PLACE, values.data(), count_of(values.size()), MPI_DOUBLE, op, comm_);
   }
   MPI_Comm comm_;
 };
