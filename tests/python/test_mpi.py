@@ -385,6 +385,31 @@ class Mpi(unittest.TestCase):
             self.assertEqual(x.shape, ref.shape)
             self.assertLess(np.abs(x - ref).max(), POSITION_TOLERANCE_M, "np = %d" % ranks)
 
+    def test_a_checkpoint_of_several_id_windows_restarts_to_the_straight_run(self):
+        # Rank 0 writes the checkpoint a window of 4096 ids at a time (IdOrder): the paper's 2D
+        # column (6659 disks of 6941 inserted, so two windows and missing ids) stopped on 3
+        # ranks and continued on 2 and without MPI is the straight plain run to round-off.
+        d = fresh_dir("mpi_restart_windows")
+        case = {"case.end_time": 0.002, "output.interval": 0.001}
+        straight, part = os.path.join(d, "straight"), os.path.join(d, "part")
+        code, text = plain_run("column_collapse_dem.toml", case, straight)
+        self.assertEqual(code, 0, text)
+        self.assertGreater(summary(straight)["particles"], 4096)
+        code, text = mpi_run(3, "column_collapse_dem.toml", case, part, "--stop-at", "0.001")
+        self.assertEqual(code, 1, text)  # stopped as asked, with a checkpoint
+        ref = last_positions(straight)
+        for ranks in (2, 0):
+            out = os.path.join(d, "np%d" % ranks)
+            shutil.copytree(part, out)
+            cmd = [BINARY, "run", "--restart", out, "--quiet", "--threads", "1"]
+            if ranks:
+                cmd = [MPIRUN, "--oversubscribe", "-np", str(ranks)] + cmd
+            r = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            x = last_positions(out)
+            self.assertEqual(x.shape, ref.shape)
+            self.assertLess(np.abs(x - ref).max(), POSITION_TOLERANCE_M, "np = %d" % ranks)
+
     def test_a_blow_up_stops_every_rank_with_one_message(self):
         d = fresh_dir("mpi_blow_up")
         out = os.path.join(d, "run")

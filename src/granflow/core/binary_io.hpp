@@ -33,6 +33,13 @@ class BinaryWriter {
     put<std::uint64_t>(s.size());
     out_.write(s.data(), static_cast<std::streamsize>(s.size()));
   }
+  /// n elements without a count: a part of a vector whose count put_each's way was written
+  /// before (rank 0 writing a distributed checkpoint window by window).
+  template <class T>
+  void put_elements(const T* data, std::size_t n) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out_.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(n * sizeof(T)));
+  }
   /// A section tag: checked on reading so that a misaligned read stops at once.
   void tag(const std::string& name) { put(name); }
   /// A vector of n elements as put writes it, the elements next(), next(), … written in

@@ -23,42 +23,13 @@ std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> si
 #include "granflow/core/error.hpp"
 #include "granflow/parallel/distributed_dem.hpp"
 #include "granflow/parallel/distributed_sph.hpp"
+#include "granflow/parallel/gather_to_root.hpp"
+#include "granflow/parallel/id_order.hpp"
 #include "granflow/parallel/particle_records.hpp"
 
 namespace granflow::parallel {
 
 namespace {
-
-/// Every rank's n values from `local`, concatenated in rank order, on rank 0 (empty elsewhere),
-/// received straight into the result (bytes: MPI_Gatherv counts in bytes, each rank's below
-/// 2 GiB).
-template <class T>
-std::vector<T> gather_to_root(MPI_Comm comm, const T* local, std::size_t n) {
-  static_assert(std::is_trivially_copyable_v<T>);
-  int size = 1, rank = 0;
-  MPI_Comm_size(comm, &size);
-  MPI_Comm_rank(comm, &rank);
-  const std::size_t bytes = n * sizeof(T);
-  if (bytes > static_cast<std::size_t>(std::numeric_limits<int>::max()))
-    throw RunError(fmt::format("a rank's share of a gather is {} bytes, above MPI's 2 GiB", bytes));
-  int mine = static_cast<int>(bytes);
-  std::vector<int> counts(size), disp(size);
-  MPI_Gather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
-  std::size_t total = 0;
-  for (int r = 0; r < size && rank == 0; ++r) {
-    if (total > static_cast<std::size_t>(std::numeric_limits<int>::max()))
-      throw RunError(fmt::format("a gather of {}+ bytes on rank 0, above MPI's 2 GiB", total));
-    disp[r] = static_cast<int>(total);
-    total += static_cast<std::size_t>(counts[r]);
-  }
-  std::vector<T> all(rank == 0 ? total / sizeof(T) : 0);
-  MPI_Gatherv(local, mine, MPI_BYTE, all.data(), counts.data(), disp.data(), MPI_BYTE, 0, comm);
-  return all;
-}
-template <class T>
-std::vector<T> gather_to_root(MPI_Comm comm, const std::vector<T>& local) {
-  return gather_to_root(comm, local.data(), local.size());
-}
 
 /// The order that sorts `ids`.
 template <class T>
@@ -259,86 +230,86 @@ std::optional<std::string> DistributedDemSimulation<D>::health_problem() const {
 template <int D>
 void DistributedDemSimulation<D>::save_state(BinaryWriter& out) const {
   // The plain format of the whole system, sorted by id (DemSystem::write_state's layout, its
-  // list a half list by index, not valid: rebuilt at the first step), gathered on rank 0 one
-  // array at a time and written as it arrives: rank 0 holds the ids' order and one gathered
-  // array beside its own share, not the whole system (the file itself is streamed).
-  const MPI_Comm comm = domain_->comm();
+  // list a half list by index, not valid: rebuilt at the first step), written on rank 0 one
+  // window of ids at a time (IdOrder): no rank holds the whole system's ids, their order or an
+  // array of the whole system (the file itself is streamed).
   const bool root = domain_->rank() == 0;
+  BinaryWriter* to = root ? &out : nullptr;
   const dem::DemSystem<D>& s = inner_->system();
   const dem::Particles<D>& p = s.particles();
   const std::size_t no = s.owned();
-  const std::vector<std::uint32_t> ids = gather_to_root(comm, p.id.data(), no);
-  const std::vector<std::size_t> o = order_by(ids);  // o[k]: the gathered row of the k-th id
-  // A gathered array of `width` entries per particle, written in the order of the ids.
-  const auto write_by_id = [&](const auto* local, std::size_t n, std::size_t width) {
-    const auto all = gather_to_root(comm, local, n);
-    if (root) out.put(permuted(all, o, width));
+  const IdOrder order(domain_->comm(), p.id.data(), no);
+  // An array of `width` entries per particle, in the order of the ids.
+  const auto write_by_id = [&](const auto* local, std::size_t width) {
+    using T = std::remove_cvref_t<decltype(*local)>;
+    if (root) out.put<std::uint64_t>(order.total() * width);
+    order.write<T>(to, [&](std::uint32_t i, std::vector<T>& v) {
+      v.insert(v.end(), local + i * width, local + (i + 1) * width);
+    });
   };
   if (root) s.write_state_head(out, false, true);
-  p.for_each_field([&](const auto& a) { write_by_id(a.data(), no, 1); });
+  p.for_each_field([&](const auto& a) { write_by_id(a.data(), 1); });
   if (root) out.tag("dem_lists");
-  write_pairs_by_id(out, ids, o);
-  write_by_id(p.x.data(), no, 1);  // the build positions: any (the list is not valid)
-  const int nw = s.walls().count();
-  write_by_id(s.wall_histories(0), no * nw, nw);
-  if (D == 3 && s.shaped()) write_by_id(p.q.data(), no, 1);  // the build orientations: any
+  write_pairs_by_id(out, order);
+  write_by_id(p.x.data(), 1);  // the build positions: any (the list is not valid)
+  write_by_id(s.wall_histories(0), static_cast<std::size_t>(s.walls().count()));
+  if (D == 3 && s.shaped()) write_by_id(p.q.data(), 1);  // the build orientations: any
   if (root) s.write_state_tail(out);
 }
 
 template <int D>
-void DistributedDemSimulation<D>::write_pairs_by_id(BinaryWriter& out,
-                                                    const std::vector<std::uint32_t>& ids,
-                                                    const std::vector<std::size_t>& o) const {
+void DistributedDemSimulation<D>::write_pairs_by_id(BinaryWriter& out, const IdOrder& order) const {
   // ContactList::save of the half list by index: each pair once, in the row of its lower id,
-  // a partner's index found by bisection among the sorted ids (a partner not among them
+  // the partner's index its place in the order of the ids (a partner that no rank holds
   // dropped), each row's pairs in the order its owner keeps them.
-  const MPI_Comm comm = domain_->comm();
   const bool root = domain_->rank() == 0;
+  BinaryWriter* to = root ? &out : nullptr;
   const dem::DemSystem<D>& s = inner_->system();
-  const std::size_t no = s.owned();
+  const std::vector<std::uint32_t>& id = s.particles().id;
   const dem::PairHistories<D> pairs = s.owned_pair_histories();
-  std::vector<std::uint32_t> counts(no);
-  for (std::size_t i = 0; i < no; ++i) counts[i] = pairs.offsets[i + 1] - pairs.offsets[i];
-  const std::vector<std::uint32_t> all_counts = gather_to_root(comm, counts);
-  const std::vector<std::uint32_t> partner = gather_to_root(comm, pairs.partner);
-  std::vector<std::uint64_t> start(all_counts.size() + 1, 0);  // gathered row g's first entry
-  for (std::size_t g = 0; g < all_counts.size(); ++g) start[g + 1] = start[g] + all_counts[g];
-  const std::vector<std::uint32_t> sorted_ids = permuted(ids, o, 1);
-  std::vector<std::uint8_t> keep(partner.size(), 0);
-  std::vector<std::uint32_t> offsets(o.size() + 1, 0), nbr, nbr_id;
-  for (std::size_t k = 0; k < o.size(); ++k) {
-    const std::size_t g = o[k];
-    for (std::uint64_t e = start[g]; e < start[g + 1]; ++e) {
-      if (partner[e] <= ids[g]) continue;
-      const auto j = std::lower_bound(sorted_ids.begin(), sorted_ids.end(), partner[e]);
-      if (j == sorted_ids.end() || *j != partner[e]) continue;
-      keep[e] = 1;
-      nbr.push_back(static_cast<std::uint32_t>(j - sorted_ids.begin()));
-      nbr_id.push_back(partner[e]);
-    }
-    offsets[k + 1] = static_cast<std::uint32_t>(nbr.size());
-  }
-  if (root) {
-    out.put(offsets);
-    out.put(nbr);
-    out.put(nbr_id);
-  }
-  // The kept entries of a gathered per-pair array, row by row in the order of the ids, written
-  // as they are picked (no copy of them beside the gathered array).
-  const auto write_kept = [&](const auto& local) {
-    const auto all = gather_to_root(comm, local);
-    if (!root) return;
-    std::size_t k = 0;  // the row o[k] being picked from, at entry e
-    std::uint64_t e = o.empty() ? 0 : start[o[0]];
-    out.put_each<typename std::remove_cvref_t<decltype(all)>::value_type>(nbr.size(), [&] {
-      for (;; ++e) {
-        while (e == start[o[k] + 1]) e = start[o[++k]];
-        if (keep[e]) return all[e++];
-      }
+  const auto kept = [&](std::uint32_t i, std::uint32_t e) {
+    return pairs.partner[e] > id[i] && order.exists(pairs.partner[e]);
+  };
+  // Each kept entry's value(e) for the rows in the order of the ids.
+  const auto write_kept = [&](auto value) {
+    using T = decltype(value(std::uint32_t{0}));
+    order.write<T>(to, [&](std::uint32_t i, std::vector<T>& v) {
+      for (std::uint32_t e = pairs.offsets[i]; e < pairs.offsets[i + 1]; ++e)
+        if (kept(i, e)) v.push_back(value(e));
     });
   };
-  write_kept(pairs.hist);
-  if (s.shaped()) write_kept(pairs.warm);
+  const std::uint64_t entries = order.sum_on_root([&](std::uint32_t i) {
+    std::uint64_t n = 0;
+    for (std::uint32_t e = pairs.offsets[i]; e < pairs.offsets[i + 1]; ++e) n += kept(i, e);
+    return n;
+  });
+  // The offsets: 0, then each row's running sum of kept entries.
+  if (root) {
+    out.put<std::uint64_t>(order.total() + 1);
+    out.put<std::uint32_t>(0);
+  }
+  std::uint32_t running = 0;
+  order.write<std::uint32_t>(
+      to,
+      [&](std::uint32_t i, std::vector<std::uint32_t>& v) {
+        std::uint32_t n = 0;
+        for (std::uint32_t e = pairs.offsets[i]; e < pairs.offsets[i + 1]; ++e) n += kept(i, e);
+        v.push_back(n);
+      },
+      [&](std::vector<std::uint32_t>& counts) {
+        for (std::uint32_t& c : counts) c = running += c;
+      });
+  if (root) out.put<std::uint64_t>(entries);
+  write_kept(
+      [&](std::uint32_t e) { return static_cast<std::uint32_t>(order.place(pairs.partner[e])); });
+  if (root) out.put<std::uint64_t>(entries);
+  write_kept([&](std::uint32_t e) { return pairs.partner[e]; });
+  if (root) out.put<std::uint64_t>(entries);
+  write_kept([&](std::uint32_t e) { return pairs.hist[e]; });
+  if (s.shaped()) {
+    if (root) out.put<std::uint64_t>(entries);
+    write_kept([&](std::uint32_t e) { return pairs.warm[e]; });
+  }
 }
 
 template <int D>

@@ -3,13 +3,15 @@
 // each rank steps its brick (dem_domain.hpp); frames are gathered, sorted by id, on rank 0
 // alone (which writes them and computes the measures: no other rank holds the whole frame),
 // diagnostics and the health check are reduced over the ranks, and a checkpoint is the whole system
-// gathered on rank 0 in the plain format, which any number of ranks (or a plain run) restarts from.
+// written on rank 0 in the plain format, a window of ids at a time (id_order.hpp), which any
+// number of ranks (or a plain run) restarts from.
 #include <mpi.h>
 
 #include <memory>
 
 #include "granflow/dem/dem_simulation.hpp"
 #include "granflow/parallel/dem_domain.hpp"
+#include "granflow/parallel/id_order.hpp"
 #include "granflow/parallel/mpi_reduction.hpp"
 
 namespace granflow::parallel {
@@ -53,9 +55,8 @@ class DistributedDemSimulation final : public Simulation {
 
  private:
   /// The checkpoint's list arrays (ContactList::save's) on rank 0, from every rank's pair
-  /// histories: `ids` the gathered ids, o[k] the gathered row of the k-th smallest.
-  void write_pairs_by_id(BinaryWriter& out, const std::vector<std::uint32_t>& ids,
-                         const std::vector<std::size_t>& o) const;
+  /// histories, the rows in the order of the ids.
+  void write_pairs_by_id(BinaryWriter& out, const IdOrder& order) const;
   std::unique_ptr<dem::DemSimulation<D>> inner_;
   std::unique_ptr<DemDomain<D>> domain_;
   std::uint64_t setup_particles_ = 0;  // the particles this rank held whole at set-up
