@@ -213,9 +213,10 @@ TEST(Threads, OneAndTwoAgree) {
   }
 }
 
-// A set-up by bricks reads a state's positions and radii before any share (scan_state): the
-// saved ones, with the mass summed in their order; a state cut short passes a scan of the
-// particle arrays alone and is refused by one read to the end (the packer's check).
+// A set-up by bricks finds where a state's positions and radii lie before any share
+// (scan_state) and sweeps them from there (StateOnDisk::sweep, a chunk of each array at a
+// time): the saved ones, with the mass summed in their order; a state cut short passes a scan
+// of the particle arrays alone and is refused by one read to the end (the packer's check).
 TEST(Checkpoint, ScanGivesPositionsRadiiAndMassAndFindsATruncatedState) {
   auto a = settle_bed<3>(ListMode::Half, 1, 300);
   std::stringstream buf;
@@ -223,16 +224,27 @@ TEST(Checkpoint, ScanGivesPositionsRadiiAndMassAndFindsATruncatedState) {
   a.save_state(w);
   const std::string bytes = buf.str();
   auto b = gas<3>(125, 0.1, ListMode::Half, 1, 0.4, 0.3, 0.46, 0.04);  // the same set-up
-  std::vector<Vec<3>> x;
-  std::vector<double> r;
   std::istringstream whole(bytes);
-  BinaryReader in(whole);
-  const double mass = b.scan_state(in, x, r, true);
+  StateOnDisk<3> disk;
+  disk.read = [&](const std::function<void(BinaryReader&)>& state) {
+    whole.clear();
+    whole.seekg(0);
+    BinaryReader in(whole);
+    state(in);
+  };
+  double mass = 0.0;
+  disk.read([&](BinaryReader& in) { mass = b.scan_state(in, &disk, true); });
   double sum = 0.0;
   for (double m : a.particles().m) sum += m;
   EXPECT_EQ(mass, sum);
+  ASSERT_EQ(disk.count, a.size());
+  std::vector<Vec<3>> x;
+  std::vector<double> r;
+  disk.sweep([&](const Vec<3>& xi, double ri) {
+    x.push_back(xi);
+    r.push_back(ri);
+  });
   ASSERT_EQ(x.size(), a.size());
-  ASSERT_EQ(r.size(), a.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(x[i], a.particles().x[i]) << i;
     EXPECT_EQ(r[i], a.particles().r[i]) << i;
@@ -241,8 +253,8 @@ TEST(Checkpoint, ScanGivesPositionsRadiiAndMassAndFindsATruncatedState) {
   const std::string cut = bytes.substr(0, bytes.size() - 16);
   std::istringstream arrays(cut), to_end(cut);
   BinaryReader arrays_in(arrays), to_end_in(to_end);
-  EXPECT_NO_THROW(b.scan_state(arrays_in, x, r, false));
-  EXPECT_THROW(b.scan_state(to_end_in, x, r, true), RunError);
+  EXPECT_NO_THROW(b.scan_state(arrays_in, nullptr, false));
+  EXPECT_THROW(b.scan_state(to_end_in, nullptr, true), RunError);
 }
 
 // Restart: save_state / load_state mid-run continues bit for bit.

@@ -848,11 +848,9 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
     // keeping nothing, and packs where it is missing, damaged or of another key; then every
     // rank reads the positions and radii, and later only its brick's particles.
     if (share->packer) {
-      std::vector<Vec<D>> x;
-      std::vector<double> r;
       try {
         loaded = read_cache(file, key, report, pack_seconds,
-                            [&](BinaryReader& state) { run.scan_state(state, x, r, true); });
+                            [&](BinaryReader& state) { run.scan_state(state, nullptr, true); });
       } catch (const RunError&) {
         loaded = false;  // damaged cache: pack again
       }
@@ -860,9 +858,8 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
     }
     share->wait_for_packer();
     on_disk = open_state<D>(file, key, report, pack_seconds);
-    on_disk->read(
-        [&](BinaryReader& state) { mass = run.scan_state(state, on_disk->x, on_disk->r, false); });
-    particles = on_disk->x.size();
+    on_disk->read([&](BinaryReader& state) { mass = run.scan_state(state, on_disk.get(), false); });
+    particles = static_cast<std::size_t>(on_disk->count);
   } else {
     try {
       if (!file.empty())

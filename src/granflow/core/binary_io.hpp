@@ -110,6 +110,21 @@ class BinaryReader {
     }
     return n;
   }
+  /// n elements without a count into `to` (a part of a vector, after a seek).
+  template <class T>
+  void get_elements(T* to, std::size_t n) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    in_.read(reinterpret_cast<char*>(to), static_cast<std::streamsize>(n * sizeof(T)));
+    if (!in_) throw RunError("checkpoint is truncated or damaged");
+  }
+  /// Where the next read starts, and a move there (the stream must be a file's: a rank
+  /// reading a checkpoint's positions more than once, or two arrays side by side).
+  std::streampos position() { return in_.tellg(); }
+  void seek(std::streampos at) {
+    in_.clear();
+    in_.seekg(at);
+    if (!in_) throw RunError("checkpoint is truncated or damaged");
+  }
   void get(std::string& s) {
     const auto n = get<std::uint64_t>();
     if (n > (1u << 20)) throw RunError("checkpoint is damaged");

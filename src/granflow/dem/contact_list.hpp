@@ -84,6 +84,17 @@ class ContactList {
       }
     return {};
   }
+  /// No list, none to carry history from, and no memory kept for one (a rank's share about to
+  /// be replaced by another).
+  void release() {
+    clear();
+    for (auto* v : {&nbr, &nbr_id, &old_nbr_id_}) v->clear();
+    hist.clear();
+    old_hist_.clear();
+    warm.clear();
+    old_warm_.clear();
+    shrink_memory();
+  }
   /// Gives back the capacity beyond what the arrays hold (after a domain decomposition keeps a
   /// share of a whole system's list).
   void shrink_memory() {

@@ -1,7 +1,8 @@
 // DemSystem::load_state_share: a rank's share of a whole system's checkpoint, read field by
 // field from the stream, so that a restart on several ranks never holds the whole system's
-// particles, histories and list (docs/parallel.md Memory); DemSystem::scan_state, the positions
-// and radii that a set-up by bricks cuts by before each rank reads its share.
+// particles, histories and list, only its ids and row offsets (docs/parallel.md Memory);
+// DemSystem::scan_state, where the positions and radii lie that a set-up by bricks cuts by
+// before each rank reads its share.
 #include <type_traits>
 
 #include "granflow/dem/dem_system.hpp"
@@ -10,12 +11,39 @@ namespace granflow::dem {
 
 namespace {
 
+/// Which of a whole system's particles (by their index in the file) a rank keeps, a bit each,
+/// and a kept one's place among the kept (its index in the rank's arrays), from a count per 64.
+class KeptSet {
+ public:
+  explicit KeptSet(std::uint64_t n) : bits_(n / 64 + 1, 0), size_(n) {}
+  std::uint64_t size() const { return size_; }
+  void keep(std::uint64_t k) { bits_[k / 64] |= std::uint64_t{1} << (k % 64); }
+  bool kept(std::uint64_t k) const { return k < size_ && (bits_[k / 64] >> (k % 64) & 1u) != 0; }
+  /// Counts the kept (after the last keep, before place); returns their number.
+  std::uint64_t count() {
+    before_.resize(bits_.size());
+    std::uint64_t seen = 0;
+    for (std::size_t w = 0; w < bits_.size(); ++w) {
+      before_[w] = seen;
+      seen += static_cast<std::uint64_t>(__builtin_popcountll(bits_[w]));
+    }
+    return seen;
+  }
+  std::uint32_t place(std::uint64_t k) const {
+    const std::uint64_t below = bits_[k / 64] & ((std::uint64_t{1} << (k % 64)) - 1);
+    return static_cast<std::uint32_t>(before_[k / 64] + __builtin_popcountll(below));
+  }
+
+ private:
+  std::vector<std::uint64_t> bits_, before_;
+  std::uint64_t size_;
+};
+
 /// The elements of a vector in the stream whose group of `per` (a particle's) is kept.
 template <class T>
-void get_kept(BinaryReader& in, const std::vector<std::uint8_t>& keep, std::size_t per,
-              std::vector<T>& to) {
+void get_kept(BinaryReader& in, const KeptSet& keep, std::size_t per, std::vector<T>& to) {
   const std::uint64_t n = in.get_each<T>([&](std::uint64_t k, const T& v) {
-    if (k / per < keep.size() && keep[k / per]) to.push_back(v);
+    if (keep.kept(k / per)) to.push_back(v);
   });
   if (n != keep.size() * per) throw RunError("checkpoint does not match the case's walls");
 }
@@ -29,35 +57,40 @@ void skip_vector(BinaryReader& in) {
 }  // namespace
 
 template <int D>
-void DemSystem<D>::load_state_share(
-    BinaryReader& in,
-    const std::function<std::vector<std::uint8_t>(const std::vector<Vec<D>>&)>& choose,
-    Particles<D>& p, std::vector<ContactHistory<D>>& wall_hist, PairHistories<D>& pairs) {
+void DemSystem<D>::load_state_share(BinaryReader& in, const ShareChoice<D>& choice, Particles<D>& p,
+                                    std::vector<ContactHistory<D>>& wall_hist,
+                                    PairHistories<D>& pairs) {
   load_clock_state(in);  // its list_valid ignored: the list is built anew from the carried pairs
   p = Particles<D>{};
-  std::vector<std::uint8_t> keep;
+  // The positions: swept for the cuts (as often as they need), then read once more for the
+  // choice, never held whole.
+  const std::streampos positions = in.position();
+  const auto n = in.get<std::uint64_t>();
+  if (choice.cut)
+    choice.cut([&](const std::function<void(const Vec<D>&)>& f) {
+      in.seek(positions);
+      in.get_each<Vec<D>>([&](std::uint64_t, const Vec<D>& x) { f(x); });
+    });
+  in.seek(positions);
+  KeptSet keep(n);
+  in.get_each<Vec<D>>([&](std::uint64_t k, const Vec<D>& x) {
+    if (!choice.keeps(x)) return;
+    keep.keep(k);
+    p.x.push_back(x);
+  });
+  const std::size_t kept = static_cast<std::size_t>(keep.count());
   std::vector<std::uint32_t> id;  // every particle's, for the pairs' partners
-  std::size_t kept = 0;
+  id.reserve(static_cast<std::size_t>(n));
   p.for_each_field([&](auto& a) {
     using T = typename std::decay_t<decltype(a)>::value_type;
-    if (static_cast<void*>(&a) == static_cast<void*>(&p.x)) {  // the first field
-      std::vector<Vec<D>> x;
-      in.get(x);
-      keep = choose(x);
-      if (keep.size() != x.size()) throw RunError("a share of a checkpoint chose amiss");
-      for (std::size_t i = 0; i < x.size(); ++i) kept += keep[i] != 0;
-      p.x.reserve(kept);
-      for (std::size_t i = 0; i < x.size(); ++i)
-        if (keep[i]) p.x.push_back(x[i]);
-      return;
-    }
+    if (static_cast<void*>(&a) == static_cast<void*>(&p.x)) return;  // read above
     a.reserve(kept);
-    const std::uint64_t n = in.get_each<T>([&](std::uint64_t k, const T& v) {
-      if (keep[k]) a.push_back(v);
+    const std::uint64_t m = in.get_each<T>([&](std::uint64_t k, const T& v) {
+      if (keep.kept(k)) a.push_back(v);
       if constexpr (std::is_same_v<T, std::uint32_t>)
         if (static_cast<void*>(&a) == static_cast<void*>(&p.id)) id.push_back(v);
     });
-    if (n != keep.size()) throw RunError("checkpoint is damaged: its particle arrays differ");
+    if (m != n) throw RunError("checkpoint is damaged: its particle arrays differ");
   });
   for (auto m : p.mat)
     if (m >= materials_.size()) throw RunError("checkpoint names an unknown DEM material");
@@ -67,7 +100,7 @@ void DemSystem<D>::load_state_share(
   in.expect_tag("dem_lists");
   std::vector<std::uint32_t> offsets;
   in.get(offsets);
-  if (offsets.size() != keep.size() + 1 && !offsets.empty())
+  if (offsets.size() != n + 1 && !offsets.empty())
     throw RunError("checkpoint is damaged: its list does not cover its particles");
   struct Entry {
     std::uint32_t i, j;
@@ -76,50 +109,55 @@ void DemSystem<D>::load_state_share(
   std::vector<std::uint64_t> at;
   std::size_t row = 0;
   in.get_each<std::uint32_t>([&](std::uint64_t k, std::uint32_t j) {
-    if (offsets.empty() || j >= keep.size())
+    if (offsets.empty() || j >= n)
       throw RunError("checkpoint is damaged: its list names particles it does not hold");
     while (row + 1 < offsets.size() && k >= offsets[row + 1]) ++row;
-    if (keep[row] || keep[j]) {
+    if (keep.kept(row) || keep.kept(j)) {
       entries.push_back({static_cast<std::uint32_t>(row), j});
       at.push_back(k);
     }
   });
+  offsets = {};
   skip_vector<std::uint32_t>(in);  // the partners' ids: id[j]
-  std::vector<ContactHistory<D>> hist;
-  hist.reserve(entries.size());
-  std::size_t next = 0;
-  in.get_each<ContactHistory<D>>([&](std::uint64_t k, const ContactHistory<D>& h) {
-    if (next < at.size() && at[next] == k) {
-      hist.push_back(h);
-      ++next;
-    }
-  });
-  std::vector<WarmStart> warm;
+  // Only the pairs with a history to carry (owned_pair_histories: the others start at zero):
+  // without warm starts a blank history is dropped as it is read.
   const bool warm_starts = shaped();
+  std::vector<ContactHistory<D>> hist;
+  std::size_t next = 0, carried = 0;
+  in.get_each<ContactHistory<D>>([&](std::uint64_t k, const ContactHistory<D>& h) {
+    if (next == at.size() || at[next] != k) return;
+    const bool blank = h.xi == Vec<D>{} && h.mk == Rot<D>{};
+    if (!blank || warm_starts) {
+      hist.push_back(h);
+      entries[carried] = entries[next];
+      at[carried++] = k;
+    }
+    ++next;
+  });
+  entries.resize(carried);
+  at.resize(carried);
+  std::vector<WarmStart> warm;
   if (warm_starts) {
     next = 0;
+    carried = 0;
     in.get_each<WarmStart>([&](std::uint64_t k, const WarmStart& w) {
-      if (next < at.size() && at[next] == k) {
+      if (next == at.size() || at[next] != k) return;
+      const ContactHistory<D>& h = hist[next];
+      if (!(h.xi == Vec<D>{} && h.mk == Rot<D>{} && w == WarmStart{})) {
         warm.push_back(w);
-        ++next;
+        hist[carried] = h;
+        entries[carried++] = entries[next];
       }
+      ++next;
     });
+    entries.resize(carried);
+    hist.resize(carried);
   }
   at = {};
-  // Only the pairs with a history to carry (owned_pair_histories: the others start at zero).
-  std::vector<std::uint32_t> index(keep.size(), 0);  // a kept particle's place in p
-  for (std::size_t i = 0, k = 0; i < keep.size(); ++i)
-    if (keep[i]) index[i] = static_cast<std::uint32_t>(k++);
-  auto carried = [&](std::size_t e) {
-    bool blank = hist[e].xi == Vec<D>{} && hist[e].mk == Rot<D>{};
-    if (warm_starts) blank = blank && warm[e] == WarmStart{};
-    return !blank;
-  };
   std::vector<std::uint32_t> count(kept, 0);
-  for (std::size_t e = 0; e < entries.size(); ++e) {
-    if (!carried(e)) continue;
-    if (keep[entries[e].i]) ++count[index[entries[e].i]];
-    if (keep[entries[e].j]) ++count[index[entries[e].j]];
+  for (const Entry& e : entries) {
+    if (keep.kept(e.i)) ++count[keep.place(e.i)];
+    if (keep.kept(e.j)) ++count[keep.place(e.j)];
   }
   pairs = PairHistories<D>{};
   pairs.offsets.assign(kept + 1, 0);
@@ -129,16 +167,15 @@ void DemSystem<D>::load_state_share(
   pairs.hist.resize(pairs.offsets[kept]);
   if (warm_starts) pairs.warm.resize(pairs.offsets[kept]);
   for (std::size_t e = 0; e < entries.size(); ++e) {
-    if (!carried(e)) continue;
     const auto [i, j] = entries[e];
-    if (keep[i]) {
-      const std::uint32_t q = fill[index[i]]++;
+    if (keep.kept(i)) {
+      const std::uint32_t q = fill[keep.place(i)]++;
       pairs.partner[q] = id[j];
       pairs.hist[q] = hist[e];
       if (warm_starts) pairs.warm[q] = warm[e];
     }
-    if (keep[j]) {
-      const std::uint32_t q = fill[index[j]]++;
+    if (keep.kept(j)) {
+      const std::uint32_t q = fill[keep.place(j)]++;
       pairs.partner[q] = id[i];
       pairs.hist[q].xi = -hist[e].xi;
       pairs.hist[q].mk = -hist[e].mk;
@@ -155,36 +192,30 @@ void DemSystem<D>::load_state_share(
 }
 
 template <int D>
-double DemSystem<D>::scan_state(BinaryReader& in, std::vector<Vec<D>>& x, std::vector<double>& r,
-                                bool to_end) {
+double DemSystem<D>::scan_state(BinaryReader& in, StateOnDisk<D>* places, bool to_end) {
   load_clock_state(in);
   Particles<D> p;  // its fields' order and types only
   double mass = 0.0;
+  std::uint64_t n = 0;
   p.for_each_field([&](auto& a) {
     using T = typename std::decay_t<decltype(a)>::value_type;
     const void* field = &a;
-    if (field == &p.x) {  // the first field
-      in.get(x);
-      return;
-    }
-    std::uint64_t n = 0;
-    if (field == &p.r) {
-      in.get(r);
-      n = r.size();
-    } else {
-      n = in.get_each<T>([&](std::uint64_t, const T& v) {
-        if constexpr (std::is_same_v<T, double>)
-          if (field == &p.m) mass += v;  // as a loop over the whole system's masses sums them
-        if constexpr (std::is_same_v<T, std::uint8_t>)
-          if (field == &p.mat && v >= materials_.size())
-            throw RunError("checkpoint names an unknown DEM material");
-      });
-    }
-    if (n != x.size()) throw RunError("checkpoint is damaged: its particle arrays differ");
+    // Where the positions' and radii's values start (after their counts).
+    if (places && field == &p.x) places->x_data = in.position() + std::streamoff(8);
+    if (places && field == &p.r) places->r_data = in.position() + std::streamoff(8);
+    const std::uint64_t m = in.get_each<T>([&](std::uint64_t, const T& v) {
+      if constexpr (std::is_same_v<T, double>)
+        if (field == &p.m) mass += v;  // as a loop over the whole system's masses sums them
+      if constexpr (std::is_same_v<T, std::uint8_t>)
+        if (field == &p.mat && v >= materials_.size())
+          throw RunError("checkpoint names an unknown DEM material");
+    });
+    if (field == &p.x) n = m;  // the first field
+    if (m != n) throw RunError("checkpoint is damaged: its particle arrays differ");
   });
+  if (places) places->count = n;
   if (!to_end) return mass;
   // The rest as load_state_share reads it, with the same checks.
-  const std::size_t n = x.size();
   in.expect_tag("dem_lists");
   const std::uint64_t rows = in.get_each<std::uint32_t>([](std::uint64_t, std::uint32_t) {});
   if (rows != n + 1 && rows != 0)
@@ -204,15 +235,11 @@ double DemSystem<D>::scan_state(BinaryReader& in, std::vector<Vec<D>>& x, std::v
   return mass;
 }
 
-template void DemSystem<2>::load_state_share(
-    BinaryReader&, const std::function<std::vector<std::uint8_t>(const std::vector<Vec<2>>&)>&,
-    Particles<2>&, std::vector<ContactHistory<2>>&, PairHistories<2>&);
-template void DemSystem<3>::load_state_share(
-    BinaryReader&, const std::function<std::vector<std::uint8_t>(const std::vector<Vec<3>>&)>&,
-    Particles<3>&, std::vector<ContactHistory<3>>&, PairHistories<3>&);
-template double DemSystem<2>::scan_state(BinaryReader&, std::vector<Vec<2>>&, std::vector<double>&,
-                                         bool);
-template double DemSystem<3>::scan_state(BinaryReader&, std::vector<Vec<3>>&, std::vector<double>&,
-                                         bool);
+template void DemSystem<2>::load_state_share(BinaryReader&, const ShareChoice<2>&, Particles<2>&,
+                                             std::vector<ContactHistory<2>>&, PairHistories<2>&);
+template void DemSystem<3>::load_state_share(BinaryReader&, const ShareChoice<3>&, Particles<3>&,
+                                             std::vector<ContactHistory<3>>&, PairHistories<3>&);
+template double DemSystem<2>::scan_state(BinaryReader&, StateOnDisk<2>*, bool);
+template double DemSystem<3>::scan_state(BinaryReader&, StateOnDisk<3>*, bool);
 
 }  // namespace granflow::dem

@@ -45,6 +45,7 @@
 #include "granflow/dem/shape/superquadric.hpp"
 #include "granflow/dem/shape/superquadric_contact.hpp"
 #include "granflow/dem/species_table.hpp"
+#include "granflow/dem/state_on_disk.hpp"
 #include "granflow/geometry/walls.hpp"
 #include "granflow/neighbor/cell_grid.hpp"
 #include "granflow/neighbor/periodic_box.hpp"
@@ -387,20 +388,20 @@ class DemSystem {
   void save_state(BinaryWriter& out) const;
   void load_state(BinaryReader& in);
   /// One rank's share of a whole system's checkpoint (save_state's format, or a distributed
-  /// run's, the same), read by streaming: `choose` is given every position and returns which
-  /// particles to keep (1) — the only whole-system array held, with the ids. Sets the clock and ids
-  /// as load_state does and hands back the kept particles, in the file's order, with their wall
-  /// histories and their pair histories with a history (both ways, as owned_pair_histories),
-  /// for adopt_owned (dem_checkpoint_share.cpp).
-  void load_state_share(
-      BinaryReader& in,
-      const std::function<std::vector<std::uint8_t>(const std::vector<Vec<D>>&)>& choose,
-      Particles<D>& p, std::vector<ContactHistory<D>>& wall_hist, PairHistories<D>& pairs);
+  /// run's, the same), read by streaming: `choice` cuts from every position and says which
+  /// particles to keep. Of the whole system only the ids and the list's row offsets are held,
+  /// and a bit per particle (kept or not). Sets the clock and ids as load_state does and hands
+  /// back the kept particles, in the file's order, with their wall histories and their pair
+  /// histories with a history (both ways, as owned_pair_histories), for adopt_owned
+  /// (dem_checkpoint_share.cpp).
+  void load_state_share(BinaryReader& in, const ShareChoice<D>& choice, Particles<D>& p,
+                        std::vector<ContactHistory<D>>& wall_hist, PairHistories<D>& pairs);
   /// What a set-up by bricks needs of a whole system's state before it reads a share
-  /// (load_state_share): every position and radius; returns the total mass, summed in the
-  /// file's order. With `to_end` the rest of the state is read through too, keeping nothing,
-  /// so that a damaged or truncated file throws RunError (dem_checkpoint_share.cpp).
-  double scan_state(BinaryReader& in, std::vector<Vec<D>>& x, std::vector<double>& r, bool to_end);
+  /// (load_state_share): where its positions and radii lie in the file (`places`, if given:
+  /// count, x_data, r_data; StateOnDisk::sweep reads them); returns the total mass, summed in
+  /// the file's order. With `to_end` the rest of the state is read through too, keeping
+  /// nothing, so that a damaged or truncated file throws RunError (dem_checkpoint_share.cpp).
+  double scan_state(BinaryReader& in, StateOnDisk<D>* places, bool to_end);
 
   // --- domain decomposition (parallel/dem_domain.hpp) ----------------------------------------
   /// Hands the list builds to `link` (none: back to this system alone).
@@ -438,6 +439,22 @@ class DemSystem {
   void write_state_head(BinaryWriter& out, bool list_valid, bool forces_valid) const;
   void write_state_tail(BinaryWriter& out) const;
 
+  /// Gives back the particles, their wall histories and the list, memory and all, leaving no
+  /// particles until adopt_owned: a restart on ranks reads its checkpoint's share after the
+  /// set-up's, which then need not be held beside it.
+  void release_share() {
+    p_ = Particles<D>{};
+    ghosts_ = 0;
+    wall_hist_ = {};
+    list_.release();
+    list_valid_ = false;
+    for (auto* v : {&prev_index_, &perm_, &wall_mask_}) v->clear();
+    x_build_ = {};
+    q_build_ = {};
+    build_shape_ = {};
+    build_extent_ = {};
+    shrink_memory();
+  }
   /// Gives back the capacity of the particle and list arrays beyond their sizes (after a domain
   /// decomposition leaves this rank a share of a whole system).
   void shrink_memory() {

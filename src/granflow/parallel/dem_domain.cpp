@@ -306,14 +306,11 @@ void DemDomain<D>::adopt_brick(dem::DemSystem<D>& s) {
 }
 
 template <int D>
-std::vector<std::uint8_t> DemDomain<D>::choose_share(const std::vector<Vec<D>>& x) {
+void DemDomain<D>::cut_share(const dem::PositionSweep<D>& whole) {
   if (balance_)
     balance_whole([&](const std::function<void(const Vec<D>&, double)>& f) {
-      for (const Vec<D>& xi : x) f(xi, 0.0);
+      whole([&](const Vec<D>& x) { f(x, 0.0); });
     });
-  std::vector<std::uint8_t> keep(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i) keep[i] = owns(x[i]) ? 1 : 0;
-  return keep;
 }
 
 template <int D>

@@ -68,9 +68,10 @@ class DemDomain final : public dem::DomainLink<D> {
   /// `s` holds exactly the particles that this rank owns (owns), ids as in the whole system:
   /// chooses the ghosts and builds the list, as distribute does after its cuts.
   void adopt_brick(dem::DemSystem<D>& s);
-  /// Which of a whole system's particles, at positions x, this rank keeps: the cuts made first
-  /// from x where they follow the particles (every particle weighs one, as at set-up).
-  std::vector<std::uint8_t> choose_share(const std::vector<Vec<D>>& x);
+  /// The cuts for a whole system's particles at the positions `whole` visits, where the cuts
+  /// follow the particles (every particle weighs one, as at set-up): before a restart's ranks
+  /// keep what they own.
+  void cut_share(const dem::PositionSweep<D>& whole);
   /// The particles this rank keeps of a whole checkpoint (DemSystem::load_state_share), with
   /// their histories: adopts them, chooses the ghosts and builds the list.
   void adopt_share(dem::DemSystem<D>& s, dem::Particles<D>&& p,

@@ -72,28 +72,18 @@ DistributedDemSimulation<D>::DistributedDemSimulation(std::unique_ptr<dem::DemSi
     : inner_(std::move(inner)) {
   dem::DemSystem<D>& s = inner_->system();
   const ParticleSweep<D> sweep = [&whole](const std::function<void(const Vec<D>&, double)>& f) {
-    for (std::size_t i = 0; i < whole.x.size(); ++i) f(whole.x[i], whole.r[i]);
+    whole.sweep(f);
   };
   domain_ =
       std::make_unique<DemDomain<D>>(comm, s, sweep, dims, balance ? nullptr : &inner_->limits());
   ranks_ = MpiReduction(domain_->comm());
-  const std::uint64_t total = whole.x.size();
-  whole.x = {};
-  whole.r = {};
+  const std::uint64_t total = whole.count;
   // The set-up's cuts are made: each rank keeps what its brick owns, as a restart does.
   dem::Particles<D> p;
   std::vector<dem::ContactHistory<D>> walls;
   dem::PairHistories<D> pairs;
-  whole.read([&](BinaryReader& in) {
-    s.load_state_share(
-        in,
-        [&](const std::vector<Vec<D>>& x) {
-          std::vector<std::uint8_t> keep(x.size());
-          for (std::size_t i = 0; i < x.size(); ++i) keep[i] = domain_->owns(x[i]) ? 1 : 0;
-          return keep;
-        },
-        p, walls, pairs);
-  });
+  const dem::ShareChoice<D> choice{nullptr, [&](const Vec<D>& x) { return domain_->owns(x); }};
+  whole.read([&](BinaryReader& in) { s.load_state_share(in, choice, p, walls, pairs); });
   setup_particles_ = p.size();
   domain_->adopt_share(s, std::move(p), std::move(walls), std::move(pairs));
   // Every rank read the same file: the shares add up to it (else the cache changed between
@@ -315,14 +305,18 @@ void DistributedDemSimulation<D>::write_pairs_by_id(BinaryWriter& out, const IdO
 template <int D>
 void DistributedDemSimulation<D>::load_state(BinaryReader& in) {
   // The plain format, of the whole system, read by streaming: each rank keeps only its brick's
-  // particles (DemSimulation's state is its system's alone).
+  // particles (DemSimulation's state is its system's alone), the set-up's share given back
+  // first.
   dem::DemSystem<D>& s = inner_->system();
   s.set_domain_link(nullptr);
+  s.release_share();
   dem::Particles<D> p;
   std::vector<dem::ContactHistory<D>> walls;
   dem::PairHistories<D> pairs;
-  s.load_state_share(
-      in, [&](const std::vector<Vec<D>>& x) { return domain_->choose_share(x); }, p, walls, pairs);
+  const dem::ShareChoice<D> choice{
+      [&](const dem::PositionSweep<D>& sweep) { domain_->cut_share(sweep); },
+      [&](const Vec<D>& x) { return domain_->owns(x); }};
+  s.load_state_share(in, choice, p, walls, pairs);
   domain_->adopt_share(s, std::move(p), std::move(walls), std::move(pairs));
   s.set_domain_link(domain_.get());
 }
