@@ -1,6 +1,6 @@
 // DemSystem::load_state_share: a rank's share of a whole system's checkpoint, read field by
 // field from the stream, so that a restart on several ranks never holds the whole system's
-// particles, histories and list, only its ids and row offsets (docs/parallel.md Memory);
+// particles, ids, histories or list, only a bit per particle (docs/parallel.md Memory);
 // DemSystem::scan_state, where the positions and radii lie that a set-up by bricks cuts by
 // before each rank reads its share.
 #include <type_traits>
@@ -38,6 +38,45 @@ class KeptSet {
   std::vector<std::uint64_t> bits_, before_;
   std::uint64_t size_;
 };
+
+/// One array of the stream read at nondecreasing indices, a chunk at a time, beside other such
+/// arrays of the same stream (each refill seeks to its own place): the list's rows and
+/// partners and the rows' ids, side by side, none held whole.
+template <class T>
+class ArrayCursor {
+ public:
+  /// The array of `size` elements whose values start at `data`.
+  ArrayCursor(BinaryReader& in, std::streampos data, std::uint64_t size)
+      : in_(in), data_(data), size_(size) {}
+  const T& at(std::uint64_t k) {
+    if (k >= size_) throw RunError("checkpoint is damaged: its list does not cover its particles");
+    if (k < first_ || k >= first_ + chunk_.size()) {
+      constexpr std::uint64_t kChunk = 1 << 14;
+      first_ = k;
+      chunk_.resize(static_cast<std::size_t>(std::min(kChunk, size_ - k)));
+      in_.seek(data_ + static_cast<std::streamoff>(k * sizeof(T)));
+      in_.get_elements(chunk_.data(), chunk_.size());
+    }
+    return chunk_[k - first_];
+  }
+
+ private:
+  BinaryReader& in_;
+  std::streampos data_;
+  std::uint64_t size_, first_ = 0;
+  std::vector<T> chunk_;
+};
+
+/// Where the values of the next vector in the stream start and how many it holds; the stream
+/// is left past it.
+template <class T>
+std::uint64_t locate_vector(BinaryReader& in, std::streampos& data) {
+  const auto n = in.get<std::uint64_t>();
+  if (n > (std::uint64_t{1} << 40) / sizeof(T)) throw RunError("checkpoint is damaged");
+  data = in.position();
+  in.seek(data + static_cast<std::streamoff>(n * sizeof(T)));
+  return n;
+}
 
 /// The elements of a vector in the stream whose group of `per` (a particle's) is kept.
 template <class T>
@@ -79,16 +118,15 @@ void DemSystem<D>::load_state_share(BinaryReader& in, const ShareChoice<D>& choi
     p.x.push_back(x);
   });
   const std::size_t kept = static_cast<std::size_t>(keep.count());
-  std::vector<std::uint32_t> id;  // every particle's, for the pairs' partners
-  id.reserve(static_cast<std::size_t>(n));
+  std::streampos ids;  // where every particle's id lies, for the pairs' partners
   p.for_each_field([&](auto& a) {
     using T = typename std::decay_t<decltype(a)>::value_type;
     if (static_cast<void*>(&a) == static_cast<void*>(&p.x)) return;  // read above
+    if (static_cast<void*>(&a) == static_cast<void*>(&p.id))
+      ids = in.position() + std::streamoff(sizeof(std::uint64_t));
     a.reserve(kept);
     const std::uint64_t m = in.get_each<T>([&](std::uint64_t k, const T& v) {
       if (keep.kept(k)) a.push_back(v);
-      if constexpr (std::is_same_v<T, std::uint32_t>)
-        if (static_cast<void*>(&a) == static_cast<void*>(&p.id)) id.push_back(v);
     });
     if (m != n) throw RunError("checkpoint is damaged: its particle arrays differ");
   });
@@ -97,63 +135,48 @@ void DemSystem<D>::load_state_share(BinaryReader& in, const ShareChoice<D>& choi
 
   // The list: each pair once, in a row; a pair goes to the rank of either particle, seen from
   // each kept one (negated from the partner's side), as owned_pair_histories gives them.
+  // Its rows' offsets, the partners' indices and ids, the histories, warm starts and the rows'
+  // ids are read side by side (ArrayCursor), none held whole; only the pairs with a history to
+  // carry are kept (owned_pair_histories: the others start at zero).
   in.expect_tag("dem_lists");
-  std::vector<std::uint32_t> offsets;
-  in.get(offsets);
-  if (offsets.size() != n + 1 && !offsets.empty())
+  std::streampos offsets_data, partners_data, partner_ids_data, hist_data, warm_data;
+  const std::uint64_t rows = locate_vector<std::uint32_t>(in, offsets_data);
+  if (rows != n + 1 && rows != 0)
     throw RunError("checkpoint is damaged: its list does not cover its particles");
-  struct Entry {
-    std::uint32_t i, j;
-  };
-  std::vector<Entry> entries;  // the list entries with a kept particle, in order
-  std::vector<std::uint64_t> at;
-  std::size_t row = 0;
-  in.get_each<std::uint32_t>([&](std::uint64_t k, std::uint32_t j) {
-    if (offsets.empty() || j >= n)
-      throw RunError("checkpoint is damaged: its list names particles it does not hold");
-    while (row + 1 < offsets.size() && k >= offsets[row + 1]) ++row;
-    if (keep.kept(row) || keep.kept(j)) {
-      entries.push_back({static_cast<std::uint32_t>(row), j});
-      at.push_back(k);
-    }
-  });
-  offsets = {};
-  skip_vector<std::uint32_t>(in);  // the partners' ids: id[j]
-  // Only the pairs with a history to carry (owned_pair_histories: the others start at zero):
-  // without warm starts a blank history is dropped as it is read.
+  const std::uint64_t list = locate_vector<std::uint32_t>(in, partners_data);
   const bool warm_starts = shaped();
+  if (locate_vector<std::uint32_t>(in, partner_ids_data) != list ||
+      locate_vector<ContactHistory<D>>(in, hist_data) != list ||
+      (warm_starts && locate_vector<WarmStart>(in, warm_data) != list))
+    throw RunError("checkpoint is damaged: its list's arrays differ in length");
+  const std::streampos after_list = in.position();
+  ArrayCursor<std::uint32_t> offsets(in, offsets_data, rows), partner(in, partners_data, list),
+      partner_id(in, partner_ids_data, list), id(in, ids, n);
+  ArrayCursor<ContactHistory<D>> history(in, hist_data, list);
+  ArrayCursor<WarmStart> warm_start(in, warm_data, warm_starts ? list : 0);
+  struct Entry {
+    std::uint32_t i, j;        // the row and the partner (indices in the file)
+    std::uint32_t id_i, id_j;  // their ids
+  };
+  std::vector<Entry> entries;  // the carried list entries with a kept particle, in order
   std::vector<ContactHistory<D>> hist;
-  std::size_t next = 0, carried = 0;
-  in.get_each<ContactHistory<D>>([&](std::uint64_t k, const ContactHistory<D>& h) {
-    if (next == at.size() || at[next] != k) return;
-    const bool blank = h.xi == Vec<D>{} && h.mk == Rot<D>{};
-    if (!blank || warm_starts) {
-      hist.push_back(h);
-      entries[carried] = entries[next];
-      at[carried++] = k;
-    }
-    ++next;
-  });
-  entries.resize(carried);
-  at.resize(carried);
   std::vector<WarmStart> warm;
-  if (warm_starts) {
-    next = 0;
-    carried = 0;
-    in.get_each<WarmStart>([&](std::uint64_t k, const WarmStart& w) {
-      if (next == at.size() || at[next] != k) return;
-      const ContactHistory<D>& h = hist[next];
-      if (!(h.xi == Vec<D>{} && h.mk == Rot<D>{} && w == WarmStart{})) {
-        warm.push_back(w);
-        hist[carried] = h;
-        entries[carried++] = entries[next];
-      }
-      ++next;
-    });
-    entries.resize(carried);
-    hist.resize(carried);
+  std::uint64_t row = 0;
+  for (std::uint64_t k = 0; k < list; ++k) {
+    const std::uint32_t j = partner.at(k);
+    if (rows == 0 || j >= n)
+      throw RunError("checkpoint is damaged: its list names particles it does not hold");
+    while (row + 1 < rows && k >= offsets.at(row + 1)) ++row;
+    if (!keep.kept(row) && !keep.kept(j)) continue;
+    const ContactHistory<D>& h = history.at(k);
+    bool blank = h.xi == Vec<D>{} && h.mk == Rot<D>{};
+    if (warm_starts) blank = blank && warm_start.at(k) == WarmStart{};
+    if (blank) continue;
+    entries.push_back({static_cast<std::uint32_t>(row), j, id.at(row), partner_id.at(k)});
+    hist.push_back(h);
+    if (warm_starts) warm.push_back(warm_start.at(k));
   }
-  at = {};
+  in.seek(after_list);
   std::vector<std::uint32_t> count(kept, 0);
   for (const Entry& e : entries) {
     if (keep.kept(e.i)) ++count[keep.place(e.i)];
@@ -167,16 +190,16 @@ void DemSystem<D>::load_state_share(BinaryReader& in, const ShareChoice<D>& choi
   pairs.hist.resize(pairs.offsets[kept]);
   if (warm_starts) pairs.warm.resize(pairs.offsets[kept]);
   for (std::size_t e = 0; e < entries.size(); ++e) {
-    const auto [i, j] = entries[e];
+    const auto [i, j, id_i, id_j] = entries[e];
     if (keep.kept(i)) {
       const std::uint32_t q = fill[keep.place(i)]++;
-      pairs.partner[q] = id[j];
+      pairs.partner[q] = id_j;
       pairs.hist[q] = hist[e];
       if (warm_starts) pairs.warm[q] = warm[e];
     }
     if (keep.kept(j)) {
       const std::uint32_t q = fill[keep.place(j)]++;
-      pairs.partner[q] = id[i];
+      pairs.partner[q] = id_i;
       pairs.hist[q].xi = -hist[e].xi;
       pairs.hist[q].mk = -hist[e].mk;
       if (warm_starts) pairs.warm[q] = warm_start_from_partner<D>(warm[e]);

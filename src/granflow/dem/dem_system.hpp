@@ -389,8 +389,8 @@ class DemSystem {
   void load_state(BinaryReader& in);
   /// One rank's share of a whole system's checkpoint (save_state's format, or a distributed
   /// run's, the same), read by streaming: `choice` cuts from every position and says which
-  /// particles to keep. Of the whole system only the ids and the list's row offsets are held,
-  /// and a bit per particle (kept or not). Sets the clock and ids as load_state does and hands
+  /// particles to keep. Of the whole system only a bit per particle (kept or not) is held, the
+  /// list's arrays read side by side. Sets the clock and ids as load_state does and hands
   /// back the kept particles, in the file's order, with their wall histories and their pair
   /// histories with a history (both ways, as owned_pair_histories), for adopt_owned
   /// (dem_checkpoint_share.cpp).
