@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <sstream>
 #include <tuple>
 
 #include "granflow/core/error.hpp"
@@ -74,6 +75,29 @@ TEST(Base64, MatchesRfc4648Vectors) {
   std::string out;
   append_base64(out, std::string("\xff\xfe\x00", 3));
   EXPECT_EQ(out, "//4A");
+}
+
+// The encoding of a byte stream written in parts is that of the whole, wherever it is cut
+// (a group of three bytes straddling parts, the padding at the end only).
+TEST(Base64, WriterInPartsMatchesTheWhole) {
+  std::string bytes;
+  for (int k = 0; k < 40; ++k) bytes += static_cast<char>((k * 73 + 11) & 0xff);
+  for (std::size_t n = 0; n <= bytes.size(); ++n) {
+    const std::string whole = bytes.substr(0, n);
+    std::string want;
+    append_base64(want, whole);
+    for (std::size_t a = 0; a <= n; ++a) {
+      for (std::size_t b = a; b <= n; b += 2) {
+        std::ostringstream out;
+        Base64Writer w(out);
+        w.write(whole.data(), a);
+        w.write(whole.data() + a, b - a);
+        w.write(whole.data() + b, n - b);
+        w.finish();
+        EXPECT_EQ(out.str(), want) << n << " cut at " << a << ", " << b;
+      }
+    }
+  }
 }
 
 TEST(Vtp, ParticlesReadBackWithEveryField) {

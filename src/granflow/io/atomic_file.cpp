@@ -150,6 +150,12 @@ void write_file_atomic_streamed(const std::filesystem::path& path,
     fill(out);
     return;
   }
+  write_own_file_atomic_streamed(path, fill, seal);
+}
+
+void write_own_file_atomic_streamed(const std::filesystem::path& path,
+                                    const std::function<void(std::ostream&)>& fill,
+                                    const std::function<void(int fd)>& seal) {
   const auto tmp = create_temporary(path, O_RDWR);
   {
     // A second, buffered handle on the same file for the stream; the descriptor is `seal`'s.

@@ -24,10 +24,14 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
 /// discards, and `seal` does not.
 void write_file_atomic_streamed(const std::filesystem::path& path,
                                 const std::function<void(std::ostream&)>& fill,
-                                const std::function<void(int fd)>& seal);
+                                const std::function<void(int fd)>& seal = {});
 
 /// write_file_atomic even where file writes are off: a rank's own file (its piece of a frame).
 void write_own_file_atomic(const std::filesystem::path& path, std::string_view contents);
+/// write_file_atomic_streamed even where file writes are off (a rank's piece of a frame).
+void write_own_file_atomic_streamed(const std::filesystem::path& path,
+                                    const std::function<void(std::ostream&)>& fill,
+                                    const std::function<void(int fd)>& seal = {});
 /// Whether this process writes files (write_file_atomic, GrowingTextFile, the run log): off on
 /// the ranks of an MPI run other than 0, whose one run folder rank 0 writes.
 void set_file_writes(bool on);

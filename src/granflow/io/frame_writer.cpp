@@ -46,7 +46,8 @@ FrameWriter FrameWriter::resume(const std::filesystem::path& run_dir, double tim
 void FrameWriter::write(const ParticleFrame& particles, const WallFrame& walls) {
   const std::string p = "frames/" + frame_file_name("particles", next_index_);
   const std::string w = "frames/" + frame_file_name("walls", next_index_);
-  write_file_atomic(run_dir_ / p, vtp_particles(particles));
+  write_file_atomic_streamed(run_dir_ / p,
+                             [&](std::ostream& out) { write_vtp_particles(out, particles); });
   write_file_atomic(run_dir_ / w, vtp_walls(walls));
   series_.add(particles.time, p, kParticlesPart);
   series_.add(particles.time, w, kWallsPart);
@@ -61,7 +62,8 @@ void FrameWriter::write_piece(const ParticleFrame& piece, const ParticleFrame& l
   std::error_code ec;
   std::filesystem::create_directories(folder, ec);
   if (ec) throw RunError("cannot create " + folder.string() + ": " + ec.message());
-  write_own_file_atomic(folder / fmt::format("piece_{}.vtp", rank), vtp_particles(piece));
+  write_own_file_atomic_streamed(folder / fmt::format("piece_{}.vtp", rank),
+                                 [&](std::ostream& out) { write_vtp_particles(out, piece); });
   if (rank == 0) {
     std::vector<std::string> sources;
     for (int r = 0; r < ranks; ++r) sources.push_back(fmt::format("{}/piece_{}.vtp", stem, r));

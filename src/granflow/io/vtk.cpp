@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <optional>
+#include <ostream>
 #include <sstream>
 
 #include "granflow/core/error.hpp"
@@ -48,13 +49,15 @@ std::string xml_escape(std::string_view s) {
 }
 
 // VTK "binary" inline data (header_type UInt64, uncompressed): base64 of the byte count as a
-// little-endian UInt64 followed by the raw bytes, encoded as one block.
-void append_block(std::string& out, const void* data, std::size_t bytes) {
-  std::string raw(sizeof(std::uint64_t) + bytes, '\0');
+// little-endian UInt64 followed by the raw bytes, encoded as one block. `fill(b)` writes the
+// bytes into b in parts (Base64Writer), so that neither they nor their text are held whole.
+template <class Fill>
+void write_block(std::ostream& out, std::size_t bytes, Fill&& fill) {
+  Base64Writer b(out);
   const std::uint64_t count = bytes;
-  std::memcpy(raw.data(), &count, sizeof count);
-  if (bytes > 0) std::memcpy(raw.data() + sizeof count, data, bytes);
-  append_base64(out, raw);
+  b.write(&count, sizeof count);
+  fill(b);
+  b.finish();
 }
 
 struct ArrayHeader {
@@ -64,52 +67,65 @@ struct ArrayHeader {
   std::string extra;   // further attributes, e.g. ComponentName0="xx"
 };
 
-void append_array(std::string& out, const std::string& indent, const ArrayHeader& h,
-                  const void* data, std::size_t bytes) {
-  out += fmt::format("{}<DataArray type=\"{}\" Name=\"{}\"", indent, h.type, xml_escape(h.name));
-  if (h.components > 0) out += fmt::format(" NumberOfComponents=\"{}\"", h.components);
-  out += h.extra;
-  out += " format=\"binary\">\n";
-  out += indent;
-  out += "  ";
-  append_block(out, data, bytes);
-  out += '\n';
-  out += indent;
-  out += "</DataArray>\n";
+template <class Fill>
+void write_array(std::ostream& out, const std::string& indent, const ArrayHeader& h,
+                 std::size_t bytes, Fill&& fill) {
+  out << fmt::format("{}<DataArray type=\"{}\" Name=\"{}\"", indent, h.type, xml_escape(h.name));
+  if (h.components > 0) out << fmt::format(" NumberOfComponents=\"{}\"", h.components);
+  out << h.extra << " format=\"binary\">\n" << indent << "  ";
+  write_block(out, bytes, fill);
+  out << '\n' << indent << "</DataArray>\n";
 }
 
-void append_doubles(std::string& out, const std::string& indent, const std::string& name,
-                    int components, const double* v, std::size_t count, std::string extra = {}) {
-  append_array(out, indent, {"Float64", name, components, std::move(extra)}, v,
-               count * sizeof(double));
+void write_array(std::ostream& out, const std::string& indent, const ArrayHeader& h,
+                 const void* data, std::size_t bytes) {
+  write_array(out, indent, h, bytes, [&](Base64Writer& b) { b.write(data, bytes); });
 }
 
-void append_int64s(std::string& out, const std::string& indent, const std::string& name,
-                   const std::vector<std::int64_t>& v) {
-  append_array(out, indent, {"Int64", name, 0, {}}, v.data(), v.size() * sizeof(std::int64_t));
+void write_doubles(std::ostream& out, const std::string& indent, const std::string& name,
+                   int components, const double* v, std::size_t count, std::string extra = {}) {
+  write_array(out, indent, {"Float64", name, components, std::move(extra)}, v,
+              count * sizeof(double));
 }
 
-void append_points(std::string& out, const std::vector<std::array<double, 3>>& points) {
+void write_int64s(std::ostream& out, const std::string& indent, const std::string& name,
+                  const std::vector<std::int64_t>& v) {
+  write_array(out, indent, {"Int64", name, 0, {}}, v.data(), v.size() * sizeof(std::int64_t));
+}
+
+/// The Int64 array first, first + 1, …, first + n − 1, made a chunk at a time.
+void write_int64_range(std::ostream& out, const std::string& indent, const std::string& name,
+                       std::int64_t first, std::size_t n) {
+  write_array(out, indent, {"Int64", name, 0, {}}, n * sizeof(std::int64_t), [&](Base64Writer& b) {
+    constexpr std::size_t kChunk = 4096;
+    std::int64_t chunk[kChunk];
+    for (std::size_t at = 0; at < n; at += kChunk) {
+      const std::size_t m = std::min(kChunk, n - at);
+      for (std::size_t k = 0; k < m; ++k) chunk[k] = first + static_cast<std::int64_t>(at + k);
+      b.write(chunk, m * sizeof(std::int64_t));
+    }
+  });
+}
+
+void write_points(std::ostream& out, const std::vector<std::array<double, 3>>& points) {
   static_assert(sizeof(std::array<double, 3>) == 3 * sizeof(double));
-  out += "      <Points>\n";
-  append_doubles(out, "        ", "Points", 3, points.empty() ? nullptr : points.front().data(),
-                 3 * points.size());
-  out += "      </Points>\n";
+  out << "      <Points>\n";
+  write_doubles(out, "        ", "Points", 3, points.empty() ? nullptr : points.front().data(),
+                3 * points.size());
+  out << "      </Points>\n";
 }
 
-void append_file_start(std::string& out) {
-  out +=
-      "<?xml version=\"1.0\"?>\n"
-      "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" "
-      "header_type=\"UInt64\">\n"
-      "  <PolyData>\n";
+void write_file_start(std::ostream& out) {
+  out << "<?xml version=\"1.0\"?>\n"
+         "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" "
+         "header_type=\"UInt64\">\n"
+         "  <PolyData>\n";
 }
 
-void append_file_end(std::string& out) {
-  out +=
-      "    </Piece>\n"
-      "  </PolyData>\n"
-      "</VTKFile>\n";
+void write_file_end(std::ostream& out) {
+  out << "    </Piece>\n"
+         "  </PolyData>\n"
+         "</VTKFile>\n";
 }
 
 // Component names ParaView shows for a symmetric tensor in frame.hpp's order.
@@ -157,48 +173,48 @@ bool writes_extent(const ParticleFrame& frame) {
 
 }  // namespace
 
-std::string vtp_particles(const ParticleFrame& frame) {
+void write_vtp_particles(std::ostream& out, const ParticleFrame& frame) {
   check_particle_frame(frame);
   const std::size_t n = frame.size();
-  std::string out;
-  append_file_start(out);
+  write_file_start(out);
 
   // The simulated time travels with the file, so a lone .vtp still says when it was taken.
-  out += "    <FieldData>\n";
-  append_array(out, "      ", {"Float64", "TimeValue", 0, " NumberOfTuples=\"1\""}, &frame.time,
-               sizeof(double));
-  out += "    </FieldData>\n";
+  out << "    <FieldData>\n";
+  write_array(out, "      ", {"Float64", "TimeValue", 0, " NumberOfTuples=\"1\""}, &frame.time,
+              sizeof(double));
+  out << "    </FieldData>\n";
 
-  out += fmt::format(
+  out << fmt::format(
       "    <Piece NumberOfPoints=\"{0}\" NumberOfVerts=\"{0}\" NumberOfLines=\"0\" "
       "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n",
       n);
 
-  out += "      <PointData" + point_data_attributes(frame) + ">\n";
+  out << "      <PointData" + point_data_attributes(frame) + ">\n";
   for (const auto& f : frame.fields) {
     const bool tensor = f.components == 6;
-    append_doubles(out, "        ", f.name, f.components, f.values.data(), f.values.size(),
-                   tensor ? tensor_component_names() : std::string{});
+    write_doubles(out, "        ", f.name, f.components, f.values.data(), f.values.size(),
+                  tensor ? tensor_component_names() : std::string{});
   }
   // The half-extent under one name for both methods.
   if (writes_extent(frame))
-    append_doubles(out, "        ", "extent", 1, frame.extents.data(), frame.extents.size());
-  out += "      </PointData>\n";
+    write_doubles(out, "        ", "extent", 1, frame.extents.data(), frame.extents.size());
+  out << "      </PointData>\n";
 
-  append_points(out, frame.positions);
+  write_points(out, frame.positions);
 
-  std::vector<std::int64_t> connectivity(n), offsets(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    connectivity[i] = static_cast<std::int64_t>(i);
-    offsets[i] = static_cast<std::int64_t>(i + 1);
-  }
-  out += "      <Verts>\n";
-  append_int64s(out, "        ", "connectivity", connectivity);
-  append_int64s(out, "        ", "offsets", offsets);
-  out += "      </Verts>\n";
+  // One vertex cell per particle: connectivity 0 … n − 1, offsets 1 … n.
+  out << "      <Verts>\n";
+  write_int64_range(out, "        ", "connectivity", 0, n);
+  write_int64_range(out, "        ", "offsets", 1, n);
+  out << "      </Verts>\n";
 
-  append_file_end(out);
-  return out;
+  write_file_end(out);
+}
+
+std::string vtp_particles(const ParticleFrame& frame) {
+  std::ostringstream out;
+  write_vtp_particles(out, frame);
+  return std::move(out).str();
 }
 
 std::string pvtp_particles(const ParticleFrame& layout, const std::vector<std::string>& sources) {
@@ -246,9 +262,9 @@ std::string vtp_walls(const WallFrame& walls) {
   }
   const std::size_t nc = walls.cells.size();
 
-  std::string out;
-  append_file_start(out);
-  out += fmt::format(
+  std::ostringstream out;
+  write_file_start(out);
+  out << fmt::format(
       "    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"{}\" "
       "NumberOfStrips=\"0\" NumberOfPolys=\"{}\">\n",
       np, walls.polygons ? 0 : nc, walls.polygons ? nc : 0);
@@ -256,19 +272,19 @@ std::string vtp_walls(const WallFrame& walls) {
   // Each wall cell's index, so walls can be coloured or extracted one by one.
   std::vector<double> index(nc);
   for (std::size_t c = 0; c < nc; ++c) index[c] = static_cast<double>(c);
-  out += "      <CellData>\n";
-  append_doubles(out, "        ", "wall", 1, index.data(), index.size());
-  out += "      </CellData>\n";
+  out << "      <CellData>\n";
+  write_doubles(out, "        ", "wall", 1, index.data(), index.size());
+  out << "      </CellData>\n";
 
-  append_points(out, walls.points);
+  write_points(out, walls.points);
   const char* section = walls.polygons ? "Polys" : "Lines";
-  out += fmt::format("      <{}>\n", section);
-  append_int64s(out, "        ", "connectivity", connectivity);
-  append_int64s(out, "        ", "offsets", offsets);
-  out += fmt::format("      </{}>\n", section);
+  out << fmt::format("      <{}>\n", section);
+  write_int64s(out, "        ", "connectivity", connectivity);
+  write_int64s(out, "        ", "offsets", offsets);
+  out << fmt::format("      </{}>\n", section);
 
-  append_file_end(out);
-  return out;
+  write_file_end(out);
+  return std::move(out).str();
 }
 
 namespace {

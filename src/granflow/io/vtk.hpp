@@ -1,6 +1,7 @@
 #pragma once
 // VTK XML output that ParaView opens: particles and walls as .vtp, a .pvd time series.
 #include <filesystem>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,8 @@ namespace granflow {
 
 /// A VTK XML PolyData document of the particles: points, one vertex cell each, every field.
 std::string vtp_particles(const ParticleFrame& frame);
+/// The same document written to `out` as it is made (its text never held whole).
+void write_vtp_particles(std::ostream& out, const ParticleFrame& frame);
 /// A VTK XML parallel PolyData document (.pvtp) of a frame written in pieces, each a
 /// vtp_particles file (`sources`: their paths relative to the .pvtp), whose arrays are those of
 /// `layout` (any of the pieces).
