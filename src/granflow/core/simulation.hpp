@@ -2,6 +2,7 @@
 // The interface between the run driver and a method (DEM or SPH). Virtual at this level only:
 // one call per step, never inside a particle loop.
 #include <cstdint>
+#include <iosfwd>
 #include <optional>
 #include <string>
 #include <utility>
@@ -43,6 +44,13 @@ class Simulation {
   /// This process's own particles of a frame, where a distributed run writes its frames by
   /// pieces (a DEM run over bricks, output.pieces); none elsewhere.
   virtual std::optional<ParticleFrame> piece() const { return std::nullopt; }
+  /// Whether write_streamed_frame writes the whole frame from the processes' pieces without
+  /// gathering it (a DEM run over bricks); else the frame is particles().
+  virtual bool streams_frame() const { return false; }
+  /// Writes the whole frame's .vtp to `out` (write_vtp_particles), made from every process's
+  /// `piece` a window of ids at a time, with every rank taking part (the others' `out` is
+  /// discarded). Only where streams_frame.
+  virtual void write_streamed_frame(std::ostream& /*out*/, const ParticleFrame& /*piece*/) const {}
   /// Combines what each process computes from its piece into the whole system's (the measures
   /// of a run by pieces); the plain run's leaves the values as they are.
   virtual const RankReduction& ranks() const { return whole_system(); }

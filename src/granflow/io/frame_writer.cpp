@@ -55,6 +55,18 @@ void FrameWriter::write(const ParticleFrame& particles, const WallFrame& walls) 
   ++next_index_;
 }
 
+void FrameWriter::write_streamed(double time, const std::function<void(std::ostream&)>& fill,
+                                 const WallFrame& walls) {
+  const std::string p = "frames/" + frame_file_name("particles", next_index_);
+  const std::string w = "frames/" + frame_file_name("walls", next_index_);
+  write_file_atomic_streamed(run_dir_ / p, fill);
+  write_file_atomic(run_dir_ / w, vtp_walls(walls));
+  series_.add(time, p, kParticlesPart);
+  series_.add(time, w, kWallsPart);
+  series_.write();
+  ++next_index_;
+}
+
 void FrameWriter::write_piece(const ParticleFrame& piece, const ParticleFrame& layout, int rank,
                               int ranks, const WallFrame& walls) {
   const std::string stem = fmt::format("particles_{:06d}", next_index_);

@@ -3,6 +3,8 @@
 // particles.pvd series that lists them (particles as part 0, walls as part 1).
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <iosfwd>
 #include <string>
 
 #include "granflow/core/frame.hpp"
@@ -24,6 +26,11 @@ class FrameWriter {
 
   /// Writes one frame of particles and walls (atomically) and rewrites the series.
   void write(const ParticleFrame& particles, const WallFrame& walls);
+  /// Writes one frame whose particles' file `fill` writes (every rank calls it with its own
+  /// stream, the others' discarded: a distributed run's frame made from the ranks' pieces, at
+  /// `time`), the walls and the series, as write does.
+  void write_streamed(double time, const std::function<void(std::ostream&)>& fill,
+                      const WallFrame& walls);
   /// One frame in pieces, called by every rank `rank` of `ranks` with its own particles: each
   /// writes frames/particles_NNNNNN/piece_R.vtp; rank 0 also the .pvtp that lists the pieces
   /// and declares the arrays of `layout` (the gathered frame, which has them all even where

@@ -152,12 +152,19 @@ void check_particle_frame(const ParticleFrame& frame) {
   }
 }
 
+/// The field of this name among `fields`, if any.
+const Field* field_named(const std::vector<Field>& fields, const std::string& name) {
+  for (const auto& f : fields)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
 /// The PointData attributes a particle frame declares (ParaView's default vectors and tensors):
 /// " Vectors=\"velocity\"" and " Tensors=\"stress\"" where the frame has them, as a .vtp and
 /// its .pvtp both need.
-std::string point_data_attributes(const ParticleFrame& frame) {
-  const Field* velocity = frame.find("velocity");
-  const Field* stress = frame.find("stress");
+std::string point_data_attributes(const std::vector<Field>& fields) {
+  const Field* velocity = field_named(fields, "velocity");
+  const Field* stress = field_named(fields, "stress");
   std::string s;
   if (velocity != nullptr && velocity->components == 3) s += " Vectors=\"velocity\"";
   if (stress != nullptr && stress->components == 6) s += " Tensors=\"stress\"";
@@ -167,15 +174,28 @@ std::string point_data_attributes(const ParticleFrame& frame) {
 /// Whether the frame's half-extents are written as the array "extent" (ParaView's Glyph filter
 /// scales by it): where it has them and no field of that name, and in an empty frame, so that
 /// every piece of a .pvtp holds the arrays it declares.
+bool writes_extent(bool extents, std::size_t size, const std::vector<Field>& fields) {
+  return (extents || size == 0) && field_named(fields, "extent") == nullptr;
+}
 bool writes_extent(const ParticleFrame& frame) {
-  return (!frame.extents.empty() || frame.size() == 0) && frame.find("extent") == nullptr;
+  return writes_extent(!frame.extents.empty(), frame.size(), frame.fields);
+}
+
+/// A Float64 array of `count` values (`components` per particle) made by frame.parts.
+void write_parts(std::ostream& out, const StreamedFrame& frame, const std::string& array,
+                 const std::string& name, int components, std::size_t count,
+                 std::string extra = {}) {
+  write_array(out, "        ", {"Float64", name, components, std::move(extra)},
+              count * sizeof(double), [&](Base64Writer& b) {
+                frame.parts(
+                    array, [&](const double* v, std::size_t n) { b.write(v, n * sizeof(double)); });
+              });
 }
 
 }  // namespace
 
-void write_vtp_particles(std::ostream& out, const ParticleFrame& frame) {
-  check_particle_frame(frame);
-  const std::size_t n = frame.size();
+void write_vtp_particles(std::ostream& out, const StreamedFrame& frame) {
+  const std::size_t n = frame.size;
   write_file_start(out);
 
   // The simulated time travels with the file, so a lone .vtp still says when it was taken.
@@ -189,18 +209,21 @@ void write_vtp_particles(std::ostream& out, const ParticleFrame& frame) {
       "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n",
       n);
 
-  out << "      <PointData" + point_data_attributes(frame) + ">\n";
-  for (const auto& f : frame.fields) {
+  out << "      <PointData" + point_data_attributes(frame.layout) + ">\n";
+  for (const auto& f : frame.layout) {
     const bool tensor = f.components == 6;
-    write_doubles(out, "        ", f.name, f.components, f.values.data(), f.values.size(),
-                  tensor ? tensor_component_names() : std::string{});
+    write_parts(out, frame, f.name, f.name, f.components,
+                n * static_cast<std::size_t>(f.components),
+                tensor ? tensor_component_names() : std::string{});
   }
   // The half-extent under one name for both methods.
-  if (writes_extent(frame))
-    write_doubles(out, "        ", "extent", 1, frame.extents.data(), frame.extents.size());
+  if (writes_extent(frame.extents, n, frame.layout))
+    write_parts(out, frame, "extent", "extent", 1, frame.extents ? n : 0);
   out << "      </PointData>\n";
 
-  write_points(out, frame.positions);
+  out << "      <Points>\n";
+  write_parts(out, frame, "Points", "Points", 3, 3 * n);
+  out << "      </Points>\n";
 
   // One vertex cell per particle: connectivity 0 … n − 1, offsets 1 … n.
   out << "      <Verts>\n";
@@ -209,6 +232,28 @@ void write_vtp_particles(std::ostream& out, const ParticleFrame& frame) {
   out << "      </Verts>\n";
 
   write_file_end(out);
+}
+
+void write_vtp_particles(std::ostream& out, const ParticleFrame& frame) {
+  check_particle_frame(frame);
+  static_assert(sizeof(std::array<double, 3>) == 3 * sizeof(double));
+  StreamedFrame s;
+  s.time = frame.time;
+  s.size = frame.size();
+  s.extents = !frame.extents.empty();
+  for (const auto& f : frame.fields) s.layout.push_back({f.name, f.components, {}});
+  s.parts = [&](const std::string& array,
+                const std::function<void(const double*, std::size_t)>& put) {
+    if (array == "Points") {
+      put(frame.positions.empty() ? nullptr : frame.positions.front().data(), 3 * frame.size());
+    } else if (array == "extent") {
+      put(frame.extents.data(), frame.extents.size());
+    } else {
+      const Field* f = frame.find(array);
+      put(f->values.data(), f->values.size());
+    }
+  };
+  write_vtp_particles(out, s);
 }
 
 std::string vtp_particles(const ParticleFrame& frame) {
@@ -225,7 +270,7 @@ std::string pvtp_particles(const ParticleFrame& layout, const std::vector<std::s
       "header_type=\"UInt64\">\n"
       "  <PPolyData GhostLevel=\"0\">\n";
   // The arrays as vtp_particles writes them, in its order.
-  out += "    <PPointData" + point_data_attributes(layout) + ">\n";
+  out += "    <PPointData" + point_data_attributes(layout.fields) + ">\n";
   const auto array = [&out](const std::string& name, int components, const std::string& extra) {
     out += fmt::format(
         "      <PDataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"{}\"{}/>\n",

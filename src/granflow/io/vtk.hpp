@@ -1,6 +1,7 @@
 #pragma once
 // VTK XML output that ParaView opens: particles and walls as .vtp, a .pvd time series.
 #include <filesystem>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -13,6 +14,22 @@ namespace granflow {
 std::string vtp_particles(const ParticleFrame& frame);
 /// The same document written to `out` as it is made (its text never held whole).
 void write_vtp_particles(std::ostream& out, const ParticleFrame& frame);
+
+/// A particle frame whose arrays are made in parts as they are written (a distributed run's,
+/// a window of ids at a time, every rank taking part): `layout` names its fields and their
+/// components (values empty), `size` counts its particles, `extents` says whether it has
+/// half-extents, and parts(array, put) calls put(values, n) for each part of the array in
+/// order: "Points" (3 values per particle), "extent", or a field's name.
+struct StreamedFrame {
+  double time = 0.0;
+  std::size_t size = 0;
+  bool extents = false;
+  std::vector<Field> layout;
+  std::function<void(const std::string&, const std::function<void(const double*, std::size_t)>&)>
+      parts;
+};
+/// vtp_particles' document of a streamed frame, the same bytes as of the frame held whole.
+void write_vtp_particles(std::ostream& out, const StreamedFrame& frame);
 /// A VTK XML parallel PolyData document (.pvtp) of a frame written in pieces, each a
 /// vtp_particles file (`sources`: their paths relative to the .pvtp), whose arrays are those of
 /// `layout` (any of the pieces).

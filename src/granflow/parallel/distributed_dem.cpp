@@ -21,6 +21,7 @@ std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> si
 #include <type_traits>
 
 #include "granflow/core/error.hpp"
+#include "granflow/io/vtk.hpp"
 #include "granflow/parallel/distributed_dem.hpp"
 #include "granflow/parallel/distributed_sph.hpp"
 #include "granflow/parallel/gather_to_root.hpp"
@@ -136,6 +137,43 @@ ParticleFrame DistributedDemSimulation<D>::particles() const {
   for (Field& field : local.fields)
     f.fields.push_back({field.name, field.components, gathered(field.values, field.components)});
   return f;
+}
+
+template <int D>
+void DistributedDemSimulation<D>::write_streamed_frame(std::ostream& out,
+                                                       const ParticleFrame& piece) const {
+  const MPI_Comm comm = domain_->comm();
+  const Field* id_field = piece.find("id");
+  std::vector<std::uint32_t> ids(piece.size());
+  for (std::size_t i = 0; i < ids.size(); ++i)
+    ids[i] = static_cast<std::uint32_t>(id_field->values[i]);
+  const IdOrder order(comm, ids.data(), ids.size());
+  int extents = piece.extents.empty() ? 0 : 1;  // as the gathered frame has them
+  MPI_Allreduce(MPI_IN_PLACE, &extents, 1, MPI_INT, MPI_MAX, comm);
+  StreamedFrame s;
+  s.time = piece.time;
+  s.size = static_cast<std::size_t>(order.total());
+  s.extents = extents != 0;
+  for (const Field& f : piece.fields) s.layout.push_back({f.name, f.components, {}});
+  s.parts = [&](const std::string& array,
+                const std::function<void(const double*, std::size_t)>& put) {
+    // The values of `width` per particle from `local`, in the order of the ids.
+    const auto send = [&](const double* local, std::size_t width) {
+      order.send<double>(
+          [&](std::uint32_t i, std::vector<double>& v) {
+            v.insert(v.end(), local + i * width, local + (i + 1) * width);
+          },
+          [&](std::vector<double>& v) { put(v.data(), v.size()); });
+    };
+    if (array == "Points")
+      send(piece.positions.empty() ? nullptr : piece.positions.front().data(), 3);
+    else if (array == "extent")
+      send(piece.extents.data(), 1);
+    else
+      send(piece.find(array)->values.data(),
+           static_cast<std::size_t>(piece.find(array)->components));
+  };
+  write_vtp_particles(out, s);
 }
 
 template <int D>

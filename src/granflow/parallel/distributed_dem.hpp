@@ -42,6 +42,10 @@ class DistributedDemSimulation final : public Simulation {
   bool frame_here() const override { return domain_->rank() == 0; }
   /// This rank's owned particles, in its own order.
   std::optional<ParticleFrame> piece() const override { return inner_->particles(); }
+  bool streams_frame() const override { return true; }
+  /// The frame as particles() gathers it, its arrays sent to rank 0 a window of ids at a time
+  /// (IdOrder) and written as they come: no rank holds the whole frame.
+  void write_streamed_frame(std::ostream& out, const ParticleFrame& piece) const override;
   const RankReduction& ranks() const override { return ranks_; }
   WallFrame walls() const override { return inner_->walls(); }
   std::vector<Quantity> derived_quantities() const override;

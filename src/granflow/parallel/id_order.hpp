@@ -49,11 +49,20 @@ class IdOrder {
   /// `finish(v)`, on rank 0, may change each window's ordered elements before they are written.
   /// Writes no count (BinaryWriter::put_elements). Collective.
   template <class T, class Add, class Finish>
-  void write(BinaryWriter* out, Add&& add, Finish&& finish) const;
+  void write(BinaryWriter* out, Add&& add, Finish&& finish) const {
+    send<T>(add, [&](std::vector<T>& v) {
+      finish(v);
+      if (out) out->put_elements(v.data(), v.size());
+    });
+  }
   template <class T, class Add>
   void write(BinaryWriter* out, Add&& add) const {
     write<T>(out, add, [](std::vector<T>&) {});
   }
+  /// As write, each window's ordered elements given to `take(v)` on rank 0 (not called on the
+  /// others). Collective.
+  template <class T, class Add, class Take>
+  void send(Add&& add, Take&& take) const;
 
  private:
   MPI_Comm comm_;
@@ -65,8 +74,10 @@ class IdOrder {
   std::uint64_t total_ = 0;
 };
 
-template <class T, class Add, class Finish>
-void IdOrder::write(BinaryWriter* out, Add&& add, Finish&& finish) const {
+template <class T, class Add, class Take>
+void IdOrder::send(Add&& add, Take&& take) const {
+  int rank = 0;
+  MPI_Comm_rank(comm_, &rank);
   std::vector<std::uint32_t> rows;  // (id, element count) of this rank's particles in the window
   std::vector<T> elements, ordered;
   std::vector<std::uint64_t> start(kWindow), length(kWindow);
@@ -82,7 +93,7 @@ void IdOrder::write(BinaryWriter* out, Add&& add, Finish&& finish) const {
     }
     const std::vector<std::uint32_t> all_rows = gather_to_root(comm_, rows);
     const std::vector<T> all = gather_to_root(comm_, elements);
-    if (!out) continue;
+    if (rank != 0) continue;
     // The window holds the ids of places [w kWindow, w kWindow + m): each one's elements, found
     // in `all` (rank by rank, each rank's in its rows' order), copied in the order of places.
     const std::uint64_t base = w * kWindow;
@@ -99,8 +110,7 @@ void IdOrder::write(BinaryWriter* out, Add&& add, Finish&& finish) const {
     for (std::size_t s = 0; s < m; ++s)
       ordered.insert(ordered.end(), all.begin() + static_cast<std::ptrdiff_t>(start[s]),
                      all.begin() + static_cast<std::ptrdiff_t>(start[s] + length[s]));
-    finish(ordered);
-    out->put_elements(ordered.data(), ordered.size());
+    take(ordered);
   }
 }
 

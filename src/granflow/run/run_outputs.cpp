@@ -81,11 +81,14 @@ void RunOutputs::write_checkpoint_to(const fs::path& path) const {
 
 void RunOutputs::output() {
   // An MPI run's own particles, wherever no rank needs the whole frame for the one .vtp: the
-  // frames are written by pieces, or not at all. Where the measures combine the ranks' parts by
-  // reductions, no rank then gathers the frame; otherwise rank 0 gathers it for them.
-  std::optional<ParticleFrame> piece = frames_ && !pieces_ ? std::nullopt : sim_.piece();
+  // frames are written by pieces, streamed to the one .vtp from the pieces, or not written.
+  // Where the measures combine the ranks' parts by reductions, no rank then gathers the frame;
+  // otherwise rank 0 gathers it for them.
+  const bool streamed = frames_ && !pieces_ && sim_.streams_frame() && measures_.reduces();
+  std::optional<ParticleFrame> piece =
+      frames_ && !pieces_ && !streamed ? std::nullopt : sim_.piece();
   if (piece) piece->time = sim_.time();
-  const bool by_pieces = piece && frames_;
+  const bool by_pieces = piece && frames_ && !streamed;
   const bool by_reductions = piece && measures_.reduces();
   ParticleFrame frame = by_reductions ? ParticleFrame{} : sim_.particles();
   frame.time = sim_.time();
@@ -97,7 +100,11 @@ void RunOutputs::output() {
   FrameMeasures m = by_reductions ? measures_.at_frame(*piece, sim_.ranks())
                     : here        ? measures_.at_frame(frame)
                                   : FrameMeasures{};
-  if (here) write_frame_files(frame, m, !by_pieces);
+  if (here) write_frame_files(frame, m, !by_pieces && !streamed);
+  if (streamed)
+    frame_writer_.write_streamed(
+        sim_.time(), [&](std::ostream& out) { sim_.write_streamed_frame(out, *piece); },
+        sim_.walls());
   // The .pvtp lists the arrays of rank 0's piece, which every piece has (an empty one too).
   if (by_pieces)
     frame_writer_.write_piece(*piece, by_reductions ? *piece : frame, parallel::mpi_rank(),
