@@ -363,52 +363,46 @@ class Mpi(unittest.TestCase):
         self.assertEqual(read_table(os.path.join(straight, "measures.csv")).shape,
                          read_table(os.path.join(moved, "measures.csv")).shape)
 
-    def test_a_restart_on_2_and_3_ranks_continues_the_plain_run_to_round_off(self):
-        # Each rank reads only its brick's share of the checkpoint (DemSystem::load_state_share):
-        # the continued run is the straight plain run's to round-off, on any number of ranks.
-        d = fresh_dir("mpi_restart_share")
-        case = dict(SLAB_3D, **{"case.end_time": 0.004, "output.interval": 0.001})
-        straight, half = os.path.join(d, "straight"), os.path.join(d, "half")
+    def assert_restarts_continue_the_straight_run(self, d, case, stop_ranks, stop_at, ranks,
+                                                  check_straight=None):
+        """The case straight without MPI, and stopped at `stop_at` on `stop_ranks` and continued
+        on each of `ranks` (0: without MPI): the last positions within POSITION_TOLERANCE_M."""
+        straight, part = os.path.join(d, "straight"), os.path.join(d, "part")
         code, text = plain_run("column_collapse_dem.toml", case, straight)
         self.assertEqual(code, 0, text)
-        code, text = mpi_run(2, "column_collapse_dem.toml", case, half, "--stop-at", "0.002")
+        if check_straight:
+            check_straight(straight)
+        code, text = mpi_run(stop_ranks, "column_collapse_dem.toml", case, part, "--stop-at",
+                             str(stop_at))
         self.assertEqual(code, 1, text)  # stopped as asked, with a checkpoint
         ref = last_positions(straight)
-        for ranks in (2, 3):
-            out = os.path.join(d, "np%d" % ranks)
-            shutil.copytree(half, out)
-            r = subprocess.run([MPIRUN, "--oversubscribe", "-np", str(ranks), BINARY, "run",
-                                "--restart", out, "--quiet", "--threads", "1"],
-                               capture_output=True, text=True, env=ENV, timeout=600)
+        for n in ranks:
+            out = os.path.join(d, "np%d" % n)
+            shutil.copytree(part, out)
+            cmd = [BINARY, "run", "--restart", out, "--quiet", "--threads", "1"]
+            if n:
+                cmd = [MPIRUN, "--oversubscribe", "-np", str(n)] + cmd
+            r = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
             x = last_positions(out)
             self.assertEqual(x.shape, ref.shape)
-            self.assertLess(np.abs(x - ref).max(), POSITION_TOLERANCE_M, "np = %d" % ranks)
+            self.assertLess(np.abs(x - ref).max(), POSITION_TOLERANCE_M, "np = %d" % n)
+
+    def test_a_restart_on_2_and_3_ranks_continues_the_plain_run_to_round_off(self):
+        # Each rank reads only its brick's share of the checkpoint (DemSystem::load_state_share):
+        # the continued run is the straight plain run's to round-off, on any number of ranks.
+        case = dict(SLAB_3D, **{"case.end_time": 0.004, "output.interval": 0.001})
+        self.assert_restarts_continue_the_straight_run(fresh_dir("mpi_restart_share"), case, 2,
+                                                       0.002, (2, 3))
 
     def test_a_checkpoint_of_several_id_windows_restarts_to_the_straight_run(self):
         # Rank 0 writes the checkpoint a window of 4096 ids at a time (IdOrder): the paper's 2D
         # column (6659 disks of 6941 inserted, so two windows and missing ids) stopped on 3
         # ranks and continued on 2 and without MPI is the straight plain run to round-off.
-        d = fresh_dir("mpi_restart_windows")
         case = {"case.end_time": 0.002, "output.interval": 0.001}
-        straight, part = os.path.join(d, "straight"), os.path.join(d, "part")
-        code, text = plain_run("column_collapse_dem.toml", case, straight)
-        self.assertEqual(code, 0, text)
-        self.assertGreater(summary(straight)["particles"], 4096)
-        code, text = mpi_run(3, "column_collapse_dem.toml", case, part, "--stop-at", "0.001")
-        self.assertEqual(code, 1, text)  # stopped as asked, with a checkpoint
-        ref = last_positions(straight)
-        for ranks in (2, 0):
-            out = os.path.join(d, "np%d" % ranks)
-            shutil.copytree(part, out)
-            cmd = [BINARY, "run", "--restart", out, "--quiet", "--threads", "1"]
-            if ranks:
-                cmd = [MPIRUN, "--oversubscribe", "-np", str(ranks)] + cmd
-            r = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
-            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-            x = last_positions(out)
-            self.assertEqual(x.shape, ref.shape)
-            self.assertLess(np.abs(x - ref).max(), POSITION_TOLERANCE_M, "np = %d" % ranks)
+        self.assert_restarts_continue_the_straight_run(
+            fresh_dir("mpi_restart_windows"), case, 3, 0.001, (2, 0),
+            lambda out: self.assertGreater(summary(out)["particles"], 4096))
 
     def test_a_blow_up_stops_every_rank_with_one_message(self):
         d = fresh_dir("mpi_blow_up")
