@@ -1,8 +1,8 @@
 #pragma once
 // The order of the particles' ids over the ranks, for writing the ranks' particles on rank 0 in
-// that order a window of ids at a time (the distributed DEM checkpoint, docs/parallel.md
-// Checkpoints): no rank holds the whole system's ids, their order or a gathered array of the
-// whole system. Every rank holds which ids exist, one bit per id up to the largest and a count
+// that order a window of ids at a time (the distributed DEM checkpoint and frames,
+// docs/parallel.md Output): no rank holds the whole system's ids, their order or a gathered
+// array of the whole system. Every rank holds which ids exist, one bit per id up to the largest and a count
 // per 64 of them, so that each can say where in the order any particle lies (a pair's partner).
 #include <mpi.h>
 
