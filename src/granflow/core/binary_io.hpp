@@ -33,8 +33,8 @@ class BinaryWriter {
     put<std::uint64_t>(s.size());
     out_.write(s.data(), static_cast<std::streamsize>(s.size()));
   }
-  /// n elements without a count: a part of a vector whose count put_each's way was written
-  /// before (rank 0 writing a distributed checkpoint window by window).
+  /// n elements without a count: a part of a vector whose count was written before (rank 0
+  /// writing a distributed checkpoint window by window).
   template <class T>
   void put_elements(const T* data, std::size_t n) {
     static_assert(std::is_trivially_copyable_v<T>);
@@ -42,27 +42,6 @@ class BinaryWriter {
   }
   /// A section tag: checked on reading so that a misaligned read stops at once.
   void tag(const std::string& name) { put(name); }
-  /// A vector of n elements as put writes it, the elements next(), next(), … written in
-  /// chunks, so that it is never held whole (rank 0 writing a distributed checkpoint; the
-  /// reader's get_each).
-  template <class T, class F>
-  void put_each(std::uint64_t n, F&& next) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    put<std::uint64_t>(n);
-    constexpr std::uint64_t kChunk = 1 << 14;
-    std::vector<T> chunk;
-    chunk.reserve(static_cast<std::size_t>(std::min(n, kChunk)));
-    const auto flush = [&] {
-      out_.write(reinterpret_cast<const char*>(chunk.data()),
-                 static_cast<std::streamsize>(chunk.size() * sizeof(T)));
-      chunk.clear();
-    };
-    for (std::uint64_t k = 0; k < n; ++k) {
-      chunk.push_back(next());
-      if (chunk.size() == kChunk) flush();
-    }
-    flush();
-  }
 
  private:
   std::ostream& out_;

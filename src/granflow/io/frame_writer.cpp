@@ -44,15 +44,8 @@ FrameWriter FrameWriter::resume(const std::filesystem::path& run_dir, double tim
 }
 
 void FrameWriter::write(const ParticleFrame& particles, const WallFrame& walls) {
-  const std::string p = "frames/" + frame_file_name("particles", next_index_);
-  const std::string w = "frames/" + frame_file_name("walls", next_index_);
-  write_file_atomic_streamed(run_dir_ / p,
-                             [&](std::ostream& out) { write_vtp_particles(out, particles); });
-  write_file_atomic(run_dir_ / w, vtp_walls(walls));
-  series_.add(particles.time, p, kParticlesPart);
-  series_.add(particles.time, w, kWallsPart);
-  series_.write();
-  ++next_index_;
+  write_streamed(
+      particles.time, [&](std::ostream& out) { write_vtp_particles(out, particles); }, walls);
 }
 
 void FrameWriter::write_streamed(double time, const std::function<void(std::ostream&)>& fill,

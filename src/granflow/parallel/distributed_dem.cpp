@@ -298,19 +298,21 @@ void DistributedDemSimulation<D>::write_pairs_by_id(BinaryWriter& out, const IdO
   const auto kept = [&](std::uint32_t i, std::uint32_t e) {
     return pairs.partner[e] > id[i] && order.exists(pairs.partner[e]);
   };
-  // Each kept entry's value(e) for the rows in the order of the ids.
+  const auto kept_in_row = [&](std::uint32_t i) {
+    std::uint32_t n = 0;
+    for (std::uint32_t e = pairs.offsets[i]; e < pairs.offsets[i + 1]; ++e) n += kept(i, e);
+    return n;
+  };
+  const std::uint64_t entries = order.sum_on_root(kept_in_row);
+  // A per-entry array: its count, then each kept entry's value(e), rows in the order of the ids.
   const auto write_kept = [&](auto value) {
     using T = decltype(value(std::uint32_t{0}));
+    if (root) out.put<std::uint64_t>(entries);
     order.write<T>(to, [&](std::uint32_t i, std::vector<T>& v) {
       for (std::uint32_t e = pairs.offsets[i]; e < pairs.offsets[i + 1]; ++e)
         if (kept(i, e)) v.push_back(value(e));
     });
   };
-  const std::uint64_t entries = order.sum_on_root([&](std::uint32_t i) {
-    std::uint64_t n = 0;
-    for (std::uint32_t e = pairs.offsets[i]; e < pairs.offsets[i + 1]; ++e) n += kept(i, e);
-    return n;
-  });
   // The offsets: 0, then each row's running sum of kept entries.
   if (root) {
     out.put<std::uint64_t>(order.total() + 1);
@@ -318,26 +320,15 @@ void DistributedDemSimulation<D>::write_pairs_by_id(BinaryWriter& out, const IdO
   }
   std::uint32_t running = 0;
   order.write<std::uint32_t>(
-      to,
-      [&](std::uint32_t i, std::vector<std::uint32_t>& v) {
-        std::uint32_t n = 0;
-        for (std::uint32_t e = pairs.offsets[i]; e < pairs.offsets[i + 1]; ++e) n += kept(i, e);
-        v.push_back(n);
-      },
+      to, [&](std::uint32_t i, std::vector<std::uint32_t>& v) { v.push_back(kept_in_row(i)); },
       [&](std::vector<std::uint32_t>& counts) {
         for (std::uint32_t& c : counts) c = running += c;
       });
-  if (root) out.put<std::uint64_t>(entries);
   write_kept(
       [&](std::uint32_t e) { return static_cast<std::uint32_t>(order.place(pairs.partner[e])); });
-  if (root) out.put<std::uint64_t>(entries);
   write_kept([&](std::uint32_t e) { return pairs.partner[e]; });
-  if (root) out.put<std::uint64_t>(entries);
   write_kept([&](std::uint32_t e) { return pairs.hist[e]; });
-  if (s.shaped()) {
-    if (root) out.put<std::uint64_t>(entries);
-    write_kept([&](std::uint32_t e) { return pairs.warm[e]; });
-  }
+  if (s.shaped()) write_kept([&](std::uint32_t e) { return pairs.warm[e]; });
 }
 
 template <int D>

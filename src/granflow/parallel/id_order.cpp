@@ -7,6 +7,7 @@ namespace granflow::parallel {
 
 IdOrder::IdOrder(MPI_Comm comm, const std::uint32_t* ids, std::size_t n)
     : comm_(comm), ids_(ids), order_(n) {
+  MPI_Comm_rank(comm, &rank_);
   std::iota(order_.begin(), order_.end(), 0u);
   std::sort(order_.begin(), order_.end(),
             [&](std::uint32_t a, std::uint32_t b) { return ids[a] < ids[b]; });

@@ -2,8 +2,9 @@
 // The order of the particles' ids over the ranks, for writing the ranks' particles on rank 0 in
 // that order a window of ids at a time (the distributed DEM checkpoint and frames,
 // docs/parallel.md Output): no rank holds the whole system's ids, their order or a gathered
-// array of the whole system. Every rank holds which ids exist, one bit per id up to the largest and a count
-// per 64 of them, so that each can say where in the order any particle lies (a pair's partner).
+// array of the whole system. Every rank holds which ids exist, one bit per id up to the largest and
+// a count per 64 of them, so that each can say where in the order any particle lies (a pair's
+// partner).
 #include <mpi.h>
 
 #include <algorithm>
@@ -66,6 +67,7 @@ class IdOrder {
 
  private:
   MPI_Comm comm_;
+  int rank_ = 0;  // in comm_: rank 0 takes the ordered windows
   const std::uint32_t* ids_;
   std::vector<std::uint32_t> order_;   // this rank's particles sorted by id
   std::vector<std::uint64_t> bits_;    // bit id % 64 of word id / 64: the id exists
@@ -76,8 +78,6 @@ class IdOrder {
 
 template <class T, class Add, class Take>
 void IdOrder::send(Add&& add, Take&& take) const {
-  int rank = 0;
-  MPI_Comm_rank(comm_, &rank);
   std::vector<std::uint32_t> rows;  // (id, element count) of this rank's particles in the window
   std::vector<T> elements, ordered;
   std::vector<std::uint64_t> start(kWindow), length(kWindow);
@@ -93,7 +93,7 @@ void IdOrder::send(Add&& add, Take&& take) const {
     }
     const std::vector<std::uint32_t> all_rows = gather_to_root(comm_, rows);
     const std::vector<T> all = gather_to_root(comm_, elements);
-    if (rank != 0) continue;
+    if (rank_ != 0) continue;
     // The window holds the ids of places [w kWindow, w kWindow + m): each one's elements, found
     // in `all` (rank by rank, each rank's in its rows' order), copied in the order of places.
     const std::uint64_t base = w * kWindow;
