@@ -404,6 +404,34 @@ class Mpi(unittest.TestCase):
             fresh_dir("mpi_restart_windows"), case, 3, 0.001, (2, 0),
             lambda out: self.assertGreater(summary(out)["particles"], 4096))
 
+    def test_a_damaged_checkpoint_stops_every_rank_with_one_message(self):
+        # Rank 0 alone checks the checkpoint and reads it for all ranks (LockstepReading): a
+        # byte changed or the file cut short is refused on every rank with one message, exit 1.
+        d = fresh_dir("mpi_damaged_checkpoint")
+        part = os.path.join(d, "part")
+        code, text = mpi_run(2, "column_collapse_dem.toml", COLUMN_2D, part, "--stop-at", "0.002")
+        self.assertEqual(code, 1, text)  # stopped as asked, with a checkpoint
+        for damage in ("flip", "cut"):
+            out = os.path.join(d, damage)
+            shutil.copytree(part, out)
+            path = os.path.join(out, "checkpoint.bin")
+            size = os.path.getsize(path)
+            with open(path, "r+b") as f:
+                if damage == "flip":
+                    f.seek(size // 2)
+                    byte = f.read(1)
+                    f.seek(size // 2)
+                    f.write(bytes([byte[0] ^ 0xFF]))
+                else:
+                    f.truncate(size // 2)
+            cmd = [MPIRUN, "--oversubscribe", "-np", "3", BINARY, "run", "--restart", out,
+                   "--quiet", "--threads", "1"]
+            r = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
+            text = r.stdout + r.stderr
+            self.assertEqual(r.returncode, 1, text)
+            self.assertEqual(text.count("granflow: run failed:"), 1, text)
+            self.assertIn("damaged or truncated", text)
+
     def test_a_blow_up_stops_every_rank_with_one_message(self):
         d = fresh_dir("mpi_blow_up")
         out = os.path.join(d, "run")

@@ -730,8 +730,13 @@ bool read_cache(const std::filesystem::path& file, const std::string& key,
 template <int D>
 std::unique_ptr<dem::StateOnDisk<D>> open_state(const std::filesystem::path& file,
                                                 const std::string& key, dem::PackingReport& report,
-                                                double& seconds) {
-  auto f = std::make_shared<std::ifstream>(file, std::ios::binary);
+                                                double& seconds, const SharedFileReading* reading) {
+  // With `reading`, every rank reads the file in lockstep from rank 0's copy.
+  std::shared_ptr<std::istream> f;
+  if (reading != nullptr)
+    f = reading->open(file, 0);
+  else
+    f = std::make_shared<std::ifstream>(file, std::ios::binary);
   const RunError unreadable(
       fmt::format("cannot read the packing cache {}, which the set-up has just checked or written",
                   file.string()));
@@ -857,7 +862,7 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
       if (!loaded) write_cache(file, pack_bytes<D>(cfg, request, packing, key, progress));
     }
     share->wait_for_packer();
-    on_disk = open_state<D>(file, key, report, pack_seconds);
+    on_disk = open_state<D>(file, key, report, pack_seconds, share->reading);
     on_disk->read([&](BinaryReader& state) { mass = run.scan_state(state, on_disk.get(), false); });
     particles = static_cast<std::size_t>(on_disk->count);
   } else {

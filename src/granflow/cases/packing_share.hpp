@@ -3,6 +3,8 @@
 // Set-up by bricks).
 #include <functional>
 
+#include "granflow/core/shared_file_reading.hpp"
+
 namespace granflow {
 
 struct PackingShare {
@@ -11,6 +13,9 @@ struct PackingShare {
   bool packer = true;
   /// Returns on every rank once the packer has checked or written the cache.
   std::function<void()> wait_for_packer = [] {};
+  /// How the ranks then read the cache file, in lockstep (rank 0 reads the disk); null: each
+  /// reads it itself.
+  const SharedFileReading* reading = nullptr;
 };
 
 }  // namespace granflow

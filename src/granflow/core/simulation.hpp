@@ -11,6 +11,7 @@
 #include "granflow/core/binary_io.hpp"
 #include "granflow/core/frame.hpp"
 #include "granflow/core/rank_reduction.hpp"
+#include "granflow/core/shared_file_reading.hpp"
 
 namespace granflow {
 
@@ -54,6 +55,9 @@ class Simulation {
   /// Combines what each process computes from its piece into the whole system's (the measures
   /// of a run by pieces); the plain run's leaves the values as they are.
   virtual const RankReduction& ranks() const { return whole_system(); }
+  /// How its processes read a checkpoint that each of them loads whole (the first reads the
+  /// disk, the others what it passes on); null for a plain run, which reads its files itself.
+  virtual const SharedFileReading* shared_reading() const { return nullptr; }
   virtual WallFrame walls() const = 0;
 
   /// Derived quantities for `granflow check` (masses, time step vs stability limits, ...).

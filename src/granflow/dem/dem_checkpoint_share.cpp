@@ -167,14 +167,16 @@ void DemSystem<D>::load_state_share(BinaryReader& in, const ShareChoice<D>& choi
     if (rows == 0 || j >= n)
       throw RunError("checkpoint is damaged: its list names particles it does not hold");
     while (row + 1 < rows && k >= offsets.at(row + 1)) ++row;
-    if (!keep.kept(row) && !keep.kept(j)) continue;
+    // Every entry read, kept or not: the ranks read in lockstep (SharedFileReading), each
+    // keeping its own.
     const ContactHistory<D>& h = history.at(k);
-    bool blank = h.xi == Vec<D>{} && h.mk == Rot<D>{};
-    if (warm_starts) blank = blank && warm_start.at(k) == WarmStart{};
-    if (blank) continue;
-    entries.push_back({static_cast<std::uint32_t>(row), j, id.at(row), partner_id.at(k)});
+    const WarmStart w = warm_starts ? warm_start.at(k) : WarmStart{};
+    const std::uint32_t id_i = id.at(row), id_j = partner_id.at(k);
+    if (!keep.kept(row) && !keep.kept(j)) continue;
+    if (h.xi == Vec<D>{} && h.mk == Rot<D>{} && w == WarmStart{}) continue;  // a blank history
+    entries.push_back({static_cast<std::uint32_t>(row), j, id_i, id_j});
     hist.push_back(h);
-    if (warm_starts) warm.push_back(warm_start.at(k));
+    if (warm_starts) warm.push_back(w);
   }
   in.seek(after_list);
   std::vector<std::uint32_t> count(kept, 0);

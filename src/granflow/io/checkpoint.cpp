@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <vector>
 
 #include "granflow/core/error.hpp"
@@ -213,7 +214,17 @@ CheckpointHeader read_checkpoint_header(const std::filesystem::path& path) {
 CheckpointInfo read_checkpoint(const std::filesystem::path& path, Simulation& sim,
                                const CheckpointInfo& expected, const LoadExtra& load_extra) {
   const std::string name = path.string();
-  std::ifstream in = verified_file(path);
+  // The processes of a distributed run: the first checks the file and reads it from disk for
+  // all of them (SharedFileReading), each loading its own share of what it reads.
+  std::ifstream plain;
+  std::unique_ptr<std::istream> shared;
+  if (const SharedFileReading* reading = sim.shared_reading()) {
+    reading->check_once([&] { verified_file(path); });
+    shared = reading->open(path, static_cast<std::streamoff>(kMagicSize));
+  } else {
+    plain = verified_file(path);
+  }
+  std::istream& in = shared ? *shared : plain;
   BinaryReader r(in);
   const CheckpointInfo info = read_header(r, name).info;
 

@@ -61,7 +61,8 @@ DistributedDemSimulation<D>::DistributedDemSimulation(std::unique_ptr<dem::DemSi
       domain_(std::make_unique<DemDomain<D>>(comm, inner_->system(), dims,
                                              balance ? nullptr : &inner_->limits())),
       setup_particles_(inner_->system().particles().size()),
-      ranks_(domain_->comm()) {
+      ranks_(domain_->comm()),
+      reading_(domain_->comm()) {
   domain_->distribute(inner_->system());
   inner_->system().set_domain_link(domain_.get());
 }
@@ -78,6 +79,7 @@ DistributedDemSimulation<D>::DistributedDemSimulation(std::unique_ptr<dem::DemSi
   domain_ =
       std::make_unique<DemDomain<D>>(comm, s, sweep, dims, balance ? nullptr : &inner_->limits());
   ranks_ = MpiReduction(domain_->comm());
+  reading_ = LockstepReading(domain_->comm());
   const std::uint64_t total = whole.count;
   // The set-up's cuts are made: each rank keeps what its brick owns, as a restart does.
   dem::Particles<D> p;

@@ -12,6 +12,7 @@
 #include "granflow/dem/dem_simulation.hpp"
 #include "granflow/parallel/dem_domain.hpp"
 #include "granflow/parallel/id_order.hpp"
+#include "granflow/parallel/lockstep_file.hpp"
 #include "granflow/parallel/mpi_reduction.hpp"
 
 namespace granflow::parallel {
@@ -47,6 +48,7 @@ class DistributedDemSimulation final : public Simulation {
   /// (IdOrder) and written as they come: no rank holds the whole frame.
   void write_streamed_frame(std::ostream& out, const ParticleFrame& piece) const override;
   const RankReduction& ranks() const override { return ranks_; }
+  const SharedFileReading* shared_reading() const override { return &reading_; }
   WallFrame walls() const override { return inner_->walls(); }
   std::vector<Quantity> derived_quantities() const override;
   std::vector<Quantity> diagnostics() const override;
@@ -63,8 +65,9 @@ class DistributedDemSimulation final : public Simulation {
   void write_pairs_by_id(BinaryWriter& out, const IdOrder& order) const;
   std::unique_ptr<dem::DemSimulation<D>> inner_;
   std::unique_ptr<DemDomain<D>> domain_;
-  std::uint64_t setup_particles_ = 0;  // the particles this rank held whole at set-up
-  MpiReduction ranks_{MPI_COMM_NULL};  // over domain_'s communicator, once it is made
+  std::uint64_t setup_particles_ = 0;       // the particles this rank held whole at set-up
+  MpiReduction ranks_{MPI_COMM_NULL};       // over domain_'s communicator, once it is made
+  LockstepReading reading_{MPI_COMM_NULL};  // the same
 };
 
 extern template class DistributedDemSimulation<2>;

@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "granflow/core/simulation.hpp"
+#include "granflow/parallel/lockstep_file.hpp"
 #include "granflow/sph/sph_solver.hpp"
 
 namespace granflow::parallel {
@@ -55,9 +56,11 @@ class DistributedSphSimulation final : public Simulation {
   std::optional<std::string> health_problem() const override { return inner_->health_problem(); }
   void save_state(BinaryWriter& out) const override { inner_->save_state(out); }
   void load_state(BinaryReader& in) override { inner_->load_state(in); }
+  const SharedFileReading* shared_reading() const override { return &reading_; }
 
  private:
   MpiRankExchange exchange_;
+  LockstepReading reading_{exchange_.comm()};
   std::unique_ptr<Simulation> inner_;
   sph::SphSolver& solver_;
   std::int64_t steps_ = 0;  // taken by this process

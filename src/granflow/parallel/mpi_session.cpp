@@ -12,6 +12,8 @@
 
 #if GRANFLOW_HAS_MPI
 #include <mpi.h>
+
+#include "granflow/parallel/lockstep_file.hpp"
 #endif
 
 namespace granflow::parallel {
@@ -88,6 +90,16 @@ int mpi_rank() {
 int mpi_size() {
   return g_size;
 }
+const SharedFileReading* shared_file_reading() {
+#if GRANFLOW_HAS_MPI
+  if (g_size > 1) {
+    static const LockstepReading world(MPI_COMM_WORLD);
+    return &world;
+  }
+#endif
+  return nullptr;
+}
+
 bool built_with_mpi() {
   return GRANFLOW_HAS_MPI != 0;
 }

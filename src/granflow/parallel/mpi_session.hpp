@@ -3,6 +3,8 @@
 // by an MPI launcher (mpirun sets OMPI_COMM_WORLD_SIZE, PMIX_RANK or PMI_SIZE), so a plain
 // `granflow` never touches MPI. On ranks other than 0, files are not written (rank 0 writes the
 // one run folder) and standard output is discarded.
+#include "granflow/core/shared_file_reading.hpp"
+
 namespace granflow::parallel {
 
 class MpiSession {
@@ -27,6 +29,9 @@ void wait_for_all_ranks();
 /// Stops every rank with `code` (after this rank's message is out): a failure on one rank
 /// that the others, waiting in a collective, would never see.
 [[noreturn]] void mpi_abort(int code);
+/// How every rank reads a file that each parses whole in lockstep (rank 0 reads the disk,
+/// lockstep_file.hpp): over all ranks on several, null on one rank or without MPI.
+const SharedFileReading* shared_file_reading();
 /// Whether this build has MPI.
 bool built_with_mpi();
 

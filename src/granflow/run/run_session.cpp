@@ -62,6 +62,7 @@ RunSession::RunSession(const Config& cfg, const RunOptions& options, std::ostrea
   PackingShare share;
   share.packer = parallel::mpi_rank() == 0;
   share.wait_for_packer = parallel::wait_for_all_ranks;
+  share.reading = parallel::shared_file_reading();
   sim_ = make_simulation(cfg_, cache.string(), options_.show_progress ? &console_ : nullptr,
                          parallel::mpi_size() > 1 ? &share : nullptr);
   sim_ = parallel::distribute_simulation(std::move(sim_), options_.bricks,
