@@ -2,7 +2,8 @@
 // collapsing column: two particles thick, where the material's own stress — and so its shear
 // strength — is only ≈ ρ g Δy.
 // - A friction wall (sph.wall_slip = "friction") brakes it as a Coulomb block, dv/dt = −μ_w g:
-//   the wall's shear traction is μ_w times the weight whatever the material's own shear.
+//   the wall's shear traction is μ_w times the weight whatever the material's own shear; so
+//   too a row one particle thick, its particles apart and without stress, as the toe's.
 // - A free-slip wall with the wall-normal artificial viscosity (sph.wall_viscosity = "normal")
 //   does not brake it: the full Monaghan term against the wall particles is a tangential drag.
 #include <gtest/gtest.h>
@@ -20,23 +21,26 @@ using namespace granflow::sph;
 namespace {
 constexpr double deg = std::numbers::pi / 180.0;
 constexpr double g = 9.81;
-constexpr double v0 = 0.5;         // initial sliding speed [m/s]
-constexpr double duration = 0.1;   // [s]: the block loses μ_w g t = 0.17 m/s, it does not stop
-constexpr double mu_w_deg = 10.0;  // wall friction below the material's (21.9°): the layer
-                                   // slides as a block instead of shearing internally
+constexpr double v0 = 0.5;        // initial sliding speed [m/s]
+constexpr double duration = 0.1;  // [s]: the block loses μ_w g t = 0.17 m/s, it does not stop
 
 struct Walls {
   bool traction = false;  // friction wall (else the Coulomb wall, or free-slip)
   bool free_slip = false;
   bool normal_viscosity = false;
   double alpha = 0.1;  // α_Π
+  // The collapse's toe: one row, its particles 1.46 Δx apart, without stress.
+  bool separated_row = false;
+  // Wall friction below the material's (21.9°): the layer slides as a block instead of
+  // shearing internally.
+  double mu_w_deg = 10.0;
 };
 
 // Velocity lost by the layer (mean over its particles) after `duration`.
 double velocity_loss(const Walls& w) {
   ColumnSceneSpec spec;
   spec.width = 0.1;
-  spec.height = 0.01;  // Δx = 5 mm: 20 × 2 particles
+  spec.height = w.separated_row ? 0.005 : 0.01;  // Δx = 5 mm: 20 × 2 (or 20 × 1) particles
   spec.floor_length = 0.4;
   spec.particles_across_width = 20;
   spec.with_gate = false;
@@ -44,6 +48,10 @@ double velocity_loss(const Walls& w) {
   spec.k0 = 0.43;
   SphScene scene = build_column_scene(spec);
   for (auto& v : scene.velocity) v = {{v0, 0.0}};
+  if (w.separated_row) {
+    for (auto& x : scene.position) x[0] *= 1.46;
+    for (auto& sigma : scene.stress) sigma = PlaneStress{};
+  }
   SphParams p;
   p.density = spec.density;
   p.youngs_modulus = 5.84e6;
@@ -52,7 +60,7 @@ double velocity_loss(const Walls& w) {
   p.wall_slip = w.free_slip  ? WallSlip::free_slip
                 : w.traction ? WallSlip::friction
                              : WallSlip::coulomb;
-  p.wall_friction = std::tan(mu_w_deg * deg);
+  p.wall_friction = std::tan(w.mu_w_deg * deg);
   p.wall_viscosity_normal = w.normal_viscosity;
   p.viscosity_alpha = w.alpha;
   p.threads = 1;
@@ -67,7 +75,7 @@ double velocity_loss(const Walls& w) {
 }  // namespace
 
 TEST(SphFrictionWall, ThinLayerSlidesAsCoulombBlock) {
-  const double expected = std::tan(mu_w_deg * deg) * g * duration;  // 0.173 m/s
+  const double expected = std::tan(Walls{}.mu_w_deg * deg) * g * duration;  // 0.173 m/s
   // The wall law alone (no artificial viscosity).
   const double loss = velocity_loss({.traction = true, .alpha = 0.0});
   // As used: with the wall-normal viscosity, α_Π = 0.1.
@@ -81,6 +89,29 @@ TEST(SphFrictionWall, ThinLayerSlidesAsCoulombBlock) {
   EXPECT_NEAR(loss / expected, 1.0, 0.05);
   // 15 %: the normal viscosity also damps the layer's vertical ringing on the floor, which
   // modulates the normal traction.
+  EXPECT_NEAR(loss_visc / expected, 1.0, 0.15);
+}
+
+TEST(SphFrictionWall, SeparatedStressFreeRowSlidesAsCoulombBlock) {
+  // The toe of the collapse at 51 across: a row one particle thick whose particles lie 1.46 Δx
+  // apart (median) and carry no stress. On the friction wall with μ_w = 0.4, as in the case,
+  // it loses μ_w g t like a block (0.39 m/s of 0.5 in 0.1 s): the row is not under-braked by
+  // the wall for want of its own stress (the wall line's normal stress is the body-force
+  // extrapolation's alone there).
+  const double expected = 0.4 * g * duration;
+  const double loss = velocity_loss(
+      {.traction = true, .alpha = 0.0, .separated_row = true, .mu_w_deg = std::atan(0.4) / deg});
+  const double loss_visc = velocity_loss({.traction = true,
+                                          .normal_viscosity = true,
+                                          .separated_row = true,
+                                          .mu_w_deg = std::atan(0.4) / deg});
+  std::printf(
+      "[separated row] velocity loss %.4f m/s (Coulomb block %.4f); with the normal "
+      "viscosity %.4f\n",
+      loss, expected, loss_visc);
+  EXPECT_NEAR(loss / expected, 1.0, 0.05);
+  // The normal viscosity damps the row's ringing on the floor, which modulates the traction
+  // (as for the two-row layer above; measured 0.87 of the block's loss).
   EXPECT_NEAR(loss_visc / expected, 1.0, 0.15);
 }
 
