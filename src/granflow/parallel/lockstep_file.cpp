@@ -38,7 +38,7 @@ LockstepFileBuf::LockstepFileBuf(MPI_Comm comm, const std::filesystem::path& pat
     if (file_) head[0] = 1, head[1] = static_cast<std::int64_t>(file_.tellg());
   }
   MPI_Bcast(head, 2, MPI_INT64_T, 0, comm_);
-  if (head[0] == 0) throw RunError("cannot open " + path.string() + " on rank 0");
+  if (head[0] == 0) throw CollectiveRunError("cannot open " + path.string() + " on rank 0");
   size_ = head[1];
 }
 
