@@ -404,9 +404,10 @@ class Mpi(unittest.TestCase):
             fresh_dir("mpi_restart_windows"), case, 3, 0.001, (2, 0),
             lambda out: self.assertGreater(summary(out)["particles"], 4096))
 
-    def test_a_damaged_checkpoint_stops_every_rank_with_one_message(self):
+    def test_a_damaged_or_foreign_checkpoint_stops_every_rank_with_one_message(self):
         # Rank 0 alone checks the checkpoint and reads it for all ranks (LockstepReading): a
-        # byte changed or the file cut short is refused on every rank with one message, exit 1.
+        # byte changed or the file cut short is refused on every rank with one message, exit 1,
+        # and so is a checkpoint written for another case.
         d = fresh_dir("mpi_damaged_checkpoint")
         part = os.path.join(d, "part")
         code, text = mpi_run(2, "column_collapse_dem.toml", COLUMN_2D, part, "--stop-at", "0.002")
@@ -431,6 +432,22 @@ class Mpi(unittest.TestCase):
             self.assertEqual(r.returncode, 1, text)
             self.assertEqual(text.count("granflow: run failed:"), 1, text)
             self.assertIn("damaged or truncated", text)
+        # So is a checkpoint of another case (its case.toml changed): the header's verdict.
+        out = os.path.join(d, "other_case")
+        shutil.copytree(part, out)
+        toml = os.path.join(out, "case.toml")
+        with open(toml) as f:
+            text = f.read()
+        self.assertIn("end_time = 0.004", text)
+        with open(toml, "w") as f:
+            f.write(text.replace("end_time = 0.004", "end_time = 0.005"))
+        cmd = [MPIRUN, "--oversubscribe", "-np", "3", BINARY, "run", "--restart", out, "--quiet",
+               "--threads", "1"]
+        r = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=600)
+        text = r.stdout + r.stderr
+        self.assertEqual(r.returncode, 1, text)
+        self.assertEqual(text.count("granflow: run failed:"), 1, text)
+        self.assertIn("written for a different case", text)
 
     def test_a_blow_up_stops_every_rank_with_one_message(self):
         d = fresh_dir("mpi_blow_up")

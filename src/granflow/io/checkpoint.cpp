@@ -228,11 +228,17 @@ CheckpointInfo read_checkpoint(const std::filesystem::path& path, Simulation& si
   BinaryReader r(in);
   const CheckpointInfo info = read_header(r, name).info;
 
+  // Every process of a distributed run reads the same header: its verdicts are the same on all
+  // of them, and stop them with one message.
+  const auto refuse = [&](const std::string& why) {
+    if (shared) throw CollectiveRunError(why);
+    throw RunError(why);
+  };
   if (info.method != expected.method)
-    throw RunError(fmt::format("checkpoint {} holds a '{}' run; this run uses method '{}'", name,
-                               info.method, expected.method));
+    refuse(fmt::format("checkpoint {} holds a '{}' run; this run uses method '{}'", name,
+                       info.method, expected.method));
   if (info.case_digest != expected.case_digest)
-    throw RunError(fmt::format(
+    refuse(fmt::format(
         "checkpoint {} was written for a different case (case digest {}; this case has {}): "
         "restart with the run folder's own case.toml and no changed settings",
         name, info.case_digest, expected.case_digest));
