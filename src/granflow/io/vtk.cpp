@@ -234,24 +234,31 @@ void write_vtp_particles(std::ostream& out, const StreamedFrame& frame) {
   write_file_end(out);
 }
 
-void write_vtp_particles(std::ostream& out, const ParticleFrame& frame) {
-  check_particle_frame(frame);
-  static_assert(sizeof(std::array<double, 3>) == 3 * sizeof(double));
+StreamedFrame streamed_layout(const ParticleFrame& frame) {
   StreamedFrame s;
   s.time = frame.time;
   s.size = frame.size();
   s.extents = !frame.extents.empty();
   for (const auto& f : frame.fields) s.layout.push_back({f.name, f.components, {}});
+  return s;
+}
+
+FrameArray frame_array(const ParticleFrame& frame, const std::string& array) {
+  static_assert(sizeof(std::array<double, 3>) == 3 * sizeof(double));
+  if (array == "Points")
+    return {frame.positions.empty() ? nullptr : frame.positions.front().data(), 3};
+  if (array == "extent") return {frame.extents.data(), 1};
+  const Field* f = frame.find(array);
+  return {f->values.data(), static_cast<std::size_t>(f->components)};
+}
+
+void write_vtp_particles(std::ostream& out, const ParticleFrame& frame) {
+  check_particle_frame(frame);
+  StreamedFrame s = streamed_layout(frame);
   s.parts = [&](const std::string& array,
                 const std::function<void(const double*, std::size_t)>& put) {
-    if (array == "Points") {
-      put(frame.positions.empty() ? nullptr : frame.positions.front().data(), 3 * frame.size());
-    } else if (array == "extent") {
-      put(frame.extents.data(), frame.extents.size());
-    } else {
-      const Field* f = frame.find(array);
-      put(f->values.data(), f->values.size());
-    }
+    const FrameArray a = frame_array(frame, array);
+    put(a.values, a.width * frame.size());
   };
   write_vtp_particles(out, s);
 }

@@ -30,6 +30,16 @@ struct StreamedFrame {
 };
 /// vtp_particles' document of a streamed frame, the same bytes as of the frame held whole.
 void write_vtp_particles(std::ostream& out, const StreamedFrame& frame);
+/// The StreamedFrame of `frame` without its parts: its time, size, whether it has half-extents,
+/// and its fields' names and components.
+StreamedFrame streamed_layout(const ParticleFrame& frame);
+/// Where the values of one of `frame`'s arrays as StreamedFrame::parts names them ("Points",
+/// "extent" or a field's name) start, and how many there are per particle.
+struct FrameArray {
+  const double* values;
+  std::size_t width;
+};
+FrameArray frame_array(const ParticleFrame& frame, const std::string& array);
 /// A VTK XML parallel PolyData document (.pvtp) of a frame written in pieces, each a
 /// vtp_particles file (`sources`: their paths relative to the .pvtp), whose arrays are those of
 /// `layout` (any of the pieces).

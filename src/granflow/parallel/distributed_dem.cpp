@@ -152,28 +152,18 @@ void DistributedDemSimulation<D>::write_streamed_frame(std::ostream& out,
   const IdOrder order(comm, ids.data(), ids.size());
   int extents = piece.extents.empty() ? 0 : 1;  // as the gathered frame has them
   MPI_Allreduce(MPI_IN_PLACE, &extents, 1, MPI_INT, MPI_MAX, comm);
-  StreamedFrame s;
-  s.time = piece.time;
+  StreamedFrame s = streamed_layout(piece);
   s.size = static_cast<std::size_t>(order.total());
   s.extents = extents != 0;
-  for (const Field& f : piece.fields) s.layout.push_back({f.name, f.components, {}});
   s.parts = [&](const std::string& array,
                 const std::function<void(const double*, std::size_t)>& put) {
-    // The values of `width` per particle from `local`, in the order of the ids.
-    const auto send = [&](const double* local, std::size_t width) {
-      order.send<double>(
-          [&](std::uint32_t i, std::vector<double>& v) {
-            v.insert(v.end(), local + i * width, local + (i + 1) * width);
-          },
-          [&](std::vector<double>& v) { put(v.data(), v.size()); });
-    };
-    if (array == "Points")
-      send(piece.positions.empty() ? nullptr : piece.positions.front().data(), 3);
-    else if (array == "extent")
-      send(piece.extents.data(), 1);
-    else
-      send(piece.find(array)->values.data(),
-           static_cast<std::size_t>(piece.find(array)->components));
+    // This rank's values of the array, sent to rank 0 in the order of the ids.
+    const FrameArray a = frame_array(piece, array);
+    order.send<double>(
+        [&](std::uint32_t i, std::vector<double>& v) {
+          v.insert(v.end(), a.values + i * a.width, a.values + (i + 1) * a.width);
+        },
+        [&](std::vector<double>& v) { put(v.data(), v.size()); });
   };
   write_vtp_particles(out, s);
 }
