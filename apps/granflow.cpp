@@ -54,10 +54,11 @@ int cmd_check(const std::string& case_path, const std::vector<std::string>& sets
 
 int cmd_run(const std::string& case_path, const std::vector<std::string>& sets,
             const std::string& out, const std::string& restart_dir, int threads, bool quiet,
-            double stop_at, const std::string& bricks, bool no_balance) {
+            double stop_at, const std::string& bricks, bool no_balance, bool pack_whole) {
   RunOptions opt;
   opt.bricks = bricks;
   opt.balance = !no_balance;
+  opt.pack_whole = pack_whole;
   opt.threads = threads;
   opt.show_progress = !quiet;
   opt.stop_at = stop_at;
@@ -147,7 +148,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets, vary, fits, targets;
   std::string target_profile;
   int threads = 0, jobs = 0, max_evals = 12, ranks_per_run = 1;
-  bool quiet = false, no_balance = false;
+  bool quiet = false, no_balance = false, pack_whole = false;
   double stop_at = -1.0, xtol = 0.0;
 
   auto* run = app.add_subcommand("run", "Run a case; writes a run folder");
@@ -166,6 +167,9 @@ int main(int argc, char** argv) {
   run->add_flag("--no-balance", no_balance,
                 "MPI: brick cuts even over the case's domain box, never moved (default: they "
                 "follow the particles)");
+  run->add_flag("--pack-whole", pack_whole,
+                "MPI: a new DEM packing is made whole on rank 0, the plain run's packing for the "
+                "same threads (default: by bricks over the ranks; docs/parallel.md)");
 
   auto* check = app.add_subcommand("check", "Validate a case and print its derived quantities");
   check->add_option("case", case_path, "Case file (TOML)")->required();
@@ -217,8 +221,8 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run)
-      return cmd_run(case_path, sets, out, restart_dir, threads, quiet, stop_at, bricks,
-                     no_balance);
+      return cmd_run(case_path, sets, out, restart_dir, threads, quiet, stop_at, bricks, no_balance,
+                     pack_whole);
     if (*check) return cmd_check(case_path, sets);
     if ((*sweep || *calibrate) && parallel::mpi_active())
       throw InputError(std::string(*sweep ? "sweep" : "calibrate") +

@@ -2,7 +2,8 @@
 gives its positions to round-off over the first 100 steps (compared by id after the gather) and
 its measures within the chaos band; a run stopped on 2 ranks continues on 3; bricks across a
 periodic axis and bricks that hold no particle work; the set-up reads each rank's share of the
-packing cache (packed on rank 0 where it must be); frames by pieces hold the gathered frames;
+packing cache (packed by bricks where it must be, or on rank 0 with --pack-whole); frames by
+pieces hold the gathered frames;
 SPH on any number of ranks and threads,
 restarts included, is the plain run bit for bit; the studies refuse several ranks with one clear
 message (docs/parallel.md)."""
@@ -162,8 +163,8 @@ class Mpi(unittest.TestCase):
         self.assertEqual(code, 0, text)
         self.assertLess(summary(d)["diagnostics"]["memory_bytes_per_particle"], 1100)
 
-    def test_set_up_by_bricks_packs_on_rank_0_then_each_rank_reads_its_share(self):
-        # Under mpirun a missing or damaged packing is made on rank 0 alone, the plain run's
+    def test_set_up_by_bricks_packs_whole_on_rank_0_then_each_rank_reads_its_share(self):
+        # With --pack-whole a missing or damaged packing is made on rank 0 alone, the plain run's
         # packing (same thread count), and written to the cache; then every rank reads all
         # positions and radii for the cuts, and of the other arrays only its brick's particles
         # (mpi_setup_particles: the most that a rank held whole; measured 6629 of 13 255 on 2
@@ -181,7 +182,8 @@ class Mpi(unittest.TestCase):
                 with open(path, "r+b") as f:
                     f.truncate(os.path.getsize(path) // 2)
             out = os.path.join(d, "np%d_%s" % (ranks, step))
-            code, text = mpi_run(ranks, "column_collapse_dem.toml", SLAB_3D, out, cache=cache)
+            code, text = mpi_run(ranks, "column_collapse_dem.toml", SLAB_3D, out, "--pack-whole",
+                                 cache=cache)
             self.assertEqual(code, 0, text)
             self.assertEqual(derived_note(out, "particles"),
                              "packing read from the cache" if step == "reads" else "packed now", label)
@@ -195,6 +197,77 @@ class Mpi(unittest.TestCase):
             held = s["diagnostics"]["mpi_setup_particles"]
             self.assertGreater(held, 0, label)
             self.assertLess(held, 1.1 * n / ranks, label)
+
+    def check_packed_by_bricks(self, case, overrides, name, ranks):
+        """A new packing made by bricks on `ranks` ranks against the plain run's packing of the
+        same case; then a plain run and a run on another rank count read it from the cache and
+        start from the same bed. Returns the summaries (plain, by bricks)."""
+        d = fresh_dir("mpi_pack_" + name)
+        plain, plain_cache, cache = (os.path.join(d, n) for n in ("plain", "cache_plain", "cache"))
+        code, text = plain_run(case, overrides, plain, cache=plain_cache)
+        self.assertEqual(code, 0, text)
+        bricks = os.path.join(d, "bricks")
+        code, text = mpi_run(ranks, case, overrides, bricks, cache=cache)
+        self.assertEqual(code, 0, text)
+        self.assertEqual(derived_note(bricks, "particles"), "packed now")
+        self.assertIn("packed by bricks on %d ranks" % ranks, derived_note(bricks, "packing_particles"))
+        ref = last_positions(bricks)
+        for label, run in (("plain", lambda out: plain_run(case, overrides, out, cache=cache)),
+                           ("np %d" % (ranks + 1),
+                            lambda out: mpi_run(ranks + 1, case, overrides, out, cache=cache))):
+            out = os.path.join(d, "reads_" + label.replace(" ", ""))
+            code, text = run(out)
+            self.assertEqual(code, 0, text)
+            self.assertEqual(derived_note(out, "particles"), "packing read from the cache", label)
+            x = last_positions(out)
+            self.assertEqual(x.shape, ref.shape, label)
+            self.assertLess(np.abs(x - ref).max(), POSITION_TOLERANCE_M, label)
+        return summary(plain), summary(bricks)
+
+    def test_a_new_packing_is_made_by_bricks_and_any_run_reads_it(self):
+        # Without --pack-whole the ranks pack a new bed by bricks, each settling, compressing
+        # and relaxing its brick's grains, with the packing's decisions (at rest, the lid's
+        # force, the heights, the trim level) reduced over the ranks. Its sums run in another
+        # order than the plain packing's and the settling is chaotic, so the bed is another
+        # one of the same packing: the same trim rule (the mean height between the target and
+        # half a small grain above it), the particle count within 2 % and the solid fraction
+        # within 0.01 of the plain packing's (measured on the coarse slab: 3215 against 3208
+        # grains, 0.5582 against 0.5577).
+        plain, bricks = self.check_packed_by_bricks("column_collapse_dem.toml", SLAB_3D, "slab", 2)
+        derived = [{q["name"]: q["value"] for q in s["derived_quantities"]} for s in (plain, bricks)]
+        height, d_min = 0.1, derived[0]["smallest_diameter"]
+        for q in derived:
+            self.assertGreaterEqual(q["packing_height"], height)
+            self.assertLessEqual(q["packing_height"], height + 0.5 * d_min)
+        self.assertLess(abs(bricks["particles"] / plain["particles"] - 1.0), 0.02)
+        self.assertLess(abs(derived[1]["packing_fraction"] - derived[0]["packing_fraction"]), 0.01)
+        self.assertGreater(derived[1]["packing_contact_number"], 3.0)  # a bed, not a gas
+        # No rank holds the bed whole at set-up, packing included.
+        self.assertLess(bricks["diagnostics"]["mpi_setup_particles"], 1.1 * bricks["particles"] / 2)
+
+    def test_a_drum_packed_by_bricks_with_the_lid_fills_to_its_level(self):
+        # The drum's shelf insertion, the lid of the paper's procedure and the trim at the fill
+        # level, on 3 ranks: the bed's solid fraction over the segment below the fill level is
+        # that of a settled bed of disks (above 0.75; measured 0.833) and within 0.02 of the
+        # plain packing's.
+        paper = dict(DRUM_2D, **{"dem.packing.procedure": "paper"})
+        plain, bricks = self.check_packed_by_bricks("drum_dem.toml", paper, "drum", 3)
+        fractions = [next(q["value"] for q in s["derived_quantities"]
+                          if q["name"] == "packing_fraction") for s in (plain, bricks)]
+        for f in fractions:
+            self.assertGreater(f, 0.75)
+        self.assertLess(abs(fractions[1] - fractions[0]), 0.02)
+
+    def test_a_packing_that_fails_on_the_ranks_stops_them_with_one_message(self):
+        d = fresh_dir("mpi_pack_fails")
+        code, text = mpi_run(2, "column_collapse_dem.toml",
+                             dict(COLUMN_2D, **{"dem.packing.compress": True,
+                                                "dem.packing.compress_pressure": 1e9,
+                                                "dem.packing.compress_speed": 1}),
+                             os.path.join(d, "run"), cache=os.path.join(d, "cache"))
+        self.assertEqual(code, 1, text)
+        self.assertEqual(text.count("the packing lid reached the floor"), 1, text)
+        self.assertFalse(glob.glob(os.path.join(d, "cache", "dem_packing_*.bin")))
 
     def test_frames_by_pieces_hold_the_gathered_frames(self):
         # output.pieces: each rank writes its own particles of a frame and rank 0 the .pvtp that

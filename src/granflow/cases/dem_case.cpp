@@ -569,7 +569,7 @@ dem::PackingRequest packing_request(const Config& cfg, const DemInputs& in) {
 /// Packs the case (docs/dem.md "Packing"), with a progress line on `progress` if given.
 template <int D>
 dem::PackingReport pack(const Config& cfg, const dem::PackingRequest& request, DemSystem<D>& sys,
-                        std::ostream* progress) {
+                        std::ostream* progress, dem::PackingRanks<D>* ranks = nullptr) {
   dem::PackingRequest req = request;
   std::unique_ptr<ProgressReporter> line;
   if (progress) {
@@ -578,13 +578,13 @@ dem::PackingReport pack(const Config& cfg, const dem::PackingRequest& request, D
     req.observer = [&](const dem::PackingStatus& s) {
       if (s.begins)
         line->begin_phase(fmt::format("packing {}", s.phase), s.end_time, s.end_is_bound);
-      line->set_detail(fmt::format("N {}  v_max {:.3g} m/s  KE {:.3g} J", sys.size(), s.max_speed,
+      line->set_detail(fmt::format("N {}  v_max {:.3g} m/s  KE {:.3g} J", s.particles, s.max_speed,
                                    s.kinetic_energy));
       line->update(s.time, s.step);
     };
   }
   try {
-    dem::PackingReport r = dem::pack<D>(sys, req);
+    dem::PackingReport r = dem::pack<D>(sys, req, ranks);
     if (line) line->finish();
     return r;
   } catch (const std::runtime_error& e) {
@@ -779,6 +779,30 @@ void write_cache(const std::filesystem::path& file, const std::string& bytes) {
   write_file_atomic(file, bytes);
 }
 
+/// Packs by bricks (every rank its brick's grains, PackingShare::bricks) and has rank 0 write
+/// the cache `file`, its key, report and the whole bed, streamed (no rank holds the bed whole).
+template <int D>
+void pack_by_bricks(const Config& cfg, const dem::PackingRequest& request, DemSystem<D>& packing,
+                    const std::string& key, std::ostream* progress, dem::PackingRanks<D>& ranks,
+                    const std::filesystem::path& file) {
+  const double t0 = monotonic_seconds();
+  dem::PackingReport report;
+  try {
+    report = pack<D>(cfg, request, packing, progress, &ranks);
+  } catch (const RunError& e) {
+    // The packing's verdicts are reduced over the ranks: every rank fails at the same point.
+    throw CollectiveRunError(e.what());
+  }
+  const double seconds = monotonic_seconds() - t0;
+  if (file_writes_enabled()) std::filesystem::create_directories(file.parent_path());
+  write_file_atomic_streamed(file, [&](std::ostream& f) {
+    BinaryWriter w(f);
+    w.put(key);
+    put_report(w, report, seconds);
+    ranks.write_state(w, packing);
+  });
+}
+
 /// The bed at rest (docs/dem.md Grain stiffness): the estimated largest overlap of the
 /// smallest grains on the floor; refused (exit 2) above dem.max_overlap, where the run stops.
 dem::StaticOverlap static_overlap(const Config& cfg, const DemInputs& in, int dim) {
@@ -848,10 +872,12 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
   std::size_t particles = 0;
   double mass = 0.0;
   std::unique_ptr<dem::StateOnDisk<D>> on_disk;
+  int packing_ranks = 1;  // the ranks that packed the bed now (by bricks)
   if (share != nullptr && !file.empty()) {
     // Set-up by bricks (docs/parallel.md): the packer reads the whole cached state through,
-    // keeping nothing, and packs where it is missing, damaged or of another key; then every
-    // rank reads the positions and radii, and later only its brick's particles.
+    // keeping nothing; where it is missing, damaged or of another key, the ranks pack it by
+    // bricks (or the packer alone); then every rank reads the positions and radii, and later
+    // only its brick's particles.
     if (share->packer) {
       try {
         loaded = read_cache(file, key, report, pack_seconds,
@@ -859,7 +885,14 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
       } catch (const RunError&) {
         loaded = false;  // damaged cache: pack again
       }
-      if (!loaded) write_cache(file, pack_bytes<D>(cfg, request, packing, key, progress));
+    }
+    if (std::unique_ptr<dem::PackingRanks<D>> bricks = share->bricks<D>()) {
+      if (!share->from_packer(loaded)) {
+        pack_by_bricks<D>(cfg, request, packing, key, progress, *bricks, file);
+        packing_ranks = bricks->size();
+      }
+    } else if (share->packer && !loaded) {
+      write_cache(file, pack_bytes<D>(cfg, request, packing, key, progress));
     }
     share->wait_for_packer();
     on_disk = open_state<D>(file, key, report, pack_seconds, share->reading);
@@ -931,7 +964,9 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
   };
   const std::string source =
       loaded ? fmt::format("read from the cache; packed in {:.1f} s", pack_seconds)
-             : fmt::format("packed in {:.1f} s", pack_seconds);
+      : packing_ranks > 1
+          ? fmt::format("packed by bricks on {} ranks in {:.1f} s", packing_ranks, pack_seconds)
+          : fmt::format("packed in {:.1f} s", pack_seconds);
   const std::string procedure = cfg.string("dem.packing.procedure");
   q.push_back({"packing_particles", static_cast<double>(report.particles), "-",
                fmt::format("{} procedure, {} inserted; {}", procedure, report.inserted, source)});

@@ -102,23 +102,38 @@ std::vector<Vec<D>> shelf_positions(const std::vector<double>& radii, const Pack
 
 namespace {
 
+/// Sums and maxima over the whole bed: this system's alone, or over the ranks.
+template <int D>
+double sum_over(const PackingRanks<D>* ranks, double v) {
+  return ranks != nullptr ? ranks->sum(v) : v;
+}
+template <int D>
+double max_over(const PackingRanks<D>* ranks, double v) {
+  return ranks != nullptr ? ranks->max(v) : v;
+}
+
 /// How fast the grains move: the fastest's speed and the kinetic energy.
 template <int D>
 struct Motion {
   double max_speed = 0.0, kinetic_energy = 0.0, rms_speed = 0.0;
+  std::size_t particles = 0;
 };
 
 template <int D>
-Motion<D> motion(const DemSystem<D>& sys) {
+Motion<D> motion(const DemSystem<D>& sys, const PackingRanks<D>* ranks) {
   const auto& p = sys.particles();
   double v2 = 0.0, k = 0.0, m = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = 0; i < sys.owned(); ++i) {
     const double s2 = norm2(p.v[i]);
     v2 = std::max(v2, s2);
     k += 0.5 * p.m[i] * s2;
     m += p.m[i];
   }
-  return {std::sqrt(v2), k, m > 0.0 ? std::sqrt(2.0 * k / m) : 0.0};
+  v2 = max_over(ranks, v2);
+  k = sum_over(ranks, k);
+  m = sum_over(ranks, m);
+  const auto n = static_cast<std::size_t>(sum_over(ranks, static_cast<double>(sys.owned())));
+  return {std::sqrt(v2), k, m > 0.0 ? std::sqrt(2.0 * k / m) : 0.0, n};
 }
 
 /// Steps between the rest tests and reports: about every 0.5 ms of simulated time, so a test
@@ -132,27 +147,30 @@ std::int64_t check_every(const DemSystem<D>& sys) {
 template <int D>
 class Phase {
  public:
-  Phase(const DemSystem<D>& sys, const PackingObserver& observer, const char* name, double end_time,
-        bool end_is_bound)
-      : sys_(sys), observer_(observer), t0_(sys.time()), k0_(sys.step_index()) {
+  Phase(const DemSystem<D>& sys, const PackingRanks<D>* ranks, const PackingObserver& observer,
+        const char* name, double end_time, bool end_is_bound)
+      : sys_(sys), ranks_(ranks), observer_(observer), t0_(sys.time()), k0_(sys.step_index()) {
     status_.phase = name;
     status_.end_time = end_time;
     status_.end_is_bound = end_is_bound;
     status_.begins = true;
-    report(motion(sys));
+    report(motion(sys, ranks));
   }
+  const PackingRanks<D>* ranks() const { return ranks_; }
   void report(const Motion<D>& m) {
     if (!observer_) return;
     status_.time = sys_.time() - t0_;
     status_.step = sys_.step_index() - k0_;
     status_.max_speed = m.max_speed;
     status_.kinetic_energy = m.kinetic_energy;
+    status_.particles = m.particles;
     observer_(status_);
     status_.begins = false;
   }
 
  private:
   const DemSystem<D>& sys_;
+  const PackingRanks<D>* ranks_;
   const PackingObserver& observer_;
   PackingStatus status_;
   double t0_;
@@ -173,7 +191,7 @@ double run_until_rest(DemSystem<D>& sys, Phase<D>& phase, double min_time, doubl
     sys.step();
     ++k;
     if (k % check && k < max_steps) continue;
-    const Motion<D> m = motion(sys);
+    const Motion<D> m = motion(sys, phase.ranks());
     phase.report(m);
     if (k >= min_steps && m.rms_speed < rest_speed) break;
   }
@@ -183,14 +201,15 @@ double run_until_rest(DemSystem<D>& sys, Phase<D>& phase, double min_time, doubl
 }  // namespace
 
 template <int D>
-double settle(DemSystem<D>& sys, const SettleSettings& s, const PackingObserver& observer) {
+double settle(DemSystem<D>& sys, const SettleSettings& s, const PackingObserver& observer,
+              const PackingRanks<D>* ranks) {
   auto& set = sys.settings();
   const Vec<D> g_run = set.gravity;
   const double c_run = set.viscous_damping;
   set.gravity = Vec<D>{};
   set.gravity[1] = -s.gravity;
   set.viscous_damping = s.damping;
-  Phase<D> phase(sys, observer, "settle", s.max_time, true);
+  Phase<D> phase(sys, ranks, observer, "settle", s.max_time, true);
   const double t = run_until_rest(sys, phase, s.min_time, s.max_time, s.rest_speed);
   set.gravity = g_run;
   set.viscous_damping = c_run;
@@ -201,11 +220,12 @@ namespace {
 
 /// Relaxes the bed under the run's own gravity (req.relax).
 template <int D>
-void relax(DemSystem<D>& sys, const RelaxSettings& r, const PackingObserver& observer) {
+void relax(DemSystem<D>& sys, const RelaxSettings& r, const PackingObserver& observer,
+           const PackingRanks<D>* ranks) {
   auto& set = sys.settings();
   const double c_run = set.viscous_damping;
   set.viscous_damping = r.damping;
-  Phase<D> phase(sys, observer, "relax", r.time, r.until_rest);
+  Phase<D> phase(sys, ranks, observer, "relax", r.time, r.until_rest);
   run_until_rest(sys, phase, r.until_rest ? r.min_time : r.time, r.time,
                  r.until_rest ? r.rest_speed : 0.0);
   set.viscous_damping = c_run;
@@ -227,7 +247,7 @@ double circle_fill_level(double r, double area) {
 }
 
 template <int D>
-double compress_bed(DemSystem<D>& sys, const PackingRequest& req) {
+double compress_bed(DemSystem<D>& sys, const PackingRequest& req, const PackingRanks<D>* ranks) {
   const CompressSettings& cs = req.compress;
   auto& set = sys.settings();
   const Vec<D> g_run = set.gravity;
@@ -237,7 +257,8 @@ double compress_bed(DemSystem<D>& sys, const PackingRequest& req) {
   set.viscous_damping = req.settle.damping;
   const auto& p = sys.particles();
   double top = -1e300;
-  for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.x[i][1] + p.r[i]);
+  for (std::size_t i = 0; i < sys.owned(); ++i) top = std::max(top, p.x[i][1] + p.r[i]);
+  top = max_over(ranks, top);
   const double d_max = *std::max_element(req.diameters.begin(), req.diameters.end());
   const double floor_y = req.drum ? -req.radius : 0.0;
   const double depth = D == 3 ? req.thickness : set.rod_length;
@@ -265,17 +286,17 @@ double compress_bed(DemSystem<D>& sys, const PackingRequest& req) {
   vel[1] = -cs.speed;
   {
     // The lid's travel ends at the target pressure, not known beforehand: no ETA.
-    Phase<D> phase(sys, req.observer, "compress", std::nan(""), false);
+    Phase<D> phase(sys, ranks, req.observer, "compress", std::nan(""), false);
     for (std::int64_t k = 1;; ++k) {
       y -= cs.speed * dt;
       at[1] = y;
       sys.move_plane(np, at, vel);
       sys.step();
       if (k % check) continue;
-      phase.report(motion(sys));
+      phase.report(motion(sys, ranks));
       const double width =
           req.drum ? 2.0 * std::sqrt(std::max(0.0, req.radius * req.radius - y * y)) : req.width;
-      if (sys.wall_normal_force(np) >= cs.pressure * width * depth) break;
+      if (sum_over(ranks, sys.wall_normal_force(np)) >= cs.pressure * width * depth) break;
       if (y < floor_y + 2.0 * d_max)
         throw std::runtime_error("the packing lid reached the floor before the pressure " +
                                  std::to_string(cs.pressure) +
@@ -284,7 +305,7 @@ double compress_bed(DemSystem<D>& sys, const PackingRequest& req) {
   }
   sys.move_plane(np, at, Vec<D>{});  // held in place
   {
-    Phase<D> phase(sys, req.observer, "compress (lid held)", cs.hold_time, false);
+    Phase<D> phase(sys, ranks, req.observer, "compress (lid held)", cs.hold_time, false);
     run_until_rest(sys, phase, cs.hold_time, cs.hold_time, 0.0);
   }
   sys.replace_walls(base, back);
@@ -302,21 +323,24 @@ double grain_volume(const DemSystem<D>& sys, std::size_t i) {
 
 template <int D>
 void column_height(const DemSystem<D>& sys, const PackingRequest& req, double& height,
-                   double& fraction) {
+                   double& fraction, const PackingRanks<D>* ranks) {
   const auto& p = sys.particles();
   const double d = *std::max_element(req.diameters.begin(), req.diameters.end());
   const double depth = D == 3 ? req.thickness : 1.0;
   double top = 0.0, solid = 0.0, inside = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.x[i][1]);
+  for (std::size_t i = 0; i < sys.owned(); ++i) top = std::max(top, p.x[i][1]);
+  top = max_over(ranks, top);
   // The window ends 3d below the bed's top, or below the target height if the bed is higher
   // (an untrimmed bed: its loose surface layers are not the column's).
   const double x0 = 2 * d, x1 = req.width - 2 * d, y0 = 2 * d;
   const double y1 = std::min(top, req.height) - 3 * d;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = 0; i < sys.owned(); ++i) {
     const double v = grain_volume(sys, i);
     solid += v;
     if (p.x[i][0] >= x0 && p.x[i][0] < x1 && p.x[i][1] >= y0 && p.x[i][1] < y1) inside += v;
   }
+  solid = sum_over(ranks, solid);
+  inside = sum_over(ranks, inside);
   const double window = (x1 - x0) * (y1 - y0) * depth;
   fraction = x1 > x0 && y1 > y0 ? inside / window : 0.0;
   height = fraction > 0.0 ? solid / (fraction * req.width * depth) : 0.0;
@@ -326,18 +350,52 @@ namespace {
 
 /// Removes the grains whose centre lies above `level`; returns how many are left.
 template <int D>
-std::size_t trim_above(DemSystem<D>& sys, double level, const PackingObserver& observer) {
+void trim_above(DemSystem<D>& sys, double level, const PackingObserver& observer,
+                const PackingRanks<D>* ranks) {
   const auto& p = sys.particles();
-  std::vector<bool> keep(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) keep[i] = p.x[i][1] <= level;
+  // Ghosts stay (the last ones, as the decomposition keeps them) until the next step's list
+  // build chooses them anew from what their owners kept.
+  std::vector<bool> keep(p.size(), true);
+  for (std::size_t i = 0; i < sys.owned(); ++i) keep[i] = p.x[i][1] <= level;
   sys.remove_if_not(keep);
-  Phase<D> phase(sys, observer, "trim", 0.0, false);  // reports what is left
-  return sys.size();
+  Phase<D> phase(sys, ranks, observer, "trim", 0.0, false);  // reports what is left
+}
+
+/// level_holding over the ranks: the lowest centre height Y at which the grains with centres
+/// at or below Y hold `solid`, by bisection on Y, each trial's solid summed over the ranks (no
+/// rank holds the whole bed to sort it). The trials' solid is a step function of Y that rises
+/// at the centres, so the bisection ends, between adjacent doubles, at a grain's centre.
+template <int D>
+double level_holding_over_ranks(const DemSystem<D>& sys, double solid,
+                                const PackingRanks<D>& ranks) {
+  const auto& p = sys.particles();
+  const std::size_t no = sys.owned();
+  const auto solid_below = [&](double y) {
+    double v = 0.0;
+    for (std::size_t i = 0; i < no; ++i)
+      if (p.x[i][1] <= y) v += grain_volume(sys, i);
+    return ranks.sum(v);
+  };
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::size_t i = 0; i < no; ++i) {
+    lo = std::min(lo, p.x[i][1]);
+    hi = std::max(hi, p.x[i][1]);
+  }
+  lo = -ranks.max(-lo);
+  hi = ranks.max(hi);
+  if (!(hi >= lo) || solid_below(hi) < solid) return std::numeric_limits<double>::infinity();
+  if (solid_below(lo) >= solid) return lo;
+  for (;;) {  // solid_below(lo) < solid <= solid_below(hi)
+    const double mid = lo + 0.5 * (hi - lo);
+    if (!(mid > lo && mid < hi)) return hi;
+    (solid_below(mid) < solid ? lo : hi) = mid;
+  }
 }
 
 /// The level below which the grains' centres hold `solid` of their volume (the lowest first).
 template <int D>
-double level_holding(const DemSystem<D>& sys, double solid) {
+double level_holding(const DemSystem<D>& sys, double solid, const PackingRanks<D>* ranks) {
+  if (ranks != nullptr) return level_holding_over_ranks(sys, solid, *ranks);
   const auto& p = sys.particles();
   std::vector<std::size_t> order(p.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -354,9 +412,11 @@ double level_holding(const DemSystem<D>& sys, double solid) {
 
 /// Solid fraction of the drum's bed: its grains' volume over the segment below the fill level.
 template <int D>
-double drum_fraction(const DemSystem<D>& sys, const PackingRequest& req) {
+double drum_fraction(const DemSystem<D>& sys, const PackingRequest& req,
+                     const PackingRanks<D>* ranks) {
   double solid = 0.0;
-  for (std::size_t i = 0; i < sys.size(); ++i) solid += grain_volume(sys, i);
+  for (std::size_t i = 0; i < sys.owned(); ++i) solid += grain_volume(sys, i);
+  solid = sum_over(ranks, solid);
   const double depth = D == 3 ? req.thickness : 1.0;
   return solid / (req.fill_fraction * M_PI * req.radius * req.radius * depth);
 }
@@ -364,7 +424,7 @@ double drum_fraction(const DemSystem<D>& sys, const PackingRequest& req) {
 }  // namespace
 
 template <int D>
-PackingReport pack(DemSystem<D>& sys, const PackingRequest& req) {
+PackingReport pack(DemSystem<D>& sys, const PackingRequest& req, PackingRanks<D>* ranks) {
   SplitMix64 rng(0x6772616e666c6f77ULL ^ req.seed);
   // 3D rods of one length, one rod deep (DemSettings::grain_half_length): packed as the 2D
   // problem of their sections, each rod along z in the middle of the slab.
@@ -418,33 +478,47 @@ PackingReport pack(DemSystem<D>& sys, const PackingRequest& req) {
       pos = req.drum ? shelf_positions<D>(reach, region, rng)
                      : heightmap_positions<D>(reach, region, d_min_gap, rng);
     }
-    for (std::size_t i = 0; i < radii.size(); ++i) sys.add_particle(pos[i], radii[i], req.material);
-    report.inserted = sys.size();
-    Phase<D> phase(sys, req.observer, "insert", 0.0, false);  // reports what was inserted
+    if (ranks != nullptr) {
+      // Each rank adds its brick's grains, each with its id in the whole bed.
+      ranks->cut(sys, pos, radii);
+      for (std::size_t i = 0; i < radii.size(); ++i) {
+        if (ranks->owns(pos[i]))
+          sys.add_particle(pos[i], radii[i], req.material);
+        else
+          sys.skip_id();
+      }
+      ranks->adopt(sys);
+    } else {
+      for (std::size_t i = 0; i < radii.size(); ++i)
+        sys.add_particle(pos[i], radii[i], req.material);
+    }
+    report.inserted = radii.size();
+    Phase<D> phase(sys, ranks, req.observer, "insert", 0.0, false);  // reports what was inserted
   }
   sys.set_time(-1000.0);
   const double t_start = sys.time();
   const std::int64_t k_start = sys.step_index();
-  settle(sys, req.settle, req.observer);
+  settle(sys, req.settle, req.observer, ranks);
   if (req.compress.enabled) {
     // A compressed bed springs back once the lid is gone: it is measured (and trimmed) only
     // after it has relaxed, as the paper measured its column.
-    compress_bed(sys, req);
-    relax(sys, req.relax, req.observer);
+    compress_bed(sys, req, ranks);
+    relax(sys, req.relax, req.observer, ranks);
   }
   const auto& p = sys.particles();
   double top = -1e300;
-  for (const auto& x : p.x) top = std::max(top, x[1]);
+  for (std::size_t i = 0; i < sys.owned(); ++i) top = std::max(top, p.x[i][1]);
+  top = max_over(ranks, top);
   if (top < trim_level - 0.5 * d_max)
     throw std::runtime_error("the settled bed reaches only y = " + std::to_string(top) +
                              " m, below the target level " + std::to_string(trim_level) +
                              " m; raise dem.packing.overfill");
   if (req.drum) {
-    trim_above(sys, trim_level, req.observer);
-    relax(sys, req.relax, req.observer);
+    trim_above(sys, trim_level, req.observer, ranks);
+    relax(sys, req.relax, req.observer, ranks);
     report.trims = 1;
     report.height = trim_level;
-    report.packing_fraction = drum_fraction(sys, req);
+    report.packing_fraction = drum_fraction(sys, req, ranks);
   } else {
     // Keep the lowest grains up to the solid of a block W × H at the bed's fraction, relax,
     // measure, and trim again at the new fraction until the mean height is within half a small
@@ -453,36 +527,38 @@ PackingReport pack(DemSystem<D>& sys, const PackingRequest& req) {
     // relaxes, and a trimmed grain cannot come back.
     const double tolerance = 0.5 * d_min;
     double target = req.height + 2.0 * d_max;
-    column_height(sys, req, report.height, report.packing_fraction);
+    column_height(sys, req, report.height, report.packing_fraction, ranks);
     if (report.height < req.height)
       throw std::runtime_error("the settled bed holds the solid of a column only " +
                                std::to_string(report.height) + " m high, below the target " +
                                std::to_string(req.height) + " m; raise dem.packing.overfill");
     for (int round = 1; round <= std::max(1, req.max_trims); ++round) {
       const double solid = report.packing_fraction * req.width * target * depth;
-      trim_above(sys, level_holding(sys, solid), req.observer);
-      relax(sys, req.relax, req.observer);
-      column_height(sys, req, report.height, report.packing_fraction);
+      trim_above(sys, level_holding(sys, solid, ranks), req.observer, ranks);
+      relax(sys, req.relax, req.observer, ranks);
+      column_height(sys, req, report.height, report.packing_fraction, ranks);
       report.trims = round;
       if (report.height <= req.height + tolerance) break;
       target = req.height;
     }
   }
-  report.particles = sys.size();
-  report.mean_contacts = sys.size() > 0
-                             ? 2.0 * static_cast<double>(sys.contact_stats().pair_contacts) /
-                                   static_cast<double>(sys.size())
-                             : 0.0;
+  report.particles = static_cast<std::size_t>(sum_over(ranks, static_cast<double>(sys.owned())));
+  const double pair_contacts =
+      sum_over(ranks, static_cast<double>(sys.contact_stats().pair_contacts));
+  report.mean_contacts =
+      report.particles > 0 ? 2.0 * pair_contacts / static_cast<double>(report.particles) : 0.0;
   report.simulated_time = sys.time() - t_start;
   report.steps = sys.step_index() - k_start;
   sys.reset_clock();
   return report;
 }
 
-template PackingReport pack<2>(DemSystem<2>&, const PackingRequest&);
-template PackingReport pack<3>(DemSystem<3>&, const PackingRequest&);
-template void column_height<2>(const DemSystem<2>&, const PackingRequest&, double&, double&);
-template void column_height<3>(const DemSystem<3>&, const PackingRequest&, double&, double&);
+template PackingReport pack<2>(DemSystem<2>&, const PackingRequest&, PackingRanks<2>*);
+template PackingReport pack<3>(DemSystem<3>&, const PackingRequest&, PackingRanks<3>*);
+template void column_height<2>(const DemSystem<2>&, const PackingRequest&, double&, double&,
+                               const PackingRanks<2>*);
+template void column_height<3>(const DemSystem<3>&, const PackingRequest&, double&, double&,
+                               const PackingRanks<3>*);
 
 template std::vector<double> mixture_radii<2>(const std::vector<double>&,
                                               const std::vector<double>&, std::size_t, SplitMix64&);
@@ -494,9 +570,11 @@ template std::vector<Vec<2>> shelf_positions<2>(const std::vector<double>&, cons
                                                 SplitMix64&);
 template std::vector<Vec<3>> shelf_positions<3>(const std::vector<double>&, const PackingRegion&,
                                                 SplitMix64&);
-template double settle<2>(DemSystem<2>&, const SettleSettings&, const PackingObserver&);
-template double compress_bed<2>(DemSystem<2>&, const PackingRequest&);
-template double compress_bed<3>(DemSystem<3>&, const PackingRequest&);
-template double settle<3>(DemSystem<3>&, const SettleSettings&, const PackingObserver&);
+template double settle<2>(DemSystem<2>&, const SettleSettings&, const PackingObserver&,
+                          const PackingRanks<2>*);
+template double compress_bed<2>(DemSystem<2>&, const PackingRequest&, const PackingRanks<2>*);
+template double compress_bed<3>(DemSystem<3>&, const PackingRequest&, const PackingRanks<3>*);
+template double settle<3>(DemSystem<3>&, const SettleSettings&, const PackingObserver&,
+                          const PackingRanks<3>*);
 
 }  // namespace granflow::dem

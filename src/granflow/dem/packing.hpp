@@ -7,6 +7,7 @@
 #include <functional>
 #include <vector>
 
+#include "granflow/core/binary_io.hpp"
 #include "granflow/dem/dem_system.hpp"
 
 namespace granflow::dem {
@@ -65,6 +66,7 @@ struct PackingStatus {
   std::int64_t step = 0;        // steps since the phase began
   double max_speed = 0.0;       // m/s: the fastest grain
   double kinetic_energy = 0.0;  // J (2D: of rods of the rod length)
+  std::size_t particles = 0;    // grains in the bed (on all ranks)
 };
 using PackingObserver = std::function<void(const PackingStatus&)>;
 
@@ -98,9 +100,38 @@ struct CompressSettings {
   double hold_time = 0.05;   // s
 };
 
+/// A packing spread over the ranks of a domain decomposition (parallel/packing_bricks.hpp):
+/// each rank inserts, settles, compresses and relaxes the grains of its brick as a distributed
+/// run steps them, and what the packing decides from the whole bed (at rest, the lid's force,
+/// the heights, the trim level, the report) is reduced over the ranks, so that every rank takes
+/// the same decisions at the same steps.
+template <int D>
+class PackingRanks {
+ public:
+  virtual ~PackingRanks() = default;
+  /// The bricks for the inserted grains (centres and radii, the same on every rank), with the
+  /// settings of `like` (no particles).
+  virtual void cut(const DemSystem<D>& like, const std::vector<Vec<D>>& x,
+                   const std::vector<double>& r) = 0;
+  /// Whether the grain at x belongs to this rank's brick (after cut).
+  virtual bool owns(const Vec<D>& x) const = 0;
+  /// `s` holds the inserted grains this rank owns: its ghosts are chosen, its list built, and
+  /// its steps go through the decomposition from now on.
+  virtual void adopt(DemSystem<D>& s) = 0;
+  /// The sum over the ranks, the same bits on every rank.
+  virtual double sum(double v) const = 0;
+  virtual double max(double v) const = 0;
+  /// The number of ranks.
+  virtual int size() const = 0;
+  /// Rank 0 writes the packed bed, of which `s` holds this rank's share, to `out` as one whole
+  /// system (save_state's format; collective).
+  virtual void write_state(BinaryWriter& out, const DemSystem<D>& s) const = 0;
+};
+
 /// Runs `sys` until at rest (or max_time). Returns the simulated time.
 template <int D>
-double settle(DemSystem<D>& sys, const SettleSettings& s, const PackingObserver& observer = {});
+double settle(DemSystem<D>& sys, const SettleSettings& s, const PackingObserver& observer = {},
+              const PackingRanks<D>* ranks = nullptr);
 
 /// A whole packing of one of the paper's containers.
 struct PackingRequest {
@@ -137,23 +168,25 @@ struct PackingReport {
 /// that of a flat block of the bed's solid at that fraction (the run's deposit area / W).
 template <int D>
 void column_height(const DemSystem<D>& sys, const PackingRequest& req, double& height,
-                   double& fraction);
+                   double& fraction, const PackingRanks<D>* ranks = nullptr);
 
 /// Inserts, settles, compresses (if req.compress.enabled), trims (centres above the column
 /// height / the drum's fill level go) and relaxes, at negative times (the gate stands, the drum
 /// is still). A column is trimmed and relaxed again until its mean height is at most half a
 /// small grain above the target (req.max_trims rounds at most). Returns with the clock at zero.
-/// `sys` holds the walls and materials and no particles. Throws std::runtime_error if the
-/// container cannot be filled.
+/// `sys` holds the walls and materials and no particles. With `ranks`, every rank calls it and
+/// `sys` ends with this rank's brick of the bed (and its ghosts). Throws std::runtime_error if
+/// the container cannot be filled (on every rank alike).
 template <int D>
-PackingReport pack(DemSystem<D>& sys, const PackingRequest& req);
+PackingReport pack(DemSystem<D>& sys, const PackingRequest& req, PackingRanks<D>* ranks = nullptr);
 
 /// Runs the compression step on a settled bed in `sys` (see CompressSettings); the pressure
 /// is over the width of the container at the lid (`req`: the column's width, the drum's
 /// chord) times the depth (2D: the rod length; 3D: the slab thickness). Returns the lid's
 /// lowest level. Throws std::runtime_error if the lid nears the floor before the target.
 template <int D>
-double compress_bed(DemSystem<D>& sys, const PackingRequest& req);
+double compress_bed(DemSystem<D>& sys, const PackingRequest& req,
+                    const PackingRanks<D>* ranks = nullptr);
 
 /// Level y below which the circle of radius r about the origin has area `area`.
 double circle_fill_level(double r, double area);

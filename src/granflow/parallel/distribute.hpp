@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "granflow/cases/packing_share.hpp"
 #include "granflow/core/simulation.hpp"
 
 namespace granflow::parallel {
@@ -19,5 +20,9 @@ namespace granflow::parallel {
 std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> sim,
                                                   const std::string& bricks = {},
                                                   bool balance = true);
+
+/// Has the ranks of MPI_COMM_WORLD pack a new DEM bed by bricks (packing_bricks.hpp) in the
+/// set-up that `share` steers; nothing without MPI.
+void share_packing_by_bricks(PackingShare& share);
 
 }  // namespace granflow::parallel

@@ -10,6 +10,7 @@ std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> si
     throw InputError("--bricks " + bricks + ": this granflow is built without MPI");
   return sim;
 }
+void share_packing_by_bricks(PackingShare&) {}
 }  // namespace granflow::parallel
 #else
 #include <fmt/format.h>
@@ -26,7 +27,9 @@ std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> si
 #include "granflow/parallel/distributed_sph.hpp"
 #include "granflow/parallel/gather_to_root.hpp"
 #include "granflow/parallel/id_order.hpp"
+#include "granflow/parallel/packing_bricks.hpp"
 #include "granflow/parallel/particle_records.hpp"
+#include "granflow/parallel/whole_state.hpp"
 
 namespace granflow::parallel {
 
@@ -249,78 +252,7 @@ std::optional<std::string> DistributedDemSimulation<D>::health_problem() const {
 
 template <int D>
 void DistributedDemSimulation<D>::save_state(BinaryWriter& out) const {
-  // The plain format of the whole system, sorted by id (DemSystem::write_state's layout, its
-  // list a half list by index, not valid: rebuilt at the first step), written on rank 0 one
-  // window of ids at a time (IdOrder): no rank holds the whole system's ids, their order or an
-  // array of the whole system (the file itself is streamed).
-  const bool root = domain_->rank() == 0;
-  BinaryWriter* to = root ? &out : nullptr;
-  const dem::DemSystem<D>& s = inner_->system();
-  const dem::Particles<D>& p = s.particles();
-  const std::size_t no = s.owned();
-  const IdOrder order(domain_->comm(), p.id.data(), no);
-  // An array of `width` entries per particle, in the order of the ids.
-  const auto write_by_id = [&](const auto* local, std::size_t width) {
-    using T = std::remove_cvref_t<decltype(*local)>;
-    if (root) out.put<std::uint64_t>(order.total() * width);
-    order.write<T>(to, [&](std::uint32_t i, std::vector<T>& v) {
-      v.insert(v.end(), local + i * width, local + (i + 1) * width);
-    });
-  };
-  if (root) s.write_state_head(out, false, true);
-  p.for_each_field([&](const auto& a) { write_by_id(a.data(), 1); });
-  if (root) out.tag("dem_lists");
-  write_pairs_by_id(out, order);
-  write_by_id(p.x.data(), 1);  // the build positions: any (the list is not valid)
-  write_by_id(s.wall_histories(0), static_cast<std::size_t>(s.walls().count()));
-  if (D == 3 && s.shaped()) write_by_id(p.q.data(), 1);  // the build orientations: any
-  if (root) s.write_state_tail(out);
-}
-
-template <int D>
-void DistributedDemSimulation<D>::write_pairs_by_id(BinaryWriter& out, const IdOrder& order) const {
-  // ContactList::save of the half list by index: each pair once, in the row of its lower id,
-  // the partner's index its place in the order of the ids (a partner that no rank holds
-  // dropped), each row's pairs in the order its owner keeps them.
-  const bool root = domain_->rank() == 0;
-  BinaryWriter* to = root ? &out : nullptr;
-  const dem::DemSystem<D>& s = inner_->system();
-  const std::vector<std::uint32_t>& id = s.particles().id;
-  const dem::PairHistories<D> pairs = s.owned_pair_histories();
-  const auto kept = [&](std::uint32_t i, std::uint32_t e) {
-    return pairs.partner[e] > id[i] && order.exists(pairs.partner[e]);
-  };
-  const auto kept_in_row = [&](std::uint32_t i) {
-    std::uint32_t n = 0;
-    for (std::uint32_t e = pairs.offsets[i]; e < pairs.offsets[i + 1]; ++e) n += kept(i, e);
-    return n;
-  };
-  const std::uint64_t entries = order.sum_on_root(kept_in_row);
-  // A per-entry array: its count, then each kept entry's value(e), rows in the order of the ids.
-  const auto write_kept = [&](auto value) {
-    using T = decltype(value(std::uint32_t{0}));
-    if (root) out.put<std::uint64_t>(entries);
-    order.write<T>(to, [&](std::uint32_t i, std::vector<T>& v) {
-      for (std::uint32_t e = pairs.offsets[i]; e < pairs.offsets[i + 1]; ++e)
-        if (kept(i, e)) v.push_back(value(e));
-    });
-  };
-  // The offsets: 0, then each row's running sum of kept entries.
-  if (root) {
-    out.put<std::uint64_t>(order.total() + 1);
-    out.put<std::uint32_t>(0);
-  }
-  std::uint32_t running = 0;
-  order.write<std::uint32_t>(
-      to, [&](std::uint32_t i, std::vector<std::uint32_t>& v) { v.push_back(kept_in_row(i)); },
-      [&](std::vector<std::uint32_t>& counts) {
-        for (std::uint32_t& c : counts) c = running += c;
-      });
-  write_kept(
-      [&](std::uint32_t e) { return static_cast<std::uint32_t>(order.place(pairs.partner[e])); });
-  write_kept([&](std::uint32_t e) { return pairs.partner[e]; });
-  write_kept([&](std::uint32_t e) { return pairs.hist[e]; });
-  if (s.shaped()) write_kept([&](std::uint32_t e) { return pairs.warm[e]; });
+  write_whole_state(out, inner_->system(), domain_->comm());
 }
 
 template <int D>
@@ -393,6 +325,16 @@ std::vector<int> parse_bricks(const std::string& text) {
   return dims;
 }
 }  // namespace
+
+void share_packing_by_bricks(PackingShare& share) {
+  share.bricks_2d = [] { return std::make_unique<PackingBricks<2>>(MPI_COMM_WORLD); };
+  share.bricks_3d = [] { return std::make_unique<PackingBricks<3>>(MPI_COMM_WORLD); };
+  share.from_packer = [](bool value) {
+    int v = value ? 1 : 0;
+    MPI_Bcast(&v, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    return v != 0;
+  };
+}
 
 std::unique_ptr<Simulation> distribute_simulation(std::unique_ptr<Simulation> sim,
                                                   const std::string& bricks, bool balance) {

@@ -3,7 +3,7 @@
 // each rank steps its brick (dem_domain.hpp); frames are gathered, sorted by id, on rank 0
 // alone (which writes them and computes the measures: no other rank holds the whole frame),
 // diagnostics and the health check are reduced over the ranks, and a checkpoint is the whole system
-// written on rank 0 in the plain format, a window of ids at a time (id_order.hpp), which any
+// written on rank 0 in the plain format, a window of ids at a time (whole_state.hpp), which any
 // number of ranks (or a plain run) restarts from.
 #include <mpi.h>
 
@@ -60,9 +60,6 @@ class DistributedDemSimulation final : public Simulation {
   dem::DemSystem<D>& system() { return inner_->system(); }
 
  private:
-  /// The checkpoint's list arrays (ContactList::save's) on rank 0, from every rank's pair
-  /// histories, the rows in the order of the ids.
-  void write_pairs_by_id(BinaryWriter& out, const IdOrder& order) const;
   std::unique_ptr<dem::DemSimulation<D>> inner_;
   std::unique_ptr<DemDomain<D>> domain_;
   std::uint64_t setup_particles_ = 0;       // the particles this rank held whole at set-up

@@ -15,9 +15,10 @@ struct RunOptions {
   int threads = 0;                  // 0: OpenMP default
   bool restart = false;             // continue from out_dir/checkpoint.bin
   bool show_progress = true;
-  double stop_at = -1.0;  // >= 0: stop (as if interrupted, with a checkpoint) at this time
-  std::string bricks;     // MPI: the brick grid, e.g. "2x1" (empty: chosen from the extent)
-  bool balance = true;    // MPI: the cuts follow the particles (off: even over the domain box)
+  double stop_at = -1.0;    // >= 0: stop (as if interrupted, with a checkpoint) at this time
+  std::string bricks;       // MPI: the brick grid, e.g. "2x1" (empty: chosen from the extent)
+  bool balance = true;      // MPI: the cuts follow the particles (off: even over the domain box)
+  bool pack_whole = false;  // MPI: a new DEM packing is made whole on rank 0 (else by bricks)
 };
 
 enum class RunStatus { Completed, Interrupted };

@@ -58,11 +58,13 @@ RunSession::RunSession(const Config& cfg, const RunOptions& options, std::ostrea
   if (options_.show_progress && cfg_.string("case.method") == "dem")
     console_ << fmt::format(
         "granflow: setting up; a new DEM packing is made once and cached in {}\n", cache.string());
-  // On several ranks a DEM bed is packed on rank 0 alone and read from the cache by bricks.
+  // On several ranks a new DEM bed is packed by bricks (or on rank 0 alone) and read from the
+  // cache by bricks.
   PackingShare share;
   share.packer = parallel::mpi_rank() == 0;
   share.wait_for_packer = parallel::wait_for_all_ranks;
   share.reading = parallel::shared_file_reading();
+  if (!options_.pack_whole) parallel::share_packing_by_bricks(share);
   sim_ = make_simulation(cfg_, cache.string(), options_.show_progress ? &console_ : nullptr,
                          parallel::mpi_size() > 1 ? &share : nullptr);
   sim_ = parallel::distribute_simulation(std::move(sim_), options_.bricks,
