@@ -757,23 +757,24 @@ std::unique_ptr<dem::StateOnDisk<D>> open_state(const std::filesystem::path& fil
   return disk;
 }
 
-/// Packs into `packing`: the bytes of the cache file, its key, report and state.
+/// Packs in `packing` and writes the bytes of the cache file, its key, report and state, to
+/// `bytes` (one buffer, which the run then reads its state from); the packing's particles are
+/// then given back, so that the run's are not held beside them.
 template <int D>
-std::string pack_bytes(const Config& cfg, const dem::PackingRequest& request, DemSystem<D>& packing,
-                       const std::string& key, std::ostream* progress) {
+void pack_bytes(const Config& cfg, const dem::PackingRequest& request, DemSystem<D>& packing,
+                const std::string& key, std::ostream* progress, std::stringstream& bytes) {
   const double t0 = monotonic_seconds();
   const dem::PackingReport report = pack<D>(cfg, request, packing, progress);
   const double seconds = monotonic_seconds() - t0;
-  std::ostringstream buf;
-  BinaryWriter w(buf);
+  BinaryWriter w(bytes);
   w.put(key);
   put_report(w, report, seconds);
   packing.save_state(w);
-  return buf.str();
+  packing.release_share();
 }
 
 /// Writes the packing cache `file` (none when empty), whole or not at all.
-void write_cache(const std::filesystem::path& file, const std::string& bytes) {
+void write_cache(const std::filesystem::path& file, std::string_view bytes) {
   if (file.empty()) return;
   std::filesystem::create_directories(file.parent_path());
   write_file_atomic(file, bytes);
@@ -801,6 +802,7 @@ void pack_by_bricks(const Config& cfg, const dem::PackingRequest& request, DemSy
     put_report(w, report, seconds);
     ranks.write_state(w, packing);
   });
+  packing.release_share();  // the run reads its share from the file
 }
 
 /// The bed at rest (docs/dem.md Grain stiffness): the estimated largest overlap of the
@@ -892,7 +894,9 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
         packing_ranks = bricks->size();
       }
     } else if (share->packer && !loaded) {
-      write_cache(file, pack_bytes<D>(cfg, request, packing, key, progress));
+      std::stringstream bytes;
+      pack_bytes<D>(cfg, request, packing, key, progress, bytes);
+      write_cache(file, bytes.view());
     }
     share->wait_for_packer();
     on_disk = open_state<D>(file, key, report, pack_seconds, share->reading);
@@ -907,14 +911,14 @@ std::unique_ptr<Simulation> build(const Config& cfg, const std::string& cache_di
       loaded = false;  // damaged cache: pack again
     }
     if (!loaded) {
-      const std::string bytes = pack_bytes<D>(cfg, request, packing, key, progress);
-      std::istringstream back(bytes);
-      BinaryReader r(back);
+      std::stringstream bytes;
+      pack_bytes<D>(cfg, request, packing, key, progress, bytes);
+      BinaryReader r(bytes);
       std::string stored;
       r.get(stored);
       get_report(r, report, pack_seconds);
       run.load_state(r);  // the run's own contact parameters and time step, the packed state
-      write_cache(file, bytes);
+      write_cache(file, bytes.view());
     }
     particles = run.particles().size();
     for (double m : run.particles().m) mass += m;

@@ -24,11 +24,12 @@ void write_pairs_by_id(BinaryWriter& out, const dem::DemSystem<D>& s, const IdOr
   const auto kept = [&](std::uint32_t i, std::uint32_t e) {
     return pairs.partner[e] > id[i] && order.exists(pairs.partner[e]);
   };
-  const auto kept_in_row = [&](std::uint32_t i) {
-    std::uint32_t n = 0;
-    for (std::uint32_t e = pairs.offsets[i]; e < pairs.offsets[i + 1]; ++e) n += kept(i, e);
-    return n;
-  };
+  // Each row's kept entries, counted once for the total and the offsets.
+  std::vector<std::uint32_t> row_kept(pairs.offsets.size() - 1, 0);
+  for (std::uint32_t i = 0; i < row_kept.size(); ++i)
+    for (std::uint32_t e = pairs.offsets[i]; e < pairs.offsets[i + 1]; ++e)
+      row_kept[i] += kept(i, e);
+  const auto kept_in_row = [&](std::uint32_t i) { return row_kept[i]; };
   const std::uint64_t entries = order.sum_on_root(kept_in_row);
   // A per-entry array: its count, then each kept entry's value(e), rows in the order of the ids.
   const auto write_kept = [&](auto value) {
