@@ -613,8 +613,9 @@ std::string packing_key(const DemInputs& in, const DemSettings<D>& s, const dem:
   // The version names the algorithm and the state's layout (v3: rms-speed rest, trim until the
   // height, the report stored with the state; v4: orientations in the state; v5: the principal
   // moments in the state, 3D shaped grains; v6: the drum's contact of shaped grains by the
-  // farthest point's global search), so a cache written otherwise is not read.
-  std::string k = fmt::format("granflow-dem-packing-v6\ndim={}\n", D);
+  // farthest point's global search; v7: a column too short for the measuring window measured
+  // whole), so a cache written otherwise is not read.
+  std::string k = fmt::format("granflow-dem-packing-v7\ndim={}\n", D);
   auto num = [&k](const char* name, double v) { k += fmt::format("{}={}\n", name, v); };
   auto list = [&k](const char* name, const std::vector<double>& v) {
     k += fmt::format("{}=[{}]\n", name, fmt::join(v, ","));

@@ -331,9 +331,16 @@ void column_height(const DemSystem<D>& sys, const PackingRequest& req, double& h
   for (std::size_t i = 0; i < sys.owned(); ++i) top = std::max(top, p.x[i][1]);
   top = max_over(ranks, top);
   // The window ends 3d below the bed's top, or below the target height if the bed is higher
-  // (an untrimmed bed: its loose surface layers are not the column's).
-  const double x0 = 2 * d, x1 = req.width - 2 * d, y0 = 2 * d;
-  const double y1 = std::min(top, req.height) - 3 * d;
+  // (an untrimmed bed: its loose surface layers are not the column's). A column too narrow or
+  // too short for a window a grain wide and tall (under 5d wide or 6d high) is measured whole:
+  // its solid fraction then counts the layers at the walls and the surface.
+  double x0 = 2 * d, x1 = req.width - 2 * d, y0 = 2 * d;
+  double y1 = std::min(top, req.height) - 3 * d;
+  if (x1 - x0 < d || y1 - y0 < d) {
+    x0 = y0 = 0.0;
+    x1 = req.width;
+    y1 = std::min(top, req.height);
+  }
   for (std::size_t i = 0; i < sys.owned(); ++i) {
     const double v = grain_volume(sys, i);
     solid += v;

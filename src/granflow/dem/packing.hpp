@@ -163,7 +163,8 @@ struct PackingReport {
 
 /// The column's solid fraction φ = Σ V / window volume over the grains whose centre lies in
 /// the window [2d, W − 2d] × [2d, min(top, H) − 3d] (× the slab in 3D; d the largest diameter,
-/// top the highest centre, H the target height), away from the walls and the surface; and its
+/// top the highest centre, H the target height), away from the walls and the surface, or
+/// [0, W] × [0, min(top, H)] where that window would be under d wide or tall; and its
 /// mean height Σ V / (φ W depth),
 /// that of a flat block of the bed's solid at that fraction (the run's deposit area / W).
 template <int D>
