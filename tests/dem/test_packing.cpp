@@ -249,3 +249,65 @@ TEST(Packing, ObserverSeesEachPhaseBegin) {
   EXPECT_EQ(begun[6], "relax");
   EXPECT_GT(fastest, 0.1);
 }
+
+namespace {
+
+/// The packing's view of the ranks for one rank holding the whole bed: every reduction is the
+/// value itself. pack() then takes the ranks' code path (insertion by ownership, reductions,
+/// the trim level by bisection instead of by sorting).
+template <int D>
+class OneRank final : public PackingRanks<D> {
+ public:
+  void cut(const DemSystem<D>&, const std::vector<Vec<D>>& x, const std::vector<double>&) override {
+    inserted = x.size();
+  }
+  bool owns(const Vec<D>&) const override { return true; }
+  void adopt(DemSystem<D>&) override {}
+  double sum(double v) const override { return v; }
+  double max(double v) const override { return v; }
+  int size() const override { return 1; }
+  void write_state(BinaryWriter& out, const DemSystem<D>& s) const override { s.save_state(out); }
+  std::size_t inserted = 0;
+};
+
+template <int D>
+void expect_same_bed(const DemSystem<D>& a, const DemSystem<D>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.particles().id[i], b.particles().id[i]);
+    for (int k = 0; k < D; ++k) ASSERT_EQ(a.particles().x[i][k], b.particles().x[i][k]);
+  }
+}
+
+}  // namespace
+
+// A packing through PackingRanks on one rank is the plain packing, bit for bit: the column
+// (trimmed at levels found by bisection, which ends at the same grain's centre as the sort)
+// with and without the lid, and the drum. What the ranks' path decides from its reductions is
+// decided from the same numbers.
+TEST(Packing, OneRankThroughPackingRanksIsThePlainPacking) {
+  auto column = coarse_column();
+  auto lid = column;
+  lid.compress.enabled = true;
+  PackingRequest drum;
+  drum.drum = true;
+  drum.radius = 0.125;
+  drum.fill_fraction = 0.2;
+  drum.diameters = {0.0048, 0.009};
+  drum.mass_fractions = {0.6, 0.4};
+  for (const PackingRequest* req : {&column, &lid, &drum}) {
+    auto plain = column_system<2>(*req, 3.75e-5);
+    const PackingReport a = pack<2>(plain, *req);
+    auto ranked = column_system<2>(*req, 3.75e-5);
+    OneRank<2> one;
+    const PackingReport b = pack<2>(ranked, *req, &one);
+    EXPECT_EQ(one.inserted, a.inserted);
+    EXPECT_EQ(a.particles, b.particles);
+    EXPECT_EQ(a.trims, b.trims);
+    EXPECT_EQ(a.height, b.height);
+    EXPECT_EQ(a.packing_fraction, b.packing_fraction);
+    EXPECT_EQ(a.mean_contacts, b.mean_contacts);
+    EXPECT_EQ(a.steps, b.steps);
+    expect_same_bed(plain, ranked);
+  }
+}
