@@ -65,6 +65,16 @@ PackingRequest coarse_column() {
   return req;
 }
 
+PackingRequest coarse_drum() {
+  PackingRequest req;
+  req.drum = true;
+  req.radius = 0.125;
+  req.fill_fraction = 0.2;
+  req.diameters = {0.0048, 0.009};
+  req.mass_fractions = {0.6, 0.4};
+  return req;
+}
+
 }  // namespace
 
 // The mixture has the exact composition: number fractions ∝ w_k / d_k² (2D), counts rounded.
@@ -125,12 +135,7 @@ TEST(Packing, CoarseColumnIsDeterministicAndAtHeight) {
 // The drum is filled to its fill fraction: the particles' area / packing fraction of the bed
 // is within 15 % of f π R² (the level is set by area, the bed's porosity is ~0.18), all inside.
 TEST(Packing, DrumFill) {
-  PackingRequest req;
-  req.drum = true;
-  req.radius = 0.125;
-  req.fill_fraction = 0.2;
-  req.diameters = {0.0048, 0.009};
-  req.mass_fractions = {0.6, 0.4};
+  const PackingRequest req = coarse_drum();
   auto sys = column_system<2>(req, 3.75e-5);
   pack<2>(sys, req);
   const auto& p = sys.particles();
@@ -289,12 +294,7 @@ TEST(Packing, OneRankThroughPackingRanksIsThePlainPacking) {
   auto column = coarse_column();
   auto lid = column;
   lid.compress.enabled = true;
-  PackingRequest drum;
-  drum.drum = true;
-  drum.radius = 0.125;
-  drum.fill_fraction = 0.2;
-  drum.diameters = {0.0048, 0.009};
-  drum.mass_fractions = {0.6, 0.4};
+  PackingRequest drum = coarse_drum();
   for (const PackingRequest* req : {&column, &lid, &drum}) {
     auto plain = column_system<2>(*req, 3.75e-5);
     const PackingReport a = pack<2>(plain, *req);
