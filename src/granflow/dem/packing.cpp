@@ -112,6 +112,15 @@ double max_over(const PackingRanks<D>* ranks, double v) {
   return ranks != nullptr ? ranks->max(v) : v;
 }
 
+/// The highest grain centre of the whole bed (−1e300 for none).
+template <int D>
+double top_centre(const DemSystem<D>& sys, const PackingRanks<D>* ranks) {
+  const auto& p = sys.particles();
+  double top = -1e300;
+  for (std::size_t i = 0; i < sys.owned(); ++i) top = std::max(top, p.x[i][1]);
+  return max_over(ranks, top);
+}
+
 /// How fast the grains move: the fastest's speed and the kinetic energy.
 template <int D>
 struct Motion {
@@ -327,9 +336,8 @@ void column_height(const DemSystem<D>& sys, const PackingRequest& req, double& h
   const auto& p = sys.particles();
   const double d = *std::max_element(req.diameters.begin(), req.diameters.end());
   const double depth = D == 3 ? req.thickness : 1.0;
-  double top = 0.0, solid = 0.0, inside = 0.0;
-  for (std::size_t i = 0; i < sys.owned(); ++i) top = std::max(top, p.x[i][1]);
-  top = max_over(ranks, top);
+  const double top = std::max(0.0, top_centre(sys, ranks));
+  double solid = 0.0, inside = 0.0;
   // The window ends 3d below the bed's top, or below the target height if the bed is higher
   // (an untrimmed bed: its loose surface layers are not the column's). A column too narrow or
   // too short for a window a grain wide and tall (under 5d wide or 6d high) is measured whole:
@@ -355,7 +363,7 @@ void column_height(const DemSystem<D>& sys, const PackingRequest& req, double& h
 
 namespace {
 
-/// Removes the grains whose centre lies above `level`; returns how many are left.
+/// Removes the grains whose centre lies above `level`.
 template <int D>
 void trim_above(DemSystem<D>& sys, double level, const PackingObserver& observer,
                 const PackingRanks<D>* ranks) {
@@ -377,10 +385,12 @@ double level_holding_over_ranks(const DemSystem<D>& sys, double solid,
                                 const PackingRanks<D>& ranks) {
   const auto& p = sys.particles();
   const std::size_t no = sys.owned();
+  std::vector<double> volume(no);  // taken once for the bisection's trials
+  for (std::size_t i = 0; i < no; ++i) volume[i] = grain_volume(sys, i);
   const auto solid_below = [&](double y) {
     double v = 0.0;
     for (std::size_t i = 0; i < no; ++i)
-      if (p.x[i][1] <= y) v += grain_volume(sys, i);
+      if (p.x[i][1] <= y) v += volume[i];
     return ranks.sum(v);
   };
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
@@ -485,20 +495,15 @@ PackingReport pack(DemSystem<D>& sys, const PackingRequest& req, PackingRanks<D>
       pos = req.drum ? shelf_positions<D>(reach, region, rng)
                      : heightmap_positions<D>(reach, region, d_min_gap, rng);
     }
-    if (ranks != nullptr) {
-      // Each rank adds its brick's grains, each with its id in the whole bed.
-      ranks->cut(sys, pos, radii);
-      for (std::size_t i = 0; i < radii.size(); ++i) {
-        if (ranks->owns(pos[i]))
-          sys.add_particle(pos[i], radii[i], req.material);
-        else
-          sys.skip_id();
-      }
-      ranks->adopt(sys);
-    } else {
-      for (std::size_t i = 0; i < radii.size(); ++i)
+    // On ranks each adds its brick's grains, each with its id in the whole bed.
+    if (ranks != nullptr) ranks->cut(sys, pos, radii);
+    for (std::size_t i = 0; i < radii.size(); ++i) {
+      if (ranks == nullptr || ranks->owns(pos[i]))
         sys.add_particle(pos[i], radii[i], req.material);
+      else
+        sys.skip_id();
     }
+    if (ranks != nullptr) ranks->adopt(sys);
     report.inserted = radii.size();
     Phase<D> phase(sys, ranks, req.observer, "insert", 0.0, false);  // reports what was inserted
   }
@@ -512,10 +517,7 @@ PackingReport pack(DemSystem<D>& sys, const PackingRequest& req, PackingRanks<D>
     compress_bed(sys, req, ranks);
     relax(sys, req.relax, req.observer, ranks);
   }
-  const auto& p = sys.particles();
-  double top = -1e300;
-  for (std::size_t i = 0; i < sys.owned(); ++i) top = std::max(top, p.x[i][1]);
-  top = max_over(ranks, top);
+  const double top = top_centre(sys, ranks);
   if (top < trim_level - 0.5 * d_max)
     throw std::runtime_error("the settled bed reaches only y = " + std::to_string(top) +
                              " m, below the target level " + std::to_string(trim_level) +
